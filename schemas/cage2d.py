@@ -1,0 +1,182 @@
+"""Result and request shapes of two-finger planar caging.
+
+These models are the contract shared by the CLI's ``--json`` output and the
+HTTP API: the solver's ``to_dict()`` output validates against
+:class:`Cage2DResult` and :class:`Grasps2DResult`.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "FeatureRef",
+    "FingerContact",
+    "Grasp2D",
+    "CriticalGrasp2D",
+    "Extent",
+    "CagingSet",
+    "TraceEntry",
+    "SolveStats",
+    "NormalizationChange",
+    "PolygonReport",
+    "Cage2DResult",
+    "Grasps2DResult",
+    "FingerSpec",
+    "GraspSpec2D",
+]
+
+NodeType = Literal["VV", "VE", "EV"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class FeatureRef(_Model):
+    """A boundary feature of the normalised polygon."""
+
+    kind: Literal["vertex", "edge"] = Field(description="Vertex or edge of the normalised polygon.")
+    index: int = Field(ge=0, description="Vertex i, or edge i from vertex i to vertex i+1.")
+
+
+class FingerContact(_Model):
+    """Where one finger touches the boundary."""
+
+    point: tuple[float, float] = Field(description="Finger position (x, y).")
+    s: float = Field(description="Arc-length parameter from vertex 0, counter-clockwise.")
+    feature: FeatureRef
+
+
+class Grasp2D(_Model):
+    """A two-finger placement on the boundary (a point of contact space)."""
+
+    finger1: FingerContact
+    finger2: FingerContact
+    opening: float = Field(ge=0, description="Inter-finger distance d(s1, s2).")
+    node_type: NodeType | None = Field(
+        default=None, description="VV: both at vertices; VE: finger 2 at the foot on an edge; EV: finger 1 at the foot."
+    )
+
+
+class CriticalGrasp2D(Grasp2D):
+    """A node of the caging graph with its classification."""
+
+    critical: Literal["minimum", "saddle", "maximum"] = Field(description="Type of critical point of d.")
+    feasible: bool = Field(description="The contact normals oppose (a squeezing or stretching equilibrium).")
+    squeezing: bool = Field(description="Each finger is blocked when moving toward the other.")
+    immobilizing: bool = Field(description="A local minimum at which neither finger can move toward the other.")
+
+
+class Extent(_Model):
+    """Projection of a caging set onto each finger's boundary parameter."""
+
+    finger1: list[tuple[float, float]] = Field(description="Disjoint intervals [s_lo, s_hi] of s1, within [0, L].")
+    finger2: list[tuple[float, float]] = Field(description="Disjoint intervals [s_lo, s_hi] of s2, within [0, L].")
+
+
+class CagingSet(_Model):
+    """One squeezing caging set around the target grasp."""
+
+    kind: Literal["initial", "intermediate", "maximal"]
+    max_opening: float = Field(description="The set holds for openings strictly below this value.")
+    puncture: Grasp2D = Field(description="The saddle at which the set is punctured.")
+    grasps: list[Grasp2D] = Field(description="Immobilizing grasps the fingers may close onto from this set.")
+    extent: Extent | None = None
+
+
+class TraceEntry(_Model):
+    """One node of the closed list, in the order the search closed it."""
+
+    finger1: tuple[float, float]
+    finger2: tuple[float, float]
+    s1: float
+    s2: float
+    opening: float
+    role: Literal["start", "immobilizing", "puncture", "escape", "explored"]
+    node_type: NodeType
+
+
+class SolveStats(_Model):
+    nodes_explored: int = Field(description="Nodes closed by the search (0 for a merge-tree lookup).")
+    nodes_total: int | None = Field(default=None, description="Nodes of the whole caging graph, where known.")
+    tunnel_edges: int = Field(default=0, description="Retraction (tunnel) edges followed or built.")
+    elapsed_s: float
+    method: Literal["search", "merge_tree"] = "search"
+
+
+class NormalizationChange(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    kind: str
+
+
+class PolygonReport(_Model):
+    """The normalised polygon the answer refers to."""
+
+    vertices: list[tuple[float, float]]
+    perimeter: float
+    changes: list[NormalizationChange] = Field(default_factory=list)
+    index_map: list[int | None] = Field(default_factory=list)
+    holes_ignored: int = 0
+
+
+class Cage2DResult(_Model):
+    """Caging sets around one immobilizing grasp of a polygon."""
+
+    caged: bool = Field(description="False when the start squeezes to an escape: no squeezing cage exists there.")
+    start: Grasp2D = Field(description="The placement as given, snapped onto the boundary.")
+    squeezed: bool = Field(description="True when the start was not an immobilizing grasp and was squeezed onto one.")
+    immobilizing_grasp: Grasp2D | None
+    escape_opening: float | None = Field(description="sigma_esc: the smallest opening at which the object escapes.")
+    escape_point: Grasp2D | None = Field(description="The escape node (both fingers at one point) reached.")
+    caging_sets: list[CagingSet] = Field(description="Ordered from initial to maximal.")
+    trace: list[TraceEntry] = Field(default_factory=list)
+    stats: SolveStats
+    polygon: PolygonReport | None = None
+    notes: list[str] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Cage2DResult":
+        openings = [c.max_opening for c in self.caging_sets]
+        if any(b < a for a, b in zip(openings, openings[1:])):
+            raise ValueError("caging sets must be ordered by increasing max_opening")
+        return self
+
+
+class Grasps2DResult(_Model):
+    """All immobilizing grasps of a polygon, or all critical points."""
+
+    grasps: list[CriticalGrasp2D]
+    escape_openings: list[float | None] | None = Field(
+        default=None, description="For each grasp (same order), its escape opening from the merge tree."
+    )
+    stats: SolveStats
+    polygon: PolygonReport | None = None
+
+
+class FingerSpec(_Model):
+    """One finger of a target grasp: a point, an arc-length value, or a feature."""
+
+    point: tuple[float, float] | None = None
+    s: float | None = None
+    vertex: int | None = Field(default=None, ge=0)
+    edge: int | None = Field(default=None, ge=0)
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> "FingerSpec":
+        given = [k for k in ("point", "s", "vertex", "edge") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of point, s, vertex, edge (got {given or 'none'})")
+        return self
+
+
+class GraspSpec2D(_Model):
+    """A target grasp: one spec per finger, plus the snapping tolerance."""
+
+    finger1: FingerSpec
+    finger2: FingerSpec
+    snap_tolerance: float | None = Field(
+        default=None, gt=0, description="Largest distance a point may be snapped onto the boundary (object units)."
+    )
