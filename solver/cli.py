@@ -1,0 +1,46 @@
+"""The ``caging`` command line.
+
+Each solver family registers its own subcommands from its ``cli`` module, so
+that this file stays a thin dispatcher.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Callable, Sequence
+
+from .errors import CagingError
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every family's subcommands."""
+    from .planar import cli as planar_cli
+
+    parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for register in (planar_cli.register,):
+        register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``caging`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handler: Callable[[argparse.Namespace], int] = args.handler
+    try:
+        return handler(args)
+    except CagingError as exc:
+        if getattr(args, "json", False):
+            print(json.dumps({"error": exc.to_dict()}, indent=2))
+        else:
+            print(f"error [{exc.code}]: {exc.message}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
