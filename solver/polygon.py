@@ -107,6 +107,12 @@ class Polygon:
         """The polygon as a shapely geometry."""
         return shapely.Polygon(self.vertices)
 
+    @cached_property
+    def edge_tree(self) -> shapely.STRtree:
+        """Spatial index of the edges (edge ``i`` is tree item ``i``)."""
+        segs = np.stack([self.vertices, np.roll(self.vertices, -1, axis=0)], axis=1)
+        return shapely.STRtree(shapely.linestrings(segs))
+
     def point_at(self, s: np.ndarray | float) -> np.ndarray:
         """Boundary points at arc-length parameters.
 

@@ -1,0 +1,217 @@
+"""Caging sets around one grasp: the lazy search of Algorithm 2.1.
+
+Examples
+--------
+>>> from solver.polygon import normalize_polygon
+>>> u = [(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)]
+>>> poly, _ = normalize_polygon(u)
+>>> res = cage2d(poly, {"finger1": {"point": (1.5, 1)}, "finger2": {"point": (1.5, 0)}})
+>>> res.caged, res.squeezed, res.immobilizing_grasp["opening"], round(res.escape_opening, 6)
+(True, True, 1.0, 1.414214)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from ..polygon import NormalizationReport, Polygon
+from ..search import Interpretation, best_first, interpret
+from .contact import ContactSpace
+from .extent import caging_extent
+from .graph import CagingGraph2D
+from .grasp import place_grasp, squeeze
+from .report import node_grasp, placement_grasp, polygon_report
+
+__all__ = ["CageResult", "cage2d", "caging_sets_from"]
+
+
+@dataclass
+class CageResult:
+    """Answer of a caging query; :meth:`to_dict` has the ``Cage2DResult`` shape."""
+
+    caged: bool
+    start: dict[str, Any]
+    squeezed: bool
+    immobilizing_grasp: dict[str, Any] | None
+    escape_opening: float | None
+    escape_point: dict[str, Any] | None
+    caging_sets: list[dict[str, Any]]
+    trace: list[dict[str, Any]]
+    stats: dict[str, Any]
+    polygon: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready result."""
+        return {
+            "caged": self.caged,
+            "start": self.start,
+            "squeezed": self.squeezed,
+            "immobilizing_grasp": self.immobilizing_grasp,
+            "escape_opening": self.escape_opening,
+            "escape_point": self.escape_point,
+            "caging_sets": self.caging_sets,
+            "trace": self.trace,
+            "stats": self.stats,
+            "polygon": self.polygon,
+            "notes": self.notes,
+        }
+
+
+def caging_sets_from(
+    space: ContactSpace,
+    levels: list[float],
+    saddles: list[int],
+    grasps: list[list[int]],
+    rectangles: list[set[tuple[int, int]]],
+) -> list[dict[str, Any]]:
+    """``CagingSet`` dicts from punctures (shared by the search and the merge tree).
+
+    Parameters
+    ----------
+    levels : list of float
+        Opening limit of each set, increasing.
+    saddles : list of int
+        Puncture node of each set.
+    grasps : list of list of int
+        Immobilizing nodes contained in each set.
+    rectangles : list of set
+        Rectangles met by each set (for its extent).
+    """
+    out = []
+    last = len(levels) - 1
+    for k, (level, saddle) in enumerate(zip(levels, saddles)):
+        kind = "maximal" if k == last else ("initial" if k == 0 else "intermediate")
+        out.append(
+            {
+                "kind": kind,
+                "max_opening": float(level),
+                "puncture": node_grasp(space, saddle),
+                "grasps": [node_grasp(space, g) for g in grasps[k]],
+                "extent": caging_extent(space.polygon, rectangles[k], level),
+            }
+        )
+    return out
+
+
+def _trace(space: ContactSpace, closed, interp: Interpretation) -> list[dict[str, Any]]:
+    roles = ["explored"] * len(closed.nodes)
+    for i in interp.immobilizing:
+        roles[i] = "immobilizing"
+    for p in interp.punctures:
+        roles[p.saddle] = "puncture"
+    roles[0] = "start"
+    if interp.escape_index is not None:
+        roles[interp.escape_index] = "escape"
+    out = []
+    for node, d, role in zip(closed.nodes, closed.values, roles):
+        g = node_grasp(space, node)
+        out.append(
+            {
+                "finger1": g["finger1"]["point"],
+                "finger2": g["finger2"]["point"],
+                "s1": g["finger1"]["s"],
+                "s2": g["finger2"]["s"],
+                "opening": float(d),
+                "role": role,
+                "node_type": g["node_type"],
+            }
+        )
+    return out
+
+
+def cage2d(
+    poly: Polygon,
+    grasp: Mapping[str, Any],
+    *,
+    tunnels: bool = True,
+    trace: bool = True,
+    report: NormalizationReport | None = None,
+    space: ContactSpace | None = None,
+) -> CageResult:
+    """Caging sets of a polygon around a target grasp, by lazy best-first search.
+
+    Parameters
+    ----------
+    poly : Polygon
+        A normalised polygon.
+    grasp : mapping
+        ``{"finger1": {...}, "finger2": {...}}``; each finger one of
+        ``point``, ``s``, ``vertex``, ``edge`` (see :func:`place_grasp`).
+    tunnels : bool, optional
+        Use tunnel edges (turning them off gives wrong answers on objects with
+        handle-like features; it exists to show that).
+    trace : bool, optional
+        Include the closed list in the result.
+    report : NormalizationReport, optional
+        Echoed in the result's ``polygon`` field.
+    space : ContactSpace, optional
+        Reuse a contact space (and its cached rectangle minima).
+
+    Returns
+    -------
+    CageResult
+    """
+    t0 = time.perf_counter()
+    space = space or ContactSpace(poly)
+    graph = CagingGraph2D(space, tunnels=tunnels)
+    placement = place_grasp(space, grasp)
+    start = placement_grasp(space, placement)
+    node, path = squeeze(graph, placement)
+    squeezed = placement.node != node
+    notes = []
+    if report is not None and report.holes_ignored:
+        notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
+    poly_out = polygon_report(poly, report)
+    if space.is_escape(node) or not graph.is_immobilizing(node):
+        notes.append("squeezing from this placement lets the fingers meet: the object is not caged there")
+        return CageResult(
+            caged=False,
+            start=start,
+            squeezed=squeezed,
+            immobilizing_grasp=None,
+            escape_opening=None,
+            escape_point=node_grasp(space, node) if space.is_escape(node) else None,
+            caging_sets=[],
+            trace=[],
+            stats={"nodes_explored": len(path), "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
+                   "elapsed_s": time.perf_counter() - t0, "method": "search"},
+            polygon=poly_out,
+            notes=notes,
+        )
+    if squeezed:
+        notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
+
+    closed = best_first(graph, node)
+    interp = interpret(closed, graph, space.eps)
+    levels = [p.level for p in interp.punctures]
+    saddles = [closed.nodes[p.saddle] for p in interp.punctures]
+    grasps = [[closed.nodes[i] for i in interp.grasps_before(p.descent)] for p in interp.punctures]
+    rects: list[set[tuple[int, int]]] = []
+    for p in interp.punctures:
+        members = (closed.nodes[i] for i in range(p.descent) if closed.values[i] < p.level - space.eps)
+        rects.append({r for v in members for r in space.rectangles(v)
+                      if graph.value(space.rectangle_min(*r)) < p.level - space.eps})
+    sets = caging_sets_from(space, levels, saddles, grasps, rects)
+    escaped = interp.escape_index is not None
+    return CageResult(
+        caged=escaped and bool(sets),
+        start=start,
+        squeezed=squeezed,
+        immobilizing_grasp=node_grasp(space, node),
+        escape_opening=interp.escape_opening,
+        escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
+        caging_sets=sets,
+        trace=_trace(space, closed, interp) if trace else [],
+        stats={
+            "nodes_explored": len(closed.nodes),
+            "nodes_total": None,
+            "tunnel_edges": graph.tunnel_edges,
+            "elapsed_s": time.perf_counter() - t0,
+            "method": "search",
+        },
+        polygon=poly_out,
+        notes=notes,
+    )

@@ -1,0 +1,170 @@
+"""Contact space of two fingers on a polygon: nodes, rectangles, their minima.
+
+Contact space is the torus ``U = [0, L) x [0, L)`` of finger parameters
+``(s1, s2)``; rectangle ``R_ab`` holds finger 1 on edge ``a`` and finger 2 on
+edge ``b``. The nodes of the caging graph are
+
+* ``VV(i, j)``: finger 1 at vertex ``i``, finger 2 at vertex ``j``;
+* ``VE(i, j)``: finger 1 at vertex ``i``, finger 2 at the foot of the
+  perpendicular from vertex ``i`` on edge ``j`` (only when the foot lies
+  strictly inside the edge);
+* ``EV(i, j)``: finger 1 at the foot of vertex ``j`` on edge ``i``, finger 2
+  at vertex ``j``.
+
+A node is an ``int``: ``kind * n * n + i * n + j`` with kind 0, 1, 2 for VV,
+VE, EV. Everything here is O(1) per call so that a search can generate the
+graph lazily as it expands nodes.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..polygon import Polygon
+
+__all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES"]
+
+VV, VE, EV = 0, 1, 2
+KIND_NAMES = ("VV", "VE", "EV")
+
+
+class ContactSpace:
+    """Node and rectangle geometry of a polygon's two-finger contact space.
+
+    Parameters
+    ----------
+    polygon : Polygon
+        A normalised polygon.
+    """
+
+    def __init__(self, polygon: Polygon):
+        self.polygon = polygon
+        self.n = n = polygon.n
+        self.nn = n * n
+        self.eps = polygon.eps
+        self._vx = polygon.vertices[:, 0].tolist()
+        self._vy = polygon.vertices[:, 1].tolist()
+        self._tx = polygon.tangents[:, 0].tolist()
+        self._ty = polygon.tangents[:, 1].tolist()
+        self._len = polygon.edge_lengths.tolist()
+        self._arc = polygon.arc.tolist()
+        self._rect_min: dict[tuple[int, int], int] = {}
+        self._foot: dict[tuple[int, int], float | None] = {}
+
+    # -- encoding -------------------------------------------------------
+    def node(self, kind: int, i: int, j: int) -> int:
+        """Encode a node."""
+        return kind * self.nn + i * self.n + j
+
+    def decode(self, node: int) -> tuple[int, int, int]:
+        """``(kind, i, j)`` of a node."""
+        kind, rest = divmod(node, self.nn)
+        i, j = divmod(rest, self.n)
+        return kind, i, j
+
+    # -- feet -------------------------------------------------------------
+    def foot(self, vertex: int, edge: int) -> float | None:
+        """Position along ``edge`` of the foot of ``vertex``, if strictly inside.
+
+        Returns
+        -------
+        float or None
+            Distance from the edge's start, or None when the foot is not
+            farther than the length tolerance from both end points.
+        """
+        key = (vertex, edge)
+        if key in self._foot:
+            return self._foot[key]
+        t = (self._vx[vertex] - self._vx[edge]) * self._tx[edge] + (self._vy[vertex] - self._vy[edge]) * self._ty[edge]
+        out = t if self.eps < t < self._len[edge] - self.eps else None
+        self._foot[key] = out
+        return out
+
+    # -- geometry of a node ---------------------------------------------------
+    def points(self, node: int) -> tuple[float, float, float, float]:
+        """Finger positions ``(x1, y1, x2, y2)`` of a node."""
+        kind, i, j = self.decode(node)
+        if kind == VV:
+            return self._vx[i], self._vy[i], self._vx[j], self._vy[j]
+        if kind == VE:
+            t = self.foot(i, j)
+            return self._vx[i], self._vy[i], self._vx[j] + t * self._tx[j], self._vy[j] + t * self._ty[j]
+        t = self.foot(j, i)
+        return self._vx[i] + t * self._tx[i], self._vy[i] + t * self._ty[i], self._vx[j], self._vy[j]
+
+    def params(self, node: int) -> tuple[float, float]:
+        """Contact-space coordinates ``(s1, s2)`` of a node."""
+        kind, i, j = self.decode(node)
+        if kind == VV:
+            return self._arc[i], self._arc[j]
+        if kind == VE:
+            return self._arc[i], self._arc[j] + self.foot(i, j)
+        return self._arc[i] + self.foot(j, i), self._arc[j]
+
+    def value(self, node: int) -> float:
+        """Inter-finger distance ``d`` at a node."""
+        x1, y1, x2, y2 = self.points(node)
+        return math.hypot(x1 - x2, y1 - y2)
+
+    def is_escape(self, node: int) -> bool:
+        """Both fingers at the same vertex."""
+        kind, i, j = self.decode(node)
+        return kind == VV and i == j
+
+    # -- rectangles -----------------------------------------------------------
+    def rectangles(self, node: int) -> tuple[tuple[int, int], ...]:
+        """Rectangles ``(a, b)`` (finger 1 on edge a, finger 2 on edge b) holding the node."""
+        kind, i, j = self.decode(node)
+        n = self.n
+        if kind == VV:
+            ip, jp = (i - 1) % n, (j - 1) % n
+            return ((ip, jp), (ip, j), (i, jp), (i, j))
+        if kind == VE:
+            return (((i - 1) % n, j), (i, j))
+        return ((i, (j - 1) % n), (i, j))
+
+    def rectangle_nodes(self, a: int, b: int) -> list[int]:
+        """All nodes on the boundary of rectangle ``R_ab``: 4 corners and up to 4 feet."""
+        n, nn = self.n, self.nn
+        a1, b1 = (a + 1) % n, (b + 1) % n
+        out = [a * n + b, a1 * n + b, a * n + b1, a1 * n + b1]
+        if self.foot(a, b) is not None:
+            out.append(nn + a * n + b)
+        if self.foot(a1, b) is not None:
+            out.append(nn + a1 * n + b)
+        if self.foot(b, a) is not None:
+            out.append(2 * nn + a * n + b)
+        if self.foot(b1, a) is not None:
+            out.append(2 * nn + a * n + b1)
+        return out
+
+    def rectangle_min(self, a: int, b: int) -> int:
+        """The node of smallest ``d`` on ``R_ab`` (ties broken by node id).
+
+        ``d`` is convex on a rectangle and its minimum (the distance between
+        two segments) is attained at a corner or a foot, so it is a node.
+        """
+        key = (a, b)
+        m = self._rect_min.get(key)
+        if m is None:
+            m = min(self.rectangle_nodes(a, b), key=lambda v: (self.value(v), v))
+            self._rect_min[key] = m
+        return m
+
+    def is_local_min(self, node: int) -> bool:
+        """True when the node is the minimum (ties included) of every rectangle it lies on.
+
+        By convexity of ``d`` on each rectangle this is exactly a local minimum
+        of ``d`` on the torus.
+        """
+        d = self.value(node)
+        return all(self.value(self.rectangle_min(a, b)) >= d - self.eps for a, b in self.rectangles(node))
+
+    def finger_features(self, node: int) -> tuple[tuple[str, int], tuple[str, int]]:
+        """``(("vertex"|"edge", index), ...)`` for finger 1 and finger 2."""
+        kind, i, j = self.decode(node)
+        if kind == VV:
+            return ("vertex", i), ("vertex", j)
+        if kind == VE:
+            return ("vertex", i), ("edge", j)
+        return ("edge", i), ("vertex", j)

@@ -1,0 +1,112 @@
+"""Extent of a caging set in contact space, as intervals of each finger's ``s``.
+
+A caging set is the component of ``{d < sigma}`` holding the target grasp.
+It meets a rectangle ``R_ab`` exactly when the rectangle's minimum node lies
+in the component, and inside ``R_ab`` it is the convex set ``{d < sigma}``.
+Its projection on ``s1`` is therefore, per rectangle, the set of points of
+edge ``a`` closer than ``sigma`` to segment ``b``: the union of two discs
+around ``b``'s end points and a slab along ``b``, each an interval of ``s1``
+in closed form.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+import numpy as np
+
+from ..polygon import Polygon
+
+__all__ = ["caging_extent"]
+
+
+def _near_segment_interval(poly: Polygon, a: np.ndarray, b: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """Interval ``[lo, hi]`` (along edge ``a``) of points closer than sigma to edge ``b``.
+
+    Parameters
+    ----------
+    a, b : (k,) int
+        Edge pairs.
+
+    Returns
+    -------
+    lo, hi : (k,) float
+        Distances along edge ``a``; ``lo > hi`` means empty.
+    """
+    pa, ta, la = poly.vertices[a], poly.tangents[a], poly.edge_lengths[a]
+    pb, tb, lb = poly.vertices[b], poly.tangents[b], poly.edge_lengths[b]
+    lo = np.full(a.shape, np.inf)
+    hi = np.full(a.shape, -np.inf)
+
+    def merge(l: np.ndarray, h: np.ndarray) -> None:
+        ok = l < h
+        lo[ok] = np.minimum(lo[ok], l[ok])
+        hi[ok] = np.maximum(hi[ok], h[ok])
+
+    for q in (pb, pb + tb * lb[:, None]):
+        # |pa + u ta - q|^2 < sigma^2  <=>  u^2 + 2 u w.ta + |w|^2 - sigma^2 < 0, w = pa - q
+        w = pa - q
+        half_b = np.einsum("ij,ij->i", w, ta)
+        c = np.einsum("ij,ij->i", w, w) - sigma * sigma
+        disc = half_b * half_b - c
+        root = np.sqrt(np.maximum(disc, 0.0))
+        l, h = -half_b - root, -half_b + root
+        l[disc <= 0] = np.inf
+        merge(l, h)
+    # Slab: perpendicular distance below sigma and foot inside edge b, both linear in u.
+    w = pa - pb
+    cross0 = w[:, 0] * tb[:, 1] - w[:, 1] * tb[:, 0]
+    cross1 = ta[:, 0] * tb[:, 1] - ta[:, 1] * tb[:, 0]
+    dot0 = np.einsum("ij,ij->i", w, tb)
+    dot1 = np.einsum("ij,ij->i", ta, tb)
+    l, h = np.full(a.shape, -np.inf), np.full(a.shape, np.inf)
+    for c0, c1, low, high in ((cross0, cross1, -sigma, sigma), (dot0, dot1, 0.0, lb)):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u1 = (low - c0) / c1
+            u2 = (high - c0) / c1
+        flat = np.abs(c1) < poly.tol.angle
+        inside = (c0 > low) & (c0 < high)
+        l = np.where(flat, np.where(inside, l, np.inf), np.maximum(l, np.minimum(u1, u2)))
+        h = np.where(flat, h, np.minimum(h, np.maximum(u1, u2)))
+    merge(l, h)
+    return np.maximum(lo, 0.0), np.minimum(hi, la)
+
+
+def _union(starts: np.ndarray, ends: np.ndarray, eps: float) -> list[tuple[float, float]]:
+    ok = starts < ends
+    order = np.argsort(starts[ok])
+    out: list[list[float]] = []
+    for s, e in zip(starts[ok][order].tolist(), ends[ok][order].tolist()):
+        if out and s <= out[-1][1] + eps:
+            out[-1][1] = max(out[-1][1], e)
+        else:
+            out.append([s, e])
+    return [(a, b) for a, b in out]
+
+
+def caging_extent(poly: Polygon, rectangles: Iterable[tuple[int, int]], sigma: float) -> dict[str, list[tuple[float, float]]]:
+    """Intervals of ``s1`` and ``s2`` covered by ``{d < sigma}`` on the given rectangles.
+
+    Parameters
+    ----------
+    poly : Polygon
+    rectangles : iterable of (a, b)
+        Rectangles whose minimum node lies in the caging set.
+    sigma : float
+        The set's opening limit.
+
+    Returns
+    -------
+    dict
+        ``{"finger1": [(lo, hi), ...], "finger2": [...]}``, disjoint sorted
+        intervals within ``[0, L]``.
+    """
+    rect = np.array(sorted(set(rectangles)), dtype=np.int64).reshape(-1, 2)
+    if rect.size == 0:
+        return {"finger1": [], "finger2": []}
+    out = {}
+    for name, first, second in (("finger1", rect[:, 0], rect[:, 1]), ("finger2", rect[:, 1], rect[:, 0])):
+        lo, hi = _near_segment_interval(poly, first, second, sigma)
+        base = poly.arc[first]
+        out[name] = _union(base + lo, base + hi, poly.eps)
+    return out
