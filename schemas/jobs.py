@@ -1,0 +1,115 @@
+"""Jobs: requests of each built-in kind, job status, and job listings.
+
+A job request names its ``kind``; the union of all registered kinds is built
+by :mod:`service.kinds` (so kinds from other families plug in without editing
+this file). Each request refers to a registered object by ``object_id`` or
+carries the geometry inline in ``object``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from .cage2d import GraspSpec2D
+from .objects import ObjectCreate
+from .problem import Problem
+
+__all__ = [
+    "JobStatus",
+    "JobRequestBase",
+    "Cage2DOptions",
+    "Cage2DJobRequest",
+    "Grasps2DJobRequest",
+    "Job",
+    "JobList",
+]
+
+JobStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
+
+class JobRequestBase(BaseModel):
+    """Fields every job request has: the object, by id or inline."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    object_id: str | None = Field(default=None, description="Id of a registered object.")
+    object: ObjectCreate | None = Field(default=None, description="Inline geometry (registered on the way in).")
+
+    @model_validator(mode="after")
+    def _one_object(self) -> "JobRequestBase":
+        if (self.object_id is None) == (self.object is None):
+            raise ValueError("give exactly one of object_id or object")
+        return self
+
+
+class Cage2DOptions(BaseModel):
+    """How to answer a planar two-finger caging query."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    method: Literal["auto", "search", "merge_tree"] = Field(
+        default="auto",
+        description=(
+            "merge_tree: build the object's merge tree once (cached) and look the grasp up; "
+            "search: lazy best-first search with its closed-list trace; auto: merge_tree."
+        ),
+    )
+    tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
+
+
+class Cage2DJobRequest(JobRequestBase):
+    """Caging sets, punctures and escape opening around one two-finger grasp of a polygon."""
+
+    kind: Literal["cage2d"] = "cage2d"
+    grasp: GraspSpec2D
+    options: Cage2DOptions = Field(default_factory=Cage2DOptions)
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "cage2d",
+                    "object": {"type": "polygon", "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]]},
+                    "grasp": {"finger1": {"point": [1, 2]}, "finger2": {"point": [3, 2]}},
+                }
+            ]
+        },
+    )
+
+
+class Grasps2DJobRequest(JobRequestBase):
+    """All immobilizing grasps of a polygon with their escape openings (from its merge tree)."""
+
+    kind: Literal["grasps2d"] = "grasps2d"
+
+
+class Job(BaseModel):
+    """A job and, once finished, its result or problem."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    id: str = Field(description="Derived from the tenant, the canonical request and the solver version.")
+    kind: str = Field(examples=["cage2d"])
+    status: JobStatus
+    progress: float = Field(ge=0, le=1, description="Fraction done (0 queued, 1 finished).")
+    object_id: str
+    attempts: int = Field(ge=0, description="Times the job was handed to a worker.")
+    created_at: float
+    updated_at: float
+    request: dict[str, Any] = Field(description="The canonical request (geometry replaced by object_id).")
+    result: dict[str, Any] | None = Field(
+        default=None, description="On success: the kind's result (cage2d: Cage2DResult, grasps2d: Grasps2DResult)."
+    )
+    problem: Problem | None = Field(default=None, description="On failure or cancellation: why.")
+
+
+class JobList(BaseModel):
+    """One page of the tenant's jobs, newest first."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    items: list[Job]
+    next_cursor: str | None = Field(default=None, description="Pass as ?cursor= to get the next page.")

@@ -1,0 +1,63 @@
+"""Service-level failures, each with a stable ``code`` and an HTTP status.
+
+Solver errors (:class:`solver.errors.CagingError`) become 422 problems with
+their own code; these cover what the service itself refuses or cannot do.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["ServiceError", "NotFound", "LimitExceeded", "ServiceUnavailable", "Unauthorized", "RateLimited", "Conflict"]
+
+
+class ServiceError(Exception):
+    """Base class: an HTTP status, a stable code, a message and a location."""
+
+    status = 400
+    title = "Bad request"
+
+    def __init__(self, code: str, message: str, location: dict[str, Any] | None = None, headers: dict[str, str] | None = None):
+        super().__init__(message)
+        self.code = code
+        self.message = message
+        self.location = location
+        self.headers = headers or {}
+
+
+class NotFound(ServiceError):
+    status = 404
+    title = "Not found"
+
+
+class Conflict(ServiceError):
+    status = 409
+    title = "Conflict"
+
+
+class LimitExceeded(ServiceError):
+    """A size limit: 413 for the body, 422 for vertex/face counts."""
+
+    status = 422
+    title = "Limit exceeded"
+
+    def __init__(self, code: str, message: str, location: dict[str, Any] | None = None, status: int = 422):
+        super().__init__(code, message, location)
+        self.status = status
+
+
+class ServiceUnavailable(ServiceError):
+    """A backing service (database, cache, scheduler) is down: 503."""
+
+    status = 503
+    title = "Service unavailable"
+
+
+class Unauthorized(ServiceError):
+    status = 401
+    title = "Unauthorized"
+
+
+class RateLimited(ServiceError):
+    status = 429
+    title = "Too many requests"

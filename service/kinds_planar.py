@@ -1,0 +1,141 @@
+"""Job kinds of the planar two-finger solver: ``cage2d`` and ``grasps2d``.
+
+Both use the object's merge tree, built once per object and solver version
+and kept in the cache as ``.npz`` arrays, so the second question about the
+same polygon rebuilds nothing. ``cage2d`` with ``method="search"`` (or with
+tunnels off) runs the lazy best-first search instead, which also yields the
+closed-list trace.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from schemas.cage2d import Cage2DResult, Grasps2DResult
+from schemas.jobs import Cage2DJobRequest, Grasps2DJobRequest
+from solver import SOLVER_VERSION
+
+from .cache import dumps_arrays, key, loads_arrays
+from .kinds import JobKind, RunContext, register
+
+__all__ = ["merge_tree_key", "load_tree", "tree_for", "grasp_spec", "run_cage2d", "run_grasps2d"]
+
+
+def merge_tree_key(object_id: str) -> str:
+    """Cache key of an object's merge tree."""
+    return key("mergetree", SOLVER_VERSION, object_id)
+
+
+def _polygon(geometry: dict[str, Any]) -> Any:
+    from solver.polygon import normalize_polygon
+
+    poly, _ = normalize_polygon(geometry["vertices"])
+    return poly
+
+
+def load_tree(ctx: RunContext, poly: Any) -> Any | None:
+    """The cached merge tree of ``poly``, or None."""
+    from solver.planar import MergeTree
+
+    data = ctx.cache.get(merge_tree_key(ctx.object_id))
+    if data is None:
+        return None
+    return MergeTree.from_arrays(poly, loads_arrays(data))
+
+
+def tree_for(ctx: RunContext, poly: Any) -> Any:
+    """The object's merge tree: from the cache, or built and cached."""
+    from solver.planar import build_merge_tree
+
+    tree = load_tree(ctx, poly)
+    if tree is not None:
+        ctx.hit("merge_tree")
+        return tree
+    ctx.miss("merge_tree")
+    ctx.progress(0.1)
+    tree = build_merge_tree(poly)
+    ctx.cache.put(merge_tree_key(ctx.object_id), dumps_arrays(tree.to_arrays()))
+    ctx.progress(0.9)
+    return tree
+
+
+def grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
+    """The solver's grasp dict from a :class:`GraspSpec2D` dump (unset fields dropped)."""
+    out: dict[str, Any] = {}
+    for finger in ("finger1", "finger2"):
+        out[finger] = {k: v for k, v in grasp[finger].items() if v is not None}
+    if grasp.get("snap_tolerance") is not None:
+        out["snap_tolerance"] = grasp["snap_tolerance"]
+    return out
+
+
+def run_cage2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Caging sets around one grasp (see :class:`schemas.jobs.Cage2DJobRequest`)."""
+    from solver.planar import cage2d
+
+    poly = _polygon(geometry)
+    options = request.get("options") or {}
+    grasp = grasp_spec(request["grasp"])
+    if options.get("method") == "search" or not options.get("tunnels", True):
+        result = cage2d(poly, grasp, tunnels=bool(options.get("tunnels", True)))
+    else:
+        result = tree_for(ctx, poly).query(grasp)
+    return result.to_dict()
+
+
+def run_grasps2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """All immobilizing grasps with their escape openings."""
+    import time
+
+    t0 = time.perf_counter()
+    poly = _polygon(geometry)
+    tree = tree_for(ctx, poly)
+    grasps = tree.immobilizing_grasps()
+    return grasps_result(grasps, time.perf_counter() - t0, len(ctx.events.get("cache_hit", [])) > 0)
+
+
+def grasps_result(grasps: list[dict[str, Any]], elapsed: float, from_cache: bool) -> dict[str, Any]:
+    """Shape the merge tree's grasp list as a :class:`Grasps2DResult` dict."""
+    fields = set(Grasps2DResult.model_fields["grasps"].annotation.__args__[0].model_fields)
+    escapes = [g.get("escape_opening") for g in grasps]
+    return {
+        "grasps": [{k: v for k, v in g.items() if k in fields} for g in grasps],
+        "escape_openings": escapes,
+        "stats": {"nodes_explored": 0, "elapsed_s": elapsed, "method": "merge_tree"},
+    }
+
+
+def _render_cage2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from .render2d import render_cage2d
+
+    return render_cage2d(geometry["vertices"], result)
+
+
+def _render_grasps2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from .render2d import render_grasps2d
+
+    return render_grasps2d(geometry["vertices"], result)
+
+
+register(
+    JobKind(
+        name="cage2d",
+        request_model=Cage2DJobRequest,
+        result_model=Cage2DResult,
+        object_kind="polygon",
+        run=run_cage2d,
+        summary="Caging sets, punctures and escape opening around a two-finger grasp of a polygon.",
+        render=_render_cage2d,
+    )
+)
+register(
+    JobKind(
+        name="grasps2d",
+        request_model=Grasps2DJobRequest,
+        result_model=Grasps2DResult,
+        object_kind="polygon",
+        run=run_grasps2d,
+        summary="All immobilizing grasps of a polygon with their escape openings.",
+        render=_render_grasps2d,
+    )
+)
