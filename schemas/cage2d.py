@@ -68,6 +68,14 @@ class CriticalGrasp2D(Grasp2D):
     feasible: bool = Field(description="The contact normals oppose (a squeezing or stretching equilibrium).")
     squeezing: bool = Field(description="Each finger is blocked when moving toward the other.")
     immobilizing: bool = Field(description="A local minimum at which neither finger can move toward the other.")
+    escape_opening: float | None = Field(default=None, description="For an immobilizing grasp: its sigma_esc.")
+    punctures: list[float] = Field(
+        default_factory=list, description="For an immobilizing grasp: opening limits of its caging sets, initial to maximal."
+    )
+    plateau: list[Grasp2D] = Field(
+        default_factory=list,
+        description="Other end points of the same degenerate grasp (fingers on parallel edges): one grasp, reported once.",
+    )
 
 
 class Extent(_Model):

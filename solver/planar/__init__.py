@@ -8,10 +8,26 @@ graph       the lazy augmented caging graph
 grasp       target grasps: placement and squeeze
 cage        caging sets around one grasp (lazy search)
 extent      caging sets as intervals of s
+fields      d on the whole contact space, vectorised
+minima      local minima and immobilizing grasps
+mergetree   all grasps in one pass (join tree with tunnel edges)
+classify    minimum / saddle / maximum, feasibility
+listing     whole-polygon listings
 report      JSON-ready grasp and polygon descriptions
+cli         the grasps2d / cage2d / demo subcommands
 """
 
 from .cage import CageResult, cage2d
 from .contact import ContactSpace
+from .listing import critical_points, immobilizing_grasps
+from .mergetree import MergeTree, build_merge_tree
 
-__all__ = ["CageResult", "ContactSpace", "cage2d"]
+__all__ = [
+    "CageResult",
+    "ContactSpace",
+    "MergeTree",
+    "build_merge_tree",
+    "cage2d",
+    "critical_points",
+    "immobilizing_grasps",
+]

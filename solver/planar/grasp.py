@@ -193,7 +193,7 @@ def squeeze(graph: CagingGraph2D, placement: Placement) -> tuple[int, list[int]]
         if sp.is_local_min(node):
             if graph.is_immobilizing(node):
                 break
-            nxt = min(graph.tunnel_targets(node), key=lambda v: (graph.value(v), v), default=None)
+            nxt = graph.plateau_exit(node)
         else:
             nxt = min((sp.rectangle_min(a, b) for a, b in sp.rectangles(node)), key=lambda v: (graph.value(v), v))
         if nxt is None or nxt in seen:

@@ -1,0 +1,150 @@
+"""``caging grasps2d``, ``caging cage2d`` and ``caging demo``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from ..errors import GraspError
+from ..readers2d import read_polygon
+
+__all__ = ["register"]
+
+DEMO_FILE = Path(__file__).resolve().parents[2] / "examples" / "wrench.dxf"
+
+
+def _floats(text: str, count: int, what: str) -> list[float]:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {text!r}") from None
+    if len(vals) != count:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
+    return vals
+
+
+def _grasp_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    given = [name for name in ("grasp", "s", "features") if getattr(args, name) is not None]
+    if len(given) != 1:
+        raise GraspError("bad_grasp", "give exactly one of --grasp x1,y1,x2,y2, --s s1,s2 or --features")
+    if args.grasp is not None:
+        x1, y1, x2, y2 = _floats(args.grasp, 4, "--grasp")
+        spec: dict[str, Any] = {"finger1": {"point": (x1, y1)}, "finger2": {"point": (x2, y2)}}
+    elif args.s is not None:
+        s1, s2 = _floats(args.s, 2, "--s")
+        spec = {"finger1": {"s": s1}, "finger2": {"s": s2}}
+    else:
+        fingers = []
+        for part in args.features.split(","):
+            kind, _, idx = part.partition(":")
+            if kind not in ("vertex", "edge") or not idx.isdigit():
+                raise GraspError("bad_grasp", f"--features takes vertex:I or edge:J twice, got {part!r}")
+            fingers.append({kind: int(idx)})
+        if len(fingers) != 2:
+            raise GraspError("bad_grasp", "--features takes two features, e.g. vertex:3,edge:10")
+        spec = {"finger1": fingers[0], "finger2": fingers[1]}
+    if args.snap is not None:
+        spec["snap_tolerance"] = args.snap
+    return spec
+
+
+def _fmt_point(p: Any) -> str:
+    return f"({p[0]:.6g}, {p[1]:.6g})"
+
+
+def _print_cage(res: dict[str, Any]) -> None:
+    for note in res["notes"]:
+        print(f"note: {note}")
+    g = res["immobilizing_grasp"]
+    if not res["caged"] or g is None:
+        print("not caged: squeezing from this placement lets the fingers meet")
+        return
+    print(f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
+          f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}")
+    for c in res["caging_sets"]:
+        p = c["puncture"]
+        print(f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
+              f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
+              f"{len(c['grasps'])} immobilizing grasp(s)")
+    print(f"escape opening: {res['escape_opening']:.6g}")
+    st = res["stats"]
+    print(f"nodes explored: {st['nodes_explored']}, tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.2f} ms")
+
+
+def _cmd_cage2d(args: argparse.Namespace) -> int:
+    from .cage import cage2d
+
+    poly, report = read_polygon(args.file, part=args.part)
+    res = cage2d(poly, _grasp_from_args(args), report=report, trace=True).to_dict()
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        _print_cage(res)
+    return 0
+
+
+def _cmd_grasps2d(args: argparse.Namespace) -> int:
+    from .listing import critical_points, immobilizing_grasps
+    from .mergetree import build_merge_tree
+
+    poly, report = read_polygon(args.file, part=args.part)
+    tree = build_merge_tree(poly)
+    grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
+    if args.json:
+        print(json.dumps({"grasps": grasps, "stats": {"nodes_explored": 0, "nodes_total": tree.nodes_total,
+                                                      "tunnel_edges": 0, "elapsed_s": tree.elapsed_s,
+                                                      "method": "merge_tree"}}, indent=2))
+        return 0
+    print(f"{len(grasps)} {'critical points' if args.all_critical else 'immobilizing grasps'} "
+          f"(merge tree over {tree.nodes_total} nodes in {tree.elapsed_s:.3f} s)")
+    for g in grasps:
+        esc = g.get("escape_opening")
+        extra = f"  escape {esc:.6g}" if esc is not None else ""
+        print(f"{g['critical']:>8} {g['node_type']}  {_fmt_point(g['finger1']['point'])} "
+              f"{_fmt_point(g['finger2']['point'])}  opening {g['opening']:.6g}{extra}")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from .cage import cage2d
+    from .mergetree import build_merge_tree
+
+    poly, report = read_polygon(str(DEMO_FILE))
+    print(f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "
+          f"{report.holes_ignored} hole(s) ignored)")
+    tree = build_merge_tree(poly)
+    grasps = tree.immobilizing_grasps()
+    print(f"{len(grasps)} immobilizing grasps, merge tree over {tree.nodes_total} nodes in {tree.elapsed_s:.2f} s")
+    best = max((g for g in grasps if g["escape_opening"] is not None),
+               key=lambda g: g["escape_opening"] - g["opening"])
+    spec = {"finger1": {"s": best["finger1"]["s"]}, "finger2": {"s": best["finger2"]["s"]}}
+    print("the grasp with the widest margin before escape:")
+    _print_cage(cage2d(poly, spec, report=report).to_dict())
+    return 0
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="DXF/SVG outline, .json vertex list or GeoJSON, .wkt, or inline WKT/JSON")
+    p.add_argument("--part", type=int, default=None, help="which outline of a drawing with several (by decreasing area)")
+    p.add_argument("--json", action="store_true", help="print JSON (the API's result shape)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the planar subcommands to the ``caging`` parser."""
+    p = sub.add_parser("cage2d", help="caging sets of a polygon around a two-finger grasp")
+    _common(p)
+    p.add_argument("--grasp", help="finger points x1,y1,x2,y2 (snapped onto the boundary)")
+    p.add_argument("--s", help="arc-length parameters s1,s2")
+    p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
+    p.add_argument("--snap", type=float, default=None, help="largest snapping distance for --grasp (object units)")
+    p.set_defaults(handler=_cmd_cage2d)
+
+    p = sub.add_parser("grasps2d", help="all immobilizing grasps of a polygon, with escape openings")
+    _common(p)
+    p.add_argument("--all-critical", action="store_true", help="list every critical point (minima, saddles, maxima)")
+    p.set_defaults(handler=_cmd_grasps2d)
+
+    p = sub.add_parser("demo", help="solve the bundled wrench outline and print its cages")
+    p.set_defaults(handler=_cmd_demo, json=False)

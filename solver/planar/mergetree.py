@@ -1,0 +1,428 @@
+"""All grasps in one pass: the merge tree of ``d`` on contact space.
+
+Sublevel connectivity of the augmented caging graph is that of a simpler
+graph whose vertices are the n^2 rectangles (weight: the rectangle's minimum)
+and whose edges join rectangles sharing a side (weight: the side's minimum,
+attained at one of its nodes) plus the tunnel edges (weight: the opening at
+their start). Every rectangle is first merged with the neighbour across the
+side holding its minimum — this merge happens at the rectangle's own level,
+so it changes no sublevel set — which leaves one component per basin of a
+local minimum; Kruskal's algorithm over the remaining edges builds the join
+tree. A query walks from an immobilizing grasp's leaf to the join with the
+escape component: each join with a lower component is a puncture.
+
+Building is vectorised with numpy and scipy; the Python loop runs over the
+edges between basins only.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from ..polygon import NormalizationReport, Polygon
+from .cage import CageResult, caging_sets_from
+from .classify import feasibility
+from .contact import ContactSpace
+from .fields import distance_field
+from .graph import CagingGraph2D, retraction_targets
+from .grasp import place_grasp, squeeze
+from .minima import local_minima, split_minima
+from .report import node_grasp, placement_grasp, polygon_report
+
+__all__ = ["MergeTree", "build_merge_tree"]
+
+_ARRAY_FIELDS = (
+    "vertices", "labels", "rect", "leaf_min", "leaf_escape", "parent", "level", "saddle",
+    "left", "right", "leaf_lo", "leaf_hi", "leaf_pos", "immobilizing", "nodes_total",
+)
+
+
+@dataclass
+class _Tree:
+    """Join tree arrays; tree nodes ``0..K-1`` are the basins (leaves)."""
+
+    labels: np.ndarray  # (n*n,) int: basin of each rectangle
+    rect: np.ndarray  # (n*n,) float: rectangle minima
+    leaf_min: np.ndarray  # (K,) float
+    leaf_escape: np.ndarray  # (K,) bool
+    parent: np.ndarray  # (T,) int, -1 at the root
+    level: np.ndarray  # (T,) float, join level (leaf: its minimum)
+    saddle: np.ndarray  # (T,) int, saddle node of a join (-1 at leaves)
+    left: np.ndarray  # (T,) int children of joins (-1 at leaves)
+    right: np.ndarray
+    leaf_lo: np.ndarray  # (T,) int: leaves of the subtree are leaf_pos in [lo, hi)
+    leaf_hi: np.ndarray
+    leaf_pos: np.ndarray  # (K,) int: position of each basin in the leaf order
+    immobilizing: np.ndarray  # (g,) int node ids, sorted by leaf position
+    nodes_total: np.ndarray  # () int
+
+
+def _basins(n: int, rect_arg: np.ndarray) -> np.ndarray:
+    """Label rectangles by following each one's pointer to the neighbour across its minimum side."""
+    a, b = np.divmod(np.arange(n * n, dtype=np.int64), n)
+    code = rect_arg.ravel()
+    da = np.select([code == 0, code == 1], [-1, 1], 0)
+    db = np.select([code == 2, code == 3], [-1, 1], 0)
+    target = ((a + da) % n) * n + (b + db) % n
+    graph = coo_matrix((np.ones(n * n, dtype=np.int8), (np.arange(n * n), target)), shape=(n * n, n * n))
+    _, labels = connected_components(graph, directed=True, connection="weak")
+    return labels.astype(np.int64)
+
+
+def _cross_edges(space: ContactSpace, field, labels: np.ndarray, tunnel_src: np.ndarray, tunnel_dst: list[tuple[int, ...]]):
+    """Edges between different basins, reduced to the lightest per basin pair."""
+    n = field.n
+    k, b = np.divmod(np.arange(n * n, dtype=np.int64), n)
+    lows, highs, weights, saddles = [], [], [], []
+    # side1[k, b] joins rectangles (k-1, b) and (k, b); side2[a, k] joins (a, k-1) and (a, k).
+    for side, r1, r2, node_of in (
+        (field.side1, ((k - 1) % n) * n + b, k * n + b, field.side1_node),
+        (field.side2, k * n + (b - 1) % n, k * n + b, field.side2_node),
+    ):
+        l1, l2 = labels[r1], labels[r2]
+        cut = np.flatnonzero(l1 != l2)
+        lows.append(np.minimum(l1[cut], l2[cut]))
+        highs.append(np.maximum(l1[cut], l2[cut]))
+        weights.append(side.ravel()[cut])
+        saddles.append(node_of(k[cut], b[cut]))
+    src, dst = [], []
+    for s, targets in zip(tunnel_src.tolist(), tunnel_dst):
+        for t in targets:
+            src.append(s)
+            dst.append(t)
+    if src:
+        ls = np.array([labels[_rect_index(space, v)] for v in src], dtype=np.int64)
+        lt = np.array([labels[_rect_index(space, v)] for v in dst], dtype=np.int64)
+        keep = ls != lt
+        lows.append(np.minimum(ls, lt)[keep])
+        highs.append(np.maximum(ls, lt)[keep])
+        weights.append(np.array([space.value(v) for v in src])[keep])
+        saddles.append(np.array(src, dtype=np.int64)[keep])
+    lo, hi = np.concatenate(lows), np.concatenate(highs)
+    w, s = np.concatenate(weights), np.concatenate(saddles)
+    order = np.lexsort((s, w, hi, lo))
+    lo, hi, w, s = lo[order], hi[order], w[order], s[order]
+    first = np.ones(lo.size, dtype=bool)
+    first[1:] = (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])
+    lo, hi, w, s = lo[first], hi[first], w[first], s[first]
+    order = np.lexsort((s, w))
+    return lo[order], hi[order], w[order], s[order]
+
+
+def _rect_index(space: ContactSpace, node: int) -> int:
+    a, b = space.rectangles(node)[0]
+    return a * space.n + b
+
+
+def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
+    parent_uf = list(range(num_leaves))
+    top = list(range(num_leaves))
+
+    def find(x: int) -> int:
+        root = x
+        while parent_uf[root] != root:
+            root = parent_uf[root]
+        while parent_uf[x] != root:
+            parent_uf[x], x = root, parent_uf[x]
+        return root
+
+    level = leaf_min.tolist()
+    sub_min = leaf_min.tolist()
+    escape = leaf_escape.tolist()
+    saddle = [-1] * num_leaves
+    left = [-1] * num_leaves
+    right = [-1] * num_leaves
+    parent = [-1] * num_leaves
+    for a, b, weight, node in zip(lo.tolist(), hi.tolist(), w.tolist(), s.tolist()):
+        ra, rb = find(a), find(b)
+        if ra == rb:
+            continue
+        ta, tb = top[ra], top[rb]
+        j = len(level)
+        level.append(weight)
+        sub_min.append(min(sub_min[ta], sub_min[tb]))
+        escape.append(escape[ta] or escape[tb])
+        saddle.append(node)
+        left.append(ta)
+        right.append(tb)
+        parent.append(-1)
+        parent[ta] = parent[tb] = j
+        parent_uf[rb] = ra
+        top[ra] = j
+    return (np.array(parent), np.array(level), np.array(saddle), np.array(left), np.array(right),
+            np.array(sub_min), np.array(escape, dtype=bool))
+
+
+def _leaf_order(num_leaves: int, parent, left, right) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Leaf positions such that every subtree's leaves are contiguous."""
+    total = parent.size
+    lo = np.zeros(total, dtype=np.int64)
+    hi = np.zeros(total, dtype=np.int64)
+    pos = np.zeros(num_leaves, dtype=np.int64)
+    counter = 0
+    roots = np.flatnonzero(parent < 0).tolist()
+    for root in roots:
+        stack = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            if node < num_leaves:
+                pos[node] = counter
+                lo[node], hi[node] = counter, counter + 1
+                counter += 1
+            elif done:
+                lo[node] = min(lo[left[node]], lo[right[node]])
+                hi[node] = max(hi[left[node]], hi[right[node]])
+            else:
+                stack.append((node, True))
+                stack.append((right[node], False))
+                stack.append((left[node], False))
+    return lo, hi, pos
+
+
+class MergeTree:
+    """Join tree of ``d`` with tunnel edges: every immobilizing grasp's cages.
+
+    Build with :func:`build_merge_tree`; store with :meth:`to_arrays` and
+    :meth:`from_arrays` (plain arrays, for npz caches).
+    """
+
+    def __init__(self, poly: Polygon, tree: _Tree, elapsed_s: float = 0.0):
+        self.poly = poly
+        self.space = ContactSpace(poly)
+        self._t = tree
+        self.elapsed_s = elapsed_s
+        self._sub_min = None
+        self._escape = None
+        self._derive()
+
+    def _derive(self) -> None:
+        t = self._t
+        k = t.leaf_min.size
+        total = t.parent.size
+        sub_min = np.empty(total)
+        escape = np.zeros(total, dtype=bool)
+        sub_min[:k] = t.leaf_min
+        escape[:k] = t.leaf_escape
+        for j in range(k, total):
+            sub_min[j] = min(sub_min[t.left[j]], sub_min[t.right[j]])
+            escape[j] = escape[t.left[j]] or escape[t.right[j]]
+        self._sub_min, self._escape = sub_min, escape
+        self._set_immobilizing(t.immobilizing)
+
+    def _leaf_of(self, node: int) -> int:
+        return int(self._t.labels[_rect_index(self.space, node)])
+
+    def _set_immobilizing(self, nodes: np.ndarray) -> None:
+        """Store immobilizing nodes sorted by leaf position (contiguous per subtree)."""
+        t = self._t
+        nodes = np.asarray(nodes, dtype=np.int64)
+        pos = t.leaf_pos[[self._leaf_of(int(v)) for v in nodes]] if nodes.size else np.zeros(0, dtype=np.int64)
+        order = np.argsort(pos, kind="stable")
+        t.immobilizing = nodes[order]
+        self._imm_pos = pos[order]
+
+    def _keep_strict(self) -> None:
+        """Drop minima whose plateau reaches lower openings at their own level (see ``CagingGraph2D.is_immobilizing``)."""
+        eps = self.space.eps
+        keep = []
+        for v in self._t.immobilizing.tolist():
+            sets, _ = self._walk(v)
+            if not sets or sets[0][0] > self.space.value(v) + eps:
+                keep.append(v)
+        self._set_immobilizing(np.array(keep, dtype=np.int64))
+
+    @property
+    def nodes_total(self) -> int:
+        """Nodes of the whole caging graph."""
+        return int(self._t.nodes_total)
+
+    # -- storage ---------------------------------------------------------
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Plain arrays for an npz cache entry (no pickle needed)."""
+        out = {name: getattr(self._t, name) for name in _ARRAY_FIELDS if name != "vertices"}
+        out["vertices"] = self.poly.vertices
+        return out
+
+    @classmethod
+    def from_arrays(cls, poly: Polygon, arrays: Mapping[str, np.ndarray]) -> "MergeTree":
+        """Rebuild from :meth:`to_arrays` output; the polygon must be the same."""
+        if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
+            raise ValueError("cached merge tree belongs to another polygon")
+        fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
+        return cls(poly, _Tree(**fields))
+
+    # -- queries -------------------------------------------------------------
+    def _walk(self, node: int) -> tuple[list[tuple[float, int, int]], float | None]:
+        """Punctures ``(level, saddle node, subtree before the join)`` and the escape opening."""
+        t, eps = self._t, self.space.eps
+        cur = self._leaf_of(node)
+        d0 = self.space.value(node)
+        sets: list[tuple[float, int, int]] = []
+        if self._sub_min[cur] < d0 - eps:
+            # The node's own basin already goes lower: a puncture at its level.
+            sets.append((d0, node, cur))
+            if self._escape[cur]:
+                return sets, d0
+        while True:
+            j = int(t.parent[cur])
+            if j < 0:
+                return sets, None
+            other = int(t.right[j]) if int(t.left[j]) == cur else int(t.left[j])
+            level = float(t.level[j])
+            if self._sub_min[other] < level - eps and not (sets and level <= sets[-1][0] + eps):
+                sets.append((level, int(t.saddle[j]), cur))
+            if self._escape[other]:
+                return sets, (sets[-1][0] if sets else level)
+            cur = j
+
+    def _grasps_in(self, subtree: int) -> list[int]:
+        lo, hi = int(self._t.leaf_lo[subtree]), int(self._t.leaf_hi[subtree])
+        mask = (self._imm_pos >= lo) & (self._imm_pos < hi)
+        return [int(v) for v in self._t.immobilizing[mask]]
+
+    def _rects_in(self, subtree: int, level: float) -> set[tuple[int, int]]:
+        t = self._t
+        lo, hi = int(t.leaf_lo[subtree]), int(t.leaf_hi[subtree])
+        pos = t.leaf_pos[t.labels]
+        idx = np.flatnonzero((pos >= lo) & (pos < hi) & (t.rect < level - self.space.eps))
+        a, b = np.divmod(idx, self.space.n)
+        return set(zip(a.tolist(), b.tolist()))
+
+    def escape_opening(self, node: int) -> float | None:
+        """sigma_esc of an immobilizing grasp node."""
+        return self._walk(node)[1]
+
+    def query(self, grasp: Mapping[str, Any], report: NormalizationReport | None = None, extent: bool = True) -> CageResult:
+        """Caging sets around a grasp, read from the tree (same shape as ``cage2d``)."""
+        t0 = time.perf_counter()
+        space = self.space
+        graph = CagingGraph2D(space)
+        placement = place_grasp(space, grasp)
+        start = placement_grasp(space, placement)
+        node, path = squeeze(graph, placement)
+        squeezed = placement.node != node
+        stats = {"nodes_explored": 0, "nodes_total": self.nodes_total, "tunnel_edges": graph.tunnel_edges,
+                 "elapsed_s": 0.0, "method": "merge_tree"}
+        notes = []
+        if report is not None and report.holes_ignored:
+            notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
+        if space.is_escape(node) or not graph.is_immobilizing(node):
+            notes.append("squeezing from this placement lets the fingers meet: the object is not caged there")
+            stats["elapsed_s"] = time.perf_counter() - t0
+            return CageResult(False, start, squeezed, None, None,
+                              node_grasp(space, node) if space.is_escape(node) else None, [], [], stats,
+                              polygon_report(self.poly, report), notes)
+        if squeezed:
+            notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
+        sets, esc = self._walk(node)
+        levels = [s[0] for s in sets]
+        saddles = [s[1] for s in sets]
+        grasps = [self._grasps_in(s[2]) for s in sets]
+        rects = [self._rects_in(s[2], s[0]) if extent else set() for s in sets]
+        caging = caging_sets_from(space, levels, saddles, grasps, rects)
+        if not extent:
+            for c in caging:
+                c["extent"] = None
+        stats["elapsed_s"] = time.perf_counter() - t0
+        return CageResult(
+            caged=esc is not None and bool(caging), start=start, squeezed=squeezed,
+            immobilizing_grasp=node_grasp(space, node), escape_opening=esc, escape_point=None,
+            caging_sets=caging, trace=[], stats=stats, polygon=polygon_report(self.poly, report), notes=notes,
+        )
+
+    def immobilizing_nodes(self) -> np.ndarray:
+        """(g,) int: node ids of every immobilizing grasp (both finger orders)."""
+        return self._t.immobilizing.copy()
+
+    def node_of(self, grasp: Mapping[str, Any]) -> int:
+        """The node of a ``Grasp2D`` dict produced by this tree."""
+        placement = place_grasp(self.space, {"finger1": {"s": grasp["finger1"]["s"]}, "finger2": {"s": grasp["finger2"]["s"]}})
+        if placement.node is None:
+            raise ValueError("the grasp is not a node of the caging graph")
+        return placement.node
+
+    def _plateau_key(self, node: int) -> int:
+        """The tree node holding ``node`` once every join at its own level is made."""
+        t, eps = self._t, self.space.eps
+        cur, d0 = self._leaf_of(node), self.space.value(node)
+        while int(t.parent[cur]) >= 0 and float(t.level[t.parent[cur]]) <= d0 + eps:
+            cur = int(t.parent[cur])
+        return cur
+
+    def immobilizing_grasps(self) -> list[dict[str, Any]]:
+        """Every immobilizing grasp, once, with its puncture levels and escape opening.
+
+        A grasp and its finger-swapped twin are one grasp (the one with
+        ``s1 < s2`` is kept); tied minima joined at their own level (fingers
+        on parallel edges) are one degenerate grasp, reported with the other
+        end points in ``plateau``.
+
+        Returns
+        -------
+        list of dict
+            ``CriticalGrasp2D`` dicts sorted by opening.
+        """
+        sp, eps = self.space, self.space.eps
+        groups: dict[tuple[int, int], list[int]] = {}
+        for v in self._t.immobilizing.tolist():
+            s1, s2 = sp.params(v)
+            if s1 > s2:
+                continue
+            key = (self._plateau_key(v), int(round(sp.value(v) / max(eps, 1e-300))))
+            groups.setdefault(key, []).append(v)
+        out = []
+        for members in groups.values():
+            members.sort(key=lambda v: sp.params(v))
+            head = members[0]
+            sets, esc = self._walk(head)
+            g = node_grasp(sp, head)
+            feasible, squeezing = feasibility(sp, head)
+            g.update(critical="minimum", feasible=feasible, squeezing=squeezing, immobilizing=True,
+                     escape_opening=esc, punctures=[s[0] for s in sets],
+                     plateau=[node_grasp(sp, v) for v in members[1:]])
+            out.append(g)
+        out.sort(key=lambda g: (g["opening"], g["finger1"]["s"], g["finger2"]["s"]))
+        return out
+
+
+def build_merge_tree(poly: Polygon) -> MergeTree:
+    """Build the merge tree of a polygon's augmented caging graph.
+
+    Parameters
+    ----------
+    poly : Polygon
+
+    Returns
+    -------
+    MergeTree
+    """
+    t0 = time.perf_counter()
+    n = poly.n
+    space = ContactSpace(poly)
+    field = distance_field(poly)
+    labels = _basins(n, field.rect_arg)
+    minima = local_minima(field, poly.eps)
+    immobilizing, non_feasible = split_minima(space, minima)
+    tunnels = retraction_targets(space, non_feasible.tolist())
+    lo, hi, w, s = _cross_edges(space, field, labels, non_feasible, tunnels)
+    num_leaves = int(labels.max()) + 1
+    rect = field.rect.ravel()
+    leaf_min = np.full(num_leaves, np.inf)
+    np.minimum.at(leaf_min, labels, rect)
+    leaf_escape = np.zeros(num_leaves, dtype=bool)
+    leaf_escape[labels[rect <= poly.eps]] = True
+    parent, level, saddle, left, right, _, _ = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
+    leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
+    nodes_total = np.array(n * n + 2 * int(np.isfinite(field.ve).sum()))
+    tree = _Tree(labels, rect, leaf_min, leaf_escape, parent, level, saddle, left, right,
+                 leaf_lo, leaf_hi, leaf_pos, immobilizing, nodes_total)
+    merge_tree = MergeTree(poly, tree)
+    merge_tree._keep_strict()
+    merge_tree.elapsed_s = time.perf_counter() - t0
+    return merge_tree
