@@ -27,15 +27,23 @@ class Tolerance:
     snap : float
         Default distance, relative to ``scale``, within which a finger point
         given by a client is snapped onto the boundary; farther is refused.
+    ray : float
+        Ray hits closer to the ray's origin than ``ray * scale`` are the
+        origin's own surface (a retraction ray starts on the boundary).
     """
 
     rel: float = 1e-9
     angle: float = 1e-9
     snap: float = 1e-3
+    ray: float = 1e-7
 
     def length(self, scale: float) -> float:
         """Absolute length tolerance for an object of size ``scale``."""
         return self.rel * max(float(scale), 1e-300)
+
+    def ray_length(self, scale: float) -> float:
+        """Absolute distance below which a ray hit is the ray's own origin."""
+        return self.ray * max(float(scale), 1e-300)
 
     def snap_length(self, scale: float) -> float:
         """Absolute snapping distance for an object of size ``scale``."""
