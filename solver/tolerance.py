@@ -30,16 +30,27 @@ class Tolerance:
     ray : float
         Ray hits closer to the ray's origin than ``ray * scale`` are the
         origin's own surface (a retraction ray starts on the boundary).
+    mesh_rel, mesh_angle : float
+        ``rel`` and ``angle`` for triangle meshes. Mesh files (STL above
+        all) store float32 coordinates, about 1e-7 relative noise, so CAD
+        faces meant to be parallel or perpendicular are so only to ~1e-7;
+        predicates and tied openings on meshes use these coarser values.
     """
 
     rel: float = 1e-9
     angle: float = 1e-9
     snap: float = 1e-3
     ray: float = 1e-7
+    mesh_rel: float = 1e-7
+    mesh_angle: float = 1e-6
 
     def length(self, scale: float) -> float:
         """Absolute length tolerance for an object of size ``scale``."""
         return self.rel * max(float(scale), 1e-300)
+
+    def mesh_length(self, scale: float) -> float:
+        """Absolute length tolerance on a mesh of size ``scale``."""
+        return self.mesh_rel * max(float(scale), 1e-300)
 
     def ray_length(self, scale: float) -> float:
         """Absolute distance below which a ray hit is the ray's own origin."""
