@@ -35,6 +35,10 @@ class Tolerance:
         all) store float32 coordinates, about 1e-7 relative noise, so CAD
         faces meant to be parallel or perpendicular are so only to ~1e-7;
         predicates and tied openings on meshes use these coarser values.
+    active : float
+        At a numerically optimised placement (the robust three-finger
+        diagnostics), a constraint within ``active * scale`` of the optimum
+        counts as active when naming the equilibrium grasp.
     """
 
     rel: float = 1e-9
@@ -43,6 +47,7 @@ class Tolerance:
     ray: float = 1e-7
     mesh_rel: float = 1e-7
     mesh_angle: float = 1e-6
+    active: float = 1e-6
 
     def length(self, scale: float) -> float:
         """Absolute length tolerance for an object of size ``scale``."""
