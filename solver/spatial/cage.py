@@ -1,0 +1,190 @@
+"""Caging sets of a mesh around one grasp: the lazy search of Algorithm 2.1 in 4D.
+
+The search and the reading of its closed list are the dimension-free ones of
+:mod:`solver.search`; this module only supplies the graph and turns the
+closed list into the ``Cage3DResult`` shape.
+
+Examples
+--------
+A cube with a slot through it: two fingers on the slot's walls are caged
+until the opening lets one of them around the slot's end.
+
+>>> import trimesh
+>>> from solver.spatial.mesh import load_mesh
+>>> body = trimesh.creation.box((4.0, 2.0, 2.0)).difference(trimesh.creation.box((3.0, 0.5, 3.0)))
+>>> mesh, _ = load_mesh(body)
+>>> res = cage3d(mesh, {"finger1": {"point": (0, 0.25, 0)}, "finger2": {"point": (0, -0.25, 0)}})
+>>> res.caged, round(res.immobilizing_grasp["opening"], 6)
+(False, 0.5)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import trimesh
+
+from ..search import Interpretation, best_first, interpret
+from .contact import ContactSpace3D
+from .graph import CagingGraph3D
+from .grasp import place_grasp, squeeze
+from .report import node_grasp, placement_grasp
+
+__all__ = ["Cage3DResult", "cage3d"]
+
+
+@dataclass
+class Cage3DResult:
+    """Answer of a caging query; :meth:`to_dict` has the ``schemas.cage3d.Cage3DResult`` shape."""
+
+    caged: bool
+    start: dict[str, Any]
+    squeezed: bool
+    immobilizing_grasp: dict[str, Any] | None
+    escape_opening: float | None
+    escape_point: dict[str, Any] | None
+    caging_sets: list[dict[str, Any]]
+    trace: list[dict[str, Any]]
+    stats: dict[str, Any]
+    mesh: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready result."""
+        return {
+            "caged": self.caged,
+            "start": self.start,
+            "squeezed": self.squeezed,
+            "immobilizing_grasp": self.immobilizing_grasp,
+            "escape_opening": self.escape_opening,
+            "escape_point": self.escape_point,
+            "caging_sets": self.caging_sets,
+            "trace": self.trace,
+            "stats": self.stats,
+            "mesh": self.mesh,
+            "notes": self.notes,
+        }
+
+
+def _classified(graph: CagingGraph3D, node: int) -> dict[str, Any]:
+    g = node_grasp(graph.space, node)
+    c = graph.classify(node)
+    g["critical"] = {"type": c["type"], "m1": c["m1"], "m2": c["m2"]}
+    return g
+
+
+def _trace(graph: CagingGraph3D, closed, interp: Interpretation) -> list[dict[str, Any]]:
+    roles = ["explored"] * len(closed.nodes)
+    for i in interp.immobilizing:
+        roles[i] = "immobilizing"
+    for p in interp.punctures:
+        roles[p.saddle] = "puncture"
+    roles[0] = "start"
+    if interp.escape_index is not None:
+        roles[interp.escape_index] = "escape"
+    sp = graph.space
+    out = []
+    for node, d, role in zip(closed.nodes, closed.values, roles):
+        p1, p2 = sp.points(node)
+        out.append({"finger1": tuple(map(float, p1)), "finger2": tuple(map(float, p2)), "opening": float(d),
+                    "role": role, "node_type": sp.node_type(node)})
+    return out
+
+
+def cage3d(
+    mesh: trimesh.Trimesh,
+    grasp: Mapping[str, Any],
+    *,
+    tunnels: bool = True,
+    trace: bool = True,
+    space: ContactSpace3D | None = None,
+    max_nodes: int | None = None,
+    mesh_report: dict[str, Any] | None = None,
+) -> Cage3DResult:
+    """Caging sets of a mesh around a target grasp, by lazy best-first search.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        Accepted by :func:`solver.spatial.mesh.load_mesh`.
+    grasp : mapping
+        ``{"finger1": spec, "finger2": spec}``; each spec one of ``point``,
+        ``vertex``, ``edge`` (+ ``t``), ``face`` (+ ``barycentric``); optional
+        ``snap_tolerance``.
+    tunnels : bool, optional
+        Tunnel edges at local minima (off only to show they are needed).
+    trace : bool, optional
+        Include the closed list.
+    space : ContactSpace3D, optional
+        Reuse cached polychoron minima across queries on one mesh.
+    max_nodes : int, optional
+        Stop after closing this many nodes (then ``escape_opening`` is None
+        and a note says so).
+    mesh_report : dict, optional
+        Echoed as the result's ``mesh``.
+
+    Returns
+    -------
+    Cage3DResult
+    """
+    t0 = time.perf_counter()
+    space = space or ContactSpace3D(mesh)
+    graph = CagingGraph3D(space, tunnels=tunnels)
+    placement = place_grasp(space, grasp)
+    start = placement_grasp(space, placement)
+    node, path = squeeze(graph, placement)
+    squeezed = len(path) > 1 or abs(space.value(node) - start["opening"]) > space.eps
+    notes: list[str] = []
+
+    def stats(explored: int) -> dict[str, Any]:
+        return {"nodes_explored": explored, "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
+                "polychora_evaluated": space.polychora_evaluated, "elapsed_s": time.perf_counter() - t0,
+                "method": "search"}
+
+    if space.is_escape(node) or not graph.is_immobilizing(node):
+        notes.append("squeezing from this placement lets the fingers meet or slide apart: "
+                     "the object is not caged there")
+        return Cage3DResult(False, start, squeezed, None, None,
+                            node_grasp(space, node) if space.is_escape(node) else None, [], [],
+                            stats(len(path)), mesh_report, notes)
+    if squeezed:
+        notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
+    closed = best_first(graph, node, max_nodes=max_nodes)
+    interp = interpret(closed, graph, space.eps)
+    d0 = space.value(node)
+    sets = []
+    last = len(interp.punctures) - 1
+    for k, p in enumerate(interp.punctures):
+        if p.level <= d0 + space.eps:
+            continue
+        sets.append({
+            "kind": "maximal" if k == last else ("initial" if not sets else "intermediate"),
+            "max_opening": float(p.level),
+            "puncture": _classified(graph, closed.nodes[p.saddle]),
+            "grasps": [_classified(graph, closed.nodes[i]) for i in interp.grasps_before(p.descent)],
+        })
+    if len(sets) == 1:
+        sets[0]["kind"] = "maximal"
+    if sets and len(sets) > 1:
+        sets[0]["kind"] = "initial"
+    escaped = interp.escape_index is not None
+    if not escaped:
+        notes.append(f"the search stopped after {len(closed.nodes)} nodes without reaching an escape")
+    caged = escaped and bool(sets)
+    if escaped and not sets:
+        notes.append("the escape opening equals the grasp's own opening: no squeezing cage holds here")
+    return Cage3DResult(
+        caged=caged,
+        start=start,
+        squeezed=squeezed,
+        immobilizing_grasp=_classified(graph, node),
+        escape_opening=interp.escape_opening if escaped else None,
+        escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
+        caging_sets=sets,
+        trace=_trace(graph, closed, interp) if trace else [],
+        stats=stats(len(closed.nodes)),
+        mesh=mesh_report,
+        notes=notes,
+    )

@@ -1,0 +1,98 @@
+"""Synthetic meshes for checks and benchmarks: spools and dimpled slabs.
+
+* :func:`spool` — a prism of a polygon between two large flanges
+  (DESIGN.md section 4): between the flanges every 3D path projects to a 2D
+  path around the polygon with no larger opening, so a grasp in the groove
+  has the polygon's 2D escape opening.
+* :func:`dimpled_slab` — a slab with two opposing conical dimples, the
+  hand-derived closed-form case (see the tests).
+* :func:`bumpy_sphere` — a large, finely triangulated closed mesh.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+import trimesh
+
+__all__ = ["spool", "dimpled_slab", "bumpy_sphere"]
+
+
+def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
+          thickness: float | None = None) -> trimesh.Trimesh:
+    """A prism of ``polygon`` over ``[0, height]`` between two square flanges.
+
+    Parameters
+    ----------
+    polygon : (n, 2) float
+        Simple polygon, any orientation.
+    height : float
+        Groove height.
+    flange : float, optional
+        Half side of the square flanges (default: 3 x the polygon's extent).
+    thickness : float, optional
+        Flange thickness (default: 2 x the polygon's extent).
+
+    Returns
+    -------
+    trimesh.Trimesh
+        Watertight, built with manifold3d booleans.
+    """
+    poly = shapely.Polygon(np.asarray(polygon, dtype=float))
+    poly = shapely.orient_polygons(poly)
+    minx, miny, maxx, maxy = poly.bounds
+    extent = max(maxx - minx, maxy - miny)
+    cx, cy = 0.5 * (minx + maxx), 0.5 * (miny + maxy)
+    R = 3.0 * extent if flange is None else flange
+    T = 2.0 * extent if thickness is None else thickness
+    prism = trimesh.creation.extrude_polygon(poly, height)
+    low = trimesh.creation.box((2 * R, 2 * R, T))
+    low.apply_translation((cx, cy, -T / 2))
+    high = low.copy()
+    high.apply_translation((0, 0, height + T))
+    return trimesh.boolean.union([low, prism, high], engine="manifold")
+
+
+def dimpled_slab(size: float, thickness: float, depth: float, radius: float, segments: int = 8) -> trimesh.Trimesh:
+    """A square slab with a conical dimple in the middle of each face.
+
+    Parameters
+    ----------
+    size : float
+        Side of the square slab (centred on the origin, faces at ``z = +- thickness / 2``).
+    thickness : float
+    depth : float
+        Depth of each cone (apex at ``z = +- (thickness / 2 - depth)``).
+    radius : float
+        Radius of the cones' rims (a regular ``segments``-gon).
+
+    Returns
+    -------
+    trimesh.Trimesh
+    """
+    slab = trimesh.creation.box((size, size, thickness))
+    cone = trimesh.creation.cone(radius, depth * 2.0, sections=segments)
+    top = cone.copy()
+    top.apply_transform(trimesh.transformations.rotation_matrix(np.pi, (1, 0, 0)))
+    top.apply_translation((0, 0, thickness / 2 + depth))
+    bottom = cone.copy()
+    bottom.apply_translation((0, 0, -thickness / 2 - depth))
+    return trimesh.boolean.difference([slab, top, bottom], engine="manifold")
+
+
+def bumpy_sphere(subdivisions: int = 6, bumps: int = 7, amplitude: float = 0.15, seed: int = 0) -> trimesh.Trimesh:
+    """An icosphere with radial bumps: ``20 * 4**subdivisions`` faces, non-convex.
+
+    Parameters
+    ----------
+    subdivisions : int
+        6 gives 81,920 faces, 5 gives 20,480.
+    """
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    rng = np.random.default_rng(seed)
+    centres = rng.normal(size=(bumps, 3))
+    centres /= np.linalg.norm(centres, axis=1, keepdims=True)
+    v = sphere.vertices
+    r = 1.0 + amplitude * np.exp(-((v @ centres.T - 1.0) ** 2) * 40.0).sum(axis=1)
+    r -= 0.5 * amplitude * np.exp(-((v @ -centres.T - 1.0) ** 2) * 40.0).sum(axis=1)
+    return trimesh.Trimesh(v * r[:, None], sphere.faces, process=False)
