@@ -18,11 +18,13 @@ __all__ = ["main", "build_parser"]
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every family's subcommands."""
+    from service import cli as service_cli  # light: the service itself loads only when `serve` runs
+
     from .planar import cli as planar_cli
 
     parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for register in (planar_cli.register,):
+    for register in (planar_cli.register, service_cli.register):
         register(sub)
     return parser
 
