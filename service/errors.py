@@ -14,15 +14,24 @@ __all__ = ["ServiceError", "NotFound", "LimitExceeded", "ServiceUnavailable", "U
 class ServiceError(Exception):
     """Base class: an HTTP status, a stable code, a message and a location."""
 
-    status = 400
-    title = "Bad request"
+    status = 422
+    title = "Unprocessable content"
 
-    def __init__(self, code: str, message: str, location: dict[str, Any] | None = None, headers: dict[str, str] | None = None):
+    def __init__(
+        self,
+        code: str,
+        message: str,
+        location: dict[str, Any] | None = None,
+        headers: dict[str, str] | None = None,
+        status: int | None = None,
+    ):
         super().__init__(message)
         self.code = code
         self.message = message
         self.location = location
         self.headers = headers or {}
+        if status is not None:
+            self.status = status
 
 
 class NotFound(ServiceError):
@@ -41,9 +50,6 @@ class LimitExceeded(ServiceError):
     status = 422
     title = "Limit exceeded"
 
-    def __init__(self, code: str, message: str, location: dict[str, Any] | None = None, status: int = 422):
-        super().__init__(code, message, location)
-        self.status = status
 
 
 class ServiceUnavailable(ServiceError):

@@ -9,6 +9,7 @@ closed-list trace.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from schemas.cage2d import Cage2DResult, Grasps2DResult
@@ -16,6 +17,7 @@ from schemas.jobs import Cage2DJobRequest, Grasps2DJobRequest
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
+from .errors import ServiceUnavailable
 from .kinds import JobKind, RunContext, register
 
 __all__ = ["merge_tree_key", "load_tree", "tree_for", "grasp_spec", "run_cage2d", "run_grasps2d"]
@@ -37,7 +39,10 @@ def load_tree(ctx: RunContext, poly: Any) -> Any | None:
     """The cached merge tree of ``poly``, or None."""
     from solver.planar import MergeTree
 
-    data = ctx.cache.get(merge_tree_key(ctx.object_id))
+    try:
+        data = ctx.cache.get(merge_tree_key(ctx.object_id))
+    except ServiceUnavailable:
+        return None  # a cache outage costs a rebuild, not the job
     if data is None:
         return None
     return MergeTree.from_arrays(poly, loads_arrays(data))
@@ -54,7 +59,10 @@ def tree_for(ctx: RunContext, poly: Any) -> Any:
     ctx.miss("merge_tree")
     ctx.progress(0.1)
     tree = build_merge_tree(poly)
-    ctx.cache.put(merge_tree_key(ctx.object_id), dumps_arrays(tree.to_arrays()))
+    try:
+        ctx.cache.put(merge_tree_key(ctx.object_id), dumps_arrays(tree.to_arrays()))
+    except ServiceUnavailable:
+        ctx.events.setdefault("cache_error", []).append("merge_tree")
     ctx.progress(0.9)
     return tree
 
@@ -85,23 +93,18 @@ def run_cage2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
 
 def run_grasps2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """All immobilizing grasps with their escape openings."""
-    import time
-
     t0 = time.perf_counter()
-    poly = _polygon(geometry)
-    tree = tree_for(ctx, poly)
+    tree = tree_for(ctx, _polygon(geometry))
+    return grasps_result(tree, time.perf_counter() - t0)
+
+
+def grasps_result(tree: Any, elapsed_s: float) -> dict[str, Any]:
+    """A :class:`Grasps2DResult` dict from a merge tree."""
     grasps = tree.immobilizing_grasps()
-    return grasps_result(grasps, time.perf_counter() - t0, len(ctx.events.get("cache_hit", [])) > 0)
-
-
-def grasps_result(grasps: list[dict[str, Any]], elapsed: float, from_cache: bool) -> dict[str, Any]:
-    """Shape the merge tree's grasp list as a :class:`Grasps2DResult` dict."""
-    fields = set(Grasps2DResult.model_fields["grasps"].annotation.__args__[0].model_fields)
-    escapes = [g.get("escape_opening") for g in grasps]
     return {
-        "grasps": [{k: v for k, v in g.items() if k in fields} for g in grasps],
-        "escape_openings": escapes,
-        "stats": {"nodes_explored": 0, "elapsed_s": elapsed, "method": "merge_tree"},
+        "grasps": grasps,
+        "escape_openings": [g.get("escape_opening") for g in grasps],
+        "stats": {"nodes_explored": 0, "nodes_total": tree.nodes_total, "elapsed_s": elapsed_s, "method": "merge_tree"},
     }
 
 

@@ -1,0 +1,80 @@
+"""Answers straight from a cached merge tree, in the API process.
+
+A merge tree already in the cache answers a ``cage2d`` query or the grasp
+listing in milliseconds, so the synchronous endpoints use it directly instead
+of a job round trip. Trees are kept in a small in-process LRU on top of the
+shared cache; each lookup counts as a cache hit or miss (``where="api"``).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+from typing import Any
+
+from .cache import loads_arrays
+from .kinds_planar import grasp_spec, grasps_result, merge_tree_key
+from .metrics import Metrics
+
+__all__ = ["TreeAnswers"]
+
+
+class TreeAnswers:
+    """Merge-tree lookups for polygons whose tree is cached.
+
+    Parameters
+    ----------
+    cache : Cache
+    metrics : Metrics
+    capacity : int
+        Trees kept in memory.
+    """
+
+    def __init__(self, cache: Any, metrics: Metrics, capacity: int):
+        self.cache = cache
+        self.metrics = metrics
+        self.capacity = max(1, capacity)
+        self._trees: OrderedDict[str, Any] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def tree(self, object_id: str, geometry: dict[str, Any]) -> Any | None:
+        """The object's merge tree if cached (memory, then the shared cache), else None."""
+        with self._lock:
+            tree = self._trees.get(object_id)
+            if tree is not None:
+                self._trees.move_to_end(object_id)
+        if tree is None:
+            data = self.cache.get(merge_tree_key(object_id))
+            if data is None:
+                self.metrics.cache.labels(what="merge_tree", result="miss", where="api").inc()
+                return None
+            from solver.planar import MergeTree
+            from solver.polygon import normalize_polygon
+
+            poly, _ = normalize_polygon(geometry["vertices"])
+            tree = MergeTree.from_arrays(poly, loads_arrays(data))
+            with self._lock:
+                self._trees[object_id] = tree
+                while len(self._trees) > self.capacity:
+                    self._trees.popitem(last=False)
+        self.metrics.cache.labels(what="merge_tree", result="hit", where="api").inc()
+        return tree
+
+    def cage2d(self, object_id: str, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any] | None:
+        """The cage2d result from the cached tree, or None when it is not cached or not applicable."""
+        options = request.get("options") or {}
+        if options.get("method") == "search" or not options.get("tunnels", True):
+            return None
+        tree = self.tree(object_id, geometry)
+        if tree is None:
+            return None
+        return tree.query(grasp_spec(request["grasp"])).to_dict()
+
+    def grasps(self, object_id: str, geometry: dict[str, Any]) -> dict[str, Any] | None:
+        """The grasp listing from the cached tree, or None."""
+        t0 = time.perf_counter()
+        tree = self.tree(object_id, geometry)
+        if tree is None:
+            return None
+        return grasps_result(tree, time.perf_counter() - t0)

@@ -1,0 +1,280 @@
+"""The job engine: Dask distributed behind a durable job store.
+
+Dask is not a durable queue, so the store owns job state and the engine only
+moves jobs along: :meth:`JobEngine.submit` hands a queued job to Dask,
+worker events mark it running and report progress, and the future's outcome
+is written back. Embedded mode starts a ``LocalCluster`` of worker processes;
+scaled out, the same code connects to ``CAGING_SCHEDULER_ADDRESS``.
+
+Durability rules
+----------------
+* On start, every queued or running job in the store is resubmitted (jobs are
+  deterministic and keyed by content, so a duplicate run is harmless).
+* While running, the engine touches its in-flight jobs every
+  :data:`HEARTBEAT_S`; a job left unfinished by a replica that went away (not
+  touched for ``3 * HEARTBEAT_S``) is resubmitted by the watchdog.
+* A job whose worker dies (``KilledWorker``, lost future) is retried until
+  ``job_max_attempts`` crashes, then fails with code ``worker_lost``. In the
+  embedded cluster Dask's own ``allowed-failures`` is 0 so that every crash is
+  counted here; a separate scheduler keeps its own retries on top.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import time
+from typing import Any
+
+from anyio import to_thread
+
+from solver import SOLVER_VERSION
+
+from .errors import ServiceUnavailable
+from .metrics import Metrics
+from .settings import Settings
+from .store import FINISHED, UNFINISHED, Store
+from .tasks import TOPIC, cancel_key, run_job
+
+__all__ = ["JobEngine", "HEARTBEAT_S"]
+
+HEARTBEAT_S = 5.0
+log = logging.getLogger("caging.engine")
+
+
+class JobEngine:
+    """Submits jobs to Dask and records what happens to them.
+
+    Parameters
+    ----------
+    settings : Settings
+    store : Store
+    cache : Cache
+        Where the cancel markers go (the workers read the same cache).
+    metrics : Metrics
+    """
+
+    def __init__(self, settings: Settings, store: Store, cache: Any, metrics: Metrics):
+        self.settings = settings
+        self.store = store
+        self.cache = cache
+        self.metrics = metrics
+        self.cluster: Any = None
+        self.client: Any = None
+        self._futures: dict[str, Any] = {}
+        self._attempt: dict[str, int] = {}
+        self._waiters: dict[str, asyncio.Event] = {}
+        self._tasks: set[asyncio.Task[Any]] = set()
+        self._watchdog: asyncio.Task[Any] | None = None
+
+    # lifecycle ---------------------------------------------------------------
+    async def start(self) -> None:
+        """Connect to (or start) the Dask cluster and resubmit unfinished jobs."""
+        import dask
+        from distributed import Client, LocalCluster
+
+        if self.settings.scheduler_address:
+            self.client = await Client(self.settings.scheduler_address, asynchronous=True, timeout="10s")
+        else:
+            with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+                self.cluster = await LocalCluster(
+                    n_workers=self.settings.workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    memory_limit=self.settings.worker_memory_limit,
+                    dashboard_address=None,
+                    asynchronous=True,
+                    silence_logs=logging.WARNING,
+                )
+            self.client = await Client(self.cluster, asynchronous=True)
+        self.client.subscribe_topic(TOPIC, self._on_event)
+        await self.recover()
+        self._watchdog = asyncio.create_task(self._watch())
+
+    async def close(self) -> None:
+        if self._watchdog is not None:
+            self._watchdog.cancel()
+        for t in list(self._tasks):
+            t.cancel()
+        if self.client is not None:
+            await self.client.close()
+        if self.cluster is not None:
+            await self.cluster.close()
+
+    def ready(self) -> None:
+        """Raise :class:`ServiceUnavailable` unless the scheduler is connected."""
+        if self.client is None or self.client.status != "running":
+            raise ServiceUnavailable("scheduler_unavailable", "the Dask scheduler is not connected")
+
+    async def recover(self) -> int:
+        """Resubmit every unfinished job of the store; returns how many."""
+        jobs = await to_thread.run_sync(self.store.unfinished_jobs)
+        for job in jobs:
+            if job["id"] not in self._futures:
+                log.info("resubmitting unfinished job", extra={"job_id": job["id"], "status": job["status"]})
+                await self.submit(job)
+        return len(jobs)
+
+    # submission --------------------------------------------------------------
+    def payload(self, job: dict[str, Any], geometry: dict[str, Any], attempt: int) -> dict[str, Any]:
+        """The plain dict a worker needs to run one attempt of ``job``."""
+        return {
+            "job_id": job["id"],
+            "attempt": attempt,
+            "kind": job["kind"],
+            "object_id": job["object_id"],
+            "geometry": geometry,
+            "request": job["request"],
+            "cache_url": self.settings.cache_url,
+            "timeout_s": self.settings.job_timeout_s,
+            "memory_mb": self.settings.job_memory_mb,
+            "solver_version": SOLVER_VERSION,
+        }
+
+    async def submit(self, job: dict[str, Any]) -> None:
+        """Hand a queued job (a store record) to Dask."""
+        obj = await to_thread.run_sync(self.store.get_object, job["tenant"], job["object_id"])
+        if obj is None:
+            await self._finish(job["id"], job["kind"], "failed", problem={"code": "object_missing", "detail": "the job's object is gone"})
+            return
+        attempt = await to_thread.run_sync(self.store.bump, job["id"], "attempts")
+        payload = self.payload(job, obj["geometry"], attempt)
+        future = self.client.submit(run_job, payload, key=f"caging-{job['id']}-{attempt}", pure=False, retries=0)
+        self._futures[job["id"]] = future
+        self._attempt[job["id"]] = attempt
+        self.metrics.jobs_submitted.labels(kind=job["kind"]).inc()
+        task = asyncio.create_task(self._track(job["id"], job["kind"], future))
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    async def _track(self, job_id: str, kind: str, future: Any) -> None:
+        try:
+            out = await future
+        except asyncio.CancelledError:
+            if self._futures.get(job_id) is future:
+                self._futures.pop(job_id, None)
+            raise
+        except Exception as exc:  # KilledWorker, lost or cancelled future: the worker, not the job, failed
+            if self._futures.get(job_id) is not future:
+                return
+            self._futures.pop(job_id, None)
+            await self._worker_failed(job_id, kind, exc)
+            return
+        if self._futures.get(job_id) is future:
+            self._futures.pop(job_id, None)
+        status = out.get("status")
+        for what in out.get("events", {}).get("cache_hit", []):
+            self.metrics.cache.labels(what=what, result="hit", where="worker").inc()
+        for what in out.get("events", {}).get("cache_miss", []):
+            self.metrics.cache.labels(what=what, result="miss", where="worker").inc()
+        self.metrics.job_duration.labels(kind=kind, status=status).observe(float(out.get("elapsed_s", 0.0)))
+        if status == "succeeded":
+            await self._finish(job_id, kind, "succeeded", result=out["result"])
+        elif status == "cancelled":
+            await self._finish(job_id, kind, "cancelled", problem={"code": "cancelled", "detail": "the job was cancelled"})
+        else:
+            await self._finish(job_id, kind, "failed", problem=out.get("problem") or {"code": "job_error"})
+
+    async def _worker_failed(self, job_id: str, kind: str, exc: Exception) -> None:
+        job = await to_thread.run_sync(self.store.get_job, job_id)
+        if job is None or job["status"] in FINISHED:
+            return
+        crashes = await to_thread.run_sync(self.store.bump, job_id, "crashes")
+        log.warning("worker lost during job", extra={"job_id": job_id, "crashes": crashes, "error": repr(exc)})
+        if crashes >= self.settings.job_max_attempts:
+            await self._finish(
+                job_id,
+                kind,
+                "failed",
+                problem={
+                    "code": "worker_lost",
+                    "detail": f"the worker running this job died {crashes} times ({type(exc).__name__}); giving up",
+                },
+            )
+            return
+        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, status="queued", progress=0.0))
+        await self.submit(job)
+
+    async def _finish(self, job_id: str, kind: str, status: str, result: Any = None, problem: dict[str, Any] | None = None) -> None:
+        now = time.time()
+        values: dict[str, Any] = {"status": status, "finished_at": now}
+        if status == "succeeded":
+            values.update(result=result, progress=1.0, problem=None)
+        else:
+            values.update(problem=problem)
+        changed = await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, **values))
+        if changed:
+            self.metrics.jobs_finished.labels(kind=kind, status=status).inc()
+            log.info("job finished", extra={"job_id": job_id, "status": status, "code": (problem or {}).get("code")})
+        self._notify(job_id)
+
+    def _on_event(self, event: Any) -> None:
+        _, msg = event
+        job_id = msg.get("job_id")
+        if not isinstance(job_id, str):
+            return
+        values: dict[str, Any] = {"status": "running", "progress": min(max(float(msg.get("progress", 0.0)), 0.0), 0.99)}
+        if "started_at" in msg:
+            values["started_at"] = float(msg["started_at"])
+        task = asyncio.ensure_future(to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, **values)))
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    # cancellation and waiting -------------------------------------------------
+    async def cancel(self, job: dict[str, Any]) -> bool:
+        """Cancel an unfinished job; returns False if it had already finished."""
+        changed = await to_thread.run_sync(
+            lambda: self.store.update_job(
+                job["id"], only_if=UNFINISHED, status="cancelled", finished_at=time.time(),
+                problem={"code": "cancelled", "detail": "cancelled by the client"},
+            )
+        )
+        if not changed:
+            return False
+        attempt = self._attempt.get(job["id"], job["attempts"])
+        await to_thread.run_sync(self.cache.put, cancel_key(job["id"], attempt), b"1")
+        future = self._futures.pop(job["id"], None)
+        if future is not None:
+            await future.cancel()
+        self.metrics.jobs_finished.labels(kind=job["kind"], status="cancelled").inc()
+        self._notify(job["id"])
+        return True
+
+    def _notify(self, job_id: str) -> None:
+        event = self._waiters.pop(job_id, None)
+        if event is not None:
+            event.set()
+
+    async def wait(self, job_id: str, timeout_s: float) -> None:
+        """Return when ``job_id`` finishes or ``timeout_s`` passes (checks the store each second)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            job = await to_thread.run_sync(self.store.get_job, job_id)
+            if job is None or job["status"] in FINISHED:
+                return
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            event = self._waiters.setdefault(job_id, asyncio.Event())
+            try:
+                await asyncio.wait_for(event.wait(), timeout=min(left, 1.0))
+            except asyncio.TimeoutError:
+                pass
+
+    # watchdog ---------------------------------------------------------------
+    async def _watch(self) -> None:
+        while True:
+            await asyncio.sleep(HEARTBEAT_S)
+            try:
+                await self._heartbeat()
+            except Exception as exc:  # keep watching through a store outage
+                log.warning("watchdog pass failed", extra={"error": repr(exc)})
+
+    async def _heartbeat(self) -> None:
+        for job_id in list(self._futures):
+            await to_thread.run_sync(lambda j=job_id: self.store.update_job(j, only_if=UNFINISHED))
+        stale = time.time() - 3 * HEARTBEAT_S
+        for job in await to_thread.run_sync(self.store.unfinished_jobs):
+            if job["id"] not in self._futures and job["updated_at"] < stale:
+                log.info("resubmitting stale job", extra={"job_id": job["id"]})
+                await self.submit(job)

@@ -1,0 +1,264 @@
+"""Content-addressed object ids: canonical geometry and its hash.
+
+Canonical form
+--------------
+Polygon
+    Coordinates must be finite. They are rounded to the grid (below), then
+    normalised by :func:`solver.polygon.normalize_polygon` (closing and
+    duplicate vertices dropped, counter-clockwise, collinear vertices
+    dropped), and the ring is rotated to start at its lexicographically
+    smallest vertex (as shapely's ``normalize`` does). A rotated start vertex
+    or the reversed orientation therefore gives the same canonical ring.
+Mesh
+    Coincident vertices merged (before snapping, so that two noisy copies of
+    one vertex cannot land in neighbouring cells and open the mesh),
+    degenerate and duplicate triangles dropped, unused vertices dropped; the
+    mesh must be watertight and bound a volume; winding made consistent and
+    outward; coordinates rounded to float32 (an STL file's precision) and then
+    to the grid; vertices sorted lexicographically, each triangle rotated to
+    start at its smallest index (keeping its winding), triangles sorted.
+
+Grid
+    ``quantum = 2 ** (ceil(log2(diag)) - GRID_BITS[kind])`` object units,
+    ``diag`` the bounding-box diagonal: 2**-32 to 2**-31 of the size for
+    polygons (JSON and GeoJSON carry float64 exactly), 2**-16 to 2**-15 for
+    meshes, coarse enough that the same mesh written as STL (float32), OBJ
+    (decimal text) or PLY lands on the same grid points (checked on every
+    mesh in ``data/3d``). A power of two, so the rounding is exact. Any grid
+    has cell boundaries: two files whose round-off of one coordinate straddles
+    a boundary get different ids (rare for CAD coordinates, possible for
+    scans).
+
+Hash
+    ``sha256`` of the prefix ``b"caging-object|<schema>|<solver version>|<kind>|"``,
+    the quantum exponent, and the canonical integer grid coordinates
+    (``<i8``, little-endian) followed, for meshes, by the faces (``<i8``).
+    The id is ``"ob_"`` and the first 40 hex digits.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from solver import SOLVER_VERSION
+from solver.errors import GeometryError
+
+__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "object_id"]
+
+OBJECT_SCHEMA = "1"
+"""Bumped whenever the canonical form changes (ids change with it)."""
+
+GRID_BITS = {"polygon": 32, "mesh": 16}
+"""The grid has about ``2 ** GRID_BITS[kind]`` steps across the bounding-box diagonal."""
+
+
+@dataclass
+class CanonicalObject:
+    """A canonical polygon or mesh and what was done to get there.
+
+    Attributes
+    ----------
+    kind : {"polygon", "mesh"}
+    vertices : (n, 2) or (n, 3) float
+        Canonical vertices (exact multiples of ``quantum``).
+    faces : (m, 3) int or None
+    quantum : float
+    changes : list of dict
+        Normalisation changes, in order.
+    index_map : list of int or None
+        Input vertex -> canonical vertex.
+    checks : list of dict
+        ``{"name", "passed", "detail"}`` validation checks.
+    holes_ignored : int
+    """
+
+    kind: str
+    vertices: np.ndarray
+    faces: np.ndarray | None
+    quantum: float
+    changes: list[dict[str, Any]] = field(default_factory=list)
+    index_map: list[int | None] = field(default_factory=list)
+    checks: list[dict[str, Any]] = field(default_factory=list)
+    holes_ignored: int = 0
+
+    @property
+    def id(self) -> str:
+        return object_id(self)
+
+
+def _finite(arr: np.ndarray, what: str) -> None:
+    bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+    if bad.size:
+        raise GeometryError(
+            "non_finite_coordinate", f"{what} {int(bad[0])} has a non-finite coordinate", {"vertex": int(bad[0])}
+        )
+
+
+def quantum_for(vertices: np.ndarray, kind: str) -> float:
+    """The grid step for vertices ``(n, d)``: a power of two near ``diag / 2**GRID_BITS[kind]``."""
+    span = vertices.max(axis=0) - vertices.min(axis=0)
+    diag = float(np.sqrt((span**2).sum()))
+    if not diag > 0 or not math.isfinite(diag):
+        raise GeometryError("zero_area", "all vertices coincide", {"diagonal": diag})
+    return math.ldexp(1.0, math.ceil(math.log2(diag)) - GRID_BITS[kind])
+
+
+def _snap(arr: np.ndarray, q: float, float32: bool = False) -> np.ndarray:
+    """Round to the grid of step ``q``, optionally after rounding to float32 (STL's precision)."""
+    if float32:
+        arr = arr.astype(np.float32).astype(np.float64)
+    return np.round(arr / q) * q
+
+
+def _as_points(coords: Any, dim: int) -> np.ndarray:
+    try:
+        arr = np.asarray(coords, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise GeometryError("bad_coordinates", f"coordinates are not numbers: {exc}") from None
+    if arr.ndim != 2 or arr.shape[1] != dim:
+        raise GeometryError("bad_coordinates", f"expected (n, {dim}) coordinates, got an array of shape {arr.shape}")
+    _finite(arr, "vertex")
+    return arr
+
+
+def canonical_polygon(coords: Any, holes: int = 0, changes: list[dict[str, Any]] | None = None) -> CanonicalObject:
+    """Canonicalise a polygon ring.
+
+    Parameters
+    ----------
+    coords : (n, 2) float
+        The outer ring, any orientation, closed or not.
+    holes : int
+        Interior rings the caller dropped (reported).
+    changes : list of dict, optional
+        Changes made before (e.g. by a file reader), kept first.
+
+    Returns
+    -------
+    CanonicalObject
+    """
+    from solver.polygon import normalize_polygon
+
+    arr = _as_points(coords, 2)
+    if arr.shape[0] < 3:
+        raise GeometryError("too_few_vertices", f"a polygon needs at least 3 vertices, got {arr.shape[0]}")
+    q = quantum_for(arr, "polygon")
+    snapped = _snap(arr, q)
+    poly, report = normalize_polygon(snapped, holes=holes)
+    v = poly.vertices
+    start = int(np.lexsort((v[:, 1], v[:, 0]))[0])
+    order = (np.arange(poly.n) + start) % poly.n
+    v = v[order]
+    new_index = {int(old): new for new, old in enumerate(order)}
+    index_map = [None if i is None else new_index[i] for i in report.index_map]
+    all_changes = list(changes or []) + list(report.changes)
+    if start:
+        all_changes.append({"kind": "start_vertex_rotated", "new_start_was": start})
+    checks = [
+        {"name": "finite", "passed": True, "detail": None},
+        {"name": "simple", "passed": True, "detail": "no self-intersection"},
+        {"name": "positive_area", "passed": True, "detail": f"area {poly.shape.area:.6g}"},
+    ]
+    return CanonicalObject("polygon", v, None, q, all_changes, index_map, checks, report.holes_ignored)
+
+
+def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
+    """Canonicalise a closed triangle mesh (refusing one that is not a volume).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+
+    Raises
+    ------
+    GeometryError
+        ``bad_faces``, ``mesh_not_watertight``, ``mesh_not_volume``.
+    """
+    import trimesh
+
+    v = _as_points(vertices, 3)
+    try:
+        f = np.asarray(faces, dtype=np.int64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise GeometryError("bad_faces", f"faces are not integers: {exc}") from None
+    if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 4:
+        raise GeometryError("bad_faces", f"expected at least 4 triangles (m, 3), got shape {f.shape}")
+    bad = np.flatnonzero((f < 0).any(axis=1) | (f >= v.shape[0]).any(axis=1))
+    if bad.size:
+        raise GeometryError("bad_faces", f"face {int(bad[0])} refers to a vertex that does not exist", {"face": int(bad[0])})
+    n_in, m_in = v.shape[0], f.shape[0]
+    # Merge before snapping: snapping first could split the two noisy copies
+    # of one vertex into neighbouring grid cells and open the mesh.
+    mesh = trimesh.Trimesh(v, f, process=False, validate=False)
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    mesh.update_faces(mesh.nondegenerate_faces())
+    mesh.update_faces(mesh.unique_faces())
+    mesh.remove_unreferenced_vertices()
+    changes: list[dict[str, Any]] = []
+    if len(mesh.vertices) != n_in:
+        changes.append({"kind": "vertices_merged", "before": n_in, "after": len(mesh.vertices)})
+    if len(mesh.faces) != m_in:
+        changes.append({"kind": "faces_removed", "before": m_in, "after": len(mesh.faces)})
+    if not mesh.is_watertight:
+        open_edges = _open_edges(mesh)
+        raise GeometryError(
+            "mesh_not_watertight",
+            f"the mesh is not closed: {open_edges} edges do not have exactly two faces",
+            {"open_edges": open_edges},
+        )
+    winding_was = bool(mesh.is_winding_consistent)
+    trimesh.repair.fix_winding(mesh)
+    if mesh.volume < 0:
+        mesh.invert()
+        changes.append({"kind": "orientation_reversed"})
+    if not winding_was:
+        changes.append({"kind": "winding_fixed"})
+    if not mesh.is_volume:
+        raise GeometryError("mesh_not_volume", "the mesh does not bound a volume (check for self-intersections or inner shells)")
+    q = quantum_for(np.asarray(mesh.vertices), "mesh")
+    mesh = trimesh.Trimesh(_snap(np.asarray(mesh.vertices), q, float32=True), np.asarray(mesh.faces), process=False, validate=False)
+    if len(mesh.nondegenerate_faces()) != len(mesh.faces):
+        raise GeometryError("mesh_degenerate", f"triangles collapse on the hashing grid (step {q:g}): the mesh has features below it")
+    order = np.lexsort(mesh.vertices.T[::-1])
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    cv = np.asarray(mesh.vertices)[order]
+    cf = rank[np.asarray(mesh.faces)]
+    roll = np.argmin(cf, axis=1)
+    idx = (np.arange(3)[None, :] + roll[:, None]) % 3
+    cf = np.take_along_axis(cf, idx, axis=1)
+    cf = cf[np.lexsort(cf.T[::-1])]
+    checks = [
+        {"name": "finite", "passed": True, "detail": None},
+        {"name": "watertight", "passed": True, "detail": None},
+        {"name": "winding_consistent", "passed": True, "detail": None if winding_was else "fixed"},
+        {"name": "volume", "passed": True, "detail": f"volume {float(mesh.volume):.6g}"},
+    ]
+    return CanonicalObject("mesh", cv, cf.astype(np.int64), q, changes, [], checks)
+
+
+def _open_edges(mesh: Any) -> int:
+    import trimesh
+
+    groups = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=2)
+    return int(len(mesh.edges_sorted) - 2 * len(groups))
+
+
+def object_id(obj: CanonicalObject) -> str:
+    """The content hash id of a canonical object (see the module docstring)."""
+    exponent = round(math.log2(obj.quantum))
+    grid = np.rint(obj.vertices / obj.quantum).astype("<i8")
+    h = hashlib.sha256()
+    h.update(f"caging-object|{OBJECT_SCHEMA}|{SOLVER_VERSION}|{obj.kind}|".encode())
+    h.update(np.int64(exponent).astype("<i8").tobytes())
+    h.update(np.int64(grid.shape[0]).astype("<i8").tobytes())
+    h.update(grid.tobytes())
+    if obj.faces is not None:
+        h.update(np.asarray(obj.faces, dtype="<i8").tobytes())
+    return "ob_" + h.hexdigest()[:40]

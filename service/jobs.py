@@ -1,0 +1,136 @@
+"""Job domain service: idempotent creation, reading, listing, cancelling, waiting.
+
+A job's id is ``"jb_"`` plus the first 40 hex digits of
+``sha256(tenant | canonical request | solver version)``; the canonical
+request is the request model dumped to JSON with sorted keys, defaults filled
+in and inline geometry replaced by its object id. Submitting the same request
+again therefore returns the same job (a cancelled one is queued again).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from anyio import to_thread
+from pydantic import BaseModel
+
+from schemas.jobs import Job, JobList
+from solver import SOLVER_VERSION
+
+from .engine import JobEngine
+from .errors import NotFound, ServiceError
+from .kinds import get_kind
+from .objects import ObjectService
+from .store import Store
+
+__all__ = ["job_id_for", "canonical_request", "JobService", "to_job"]
+
+
+def canonical_request(request: BaseModel, object_id: str) -> dict[str, Any]:
+    """The request as stored and hashed: defaults filled, geometry replaced by ``object_id``."""
+    data = request.model_dump(mode="json", exclude={"object"})
+    data["object_id"] = object_id
+    return data
+
+
+def job_id_for(tenant: str, canonical: dict[str, Any]) -> str:
+    """Deterministic job id of a tenant's canonical request."""
+    text = json.dumps(canonical, sort_keys=True, separators=(",", ":"))
+    digest = hashlib.sha256(f"{tenant}\n{text}\n{SOLVER_VERSION}".encode()).hexdigest()
+    return "jb_" + digest[:40]
+
+
+_JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "worker_lost": 500, "object_missing": 500}
+
+
+def to_job(row: dict[str, Any]) -> Job:
+    """The API view of a stored job."""
+    problem = None
+    if row["problem"]:
+        p = row["problem"]
+        code = p.get("code", "job_error")
+        problem = {
+            "type": f"https://caging.example/problems/{code}",
+            "title": "Job cancelled" if code == "cancelled" else "Job failed",
+            "status": _JOB_PROBLEM_STATUS.get(code, 422),
+            "detail": p.get("detail"),
+            "code": code,
+            "location": p.get("location"),
+        }
+    return Job(
+        id=row["id"], kind=row["kind"], status=row["status"], progress=row["progress"], object_id=row["object_id"],
+        attempts=row["attempts"], created_at=row["created_at"], updated_at=row["updated_at"], request=row["request"],
+        result=row["result"], problem=problem,
+    )
+
+
+class JobService:
+    """Jobs of a tenant."""
+
+    def __init__(self, store: Store, engine: JobEngine, objects: ObjectService):
+        self.store = store
+        self.engine = engine
+        self.objects = objects
+
+    async def resolve_object(self, tenant: str, request: Any) -> dict[str, Any]:
+        """The stored object a request refers to (registering inline geometry first)."""
+        if request.object is not None:
+            canon = await to_thread.run_sync(self.objects.canonical_from_json, request.object)
+            out, _ = await to_thread.run_sync(self.objects.save, tenant, canon)
+            object_id = out.id
+        else:
+            object_id = request.object_id
+        obj = await to_thread.run_sync(self.objects.get, tenant, object_id)
+        kind = get_kind(request.kind)
+        if obj["kind"] != kind.object_kind:
+            raise ServiceError(
+                "wrong_object_kind",
+                f"job kind {kind.name!r} needs a {kind.object_kind}, object {object_id} is a {obj['kind']}",
+                {"field": "object_id"},
+            )
+        return obj
+
+    async def create(self, tenant: str, request: Any) -> tuple[dict[str, Any], bool]:
+        """Create (or find) the job of ``request``; returns (row, newly_created)."""
+        obj = await self.resolve_object(tenant, request)
+        canonical = canonical_request(request, obj["id"])
+        row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": request.kind, "object_id": obj["id"], "request": canonical}
+        job, created = await to_thread.run_sync(self.store.create_job, row)
+        if created:
+            await self.engine.submit(job)
+        elif job["status"] == "cancelled":
+            requeued = await to_thread.run_sync(
+                lambda: self.store.update_job(job["id"], only_if=("cancelled",), status="queued", progress=0.0, problem=None, result=None)
+            )
+            if requeued:
+                job = await to_thread.run_sync(self.store.get_job, job["id"])
+                await self.engine.submit(job)
+                created = True
+        return job, created
+
+    async def get(self, tenant: str, job_id: str) -> dict[str, Any]:
+        row = await to_thread.run_sync(self.store.get_job, job_id, tenant)
+        if row is None:
+            raise NotFound("not_found", f"no job {job_id!r}", {"job_id": job_id})
+        return row
+
+    async def wait(self, tenant: str, job_id: str, seconds: float) -> dict[str, Any]:
+        """The job after waiting up to ``seconds`` for it to finish."""
+        await self.get(tenant, job_id)
+        if seconds > 0:
+            await self.engine.wait(job_id, seconds)
+        return await self.get(tenant, job_id)
+
+    async def cancel(self, tenant: str, job_id: str) -> dict[str, Any]:
+        row = await self.get(tenant, job_id)
+        await self.engine.cancel(row)
+        return await self.get(tenant, job_id)
+
+    async def list(self, tenant: str, limit: int, cursor: str | None, status: str | None) -> JobList:
+        try:
+            rows, nxt = await to_thread.run_sync(self.store.list_jobs, tenant, limit, cursor, status)
+        except ValueError as exc:
+            raise ServiceError("invalid_cursor", str(exc), {"field": "cursor"}) from None
+        return JobList(items=[to_job(r) for r in rows], next_cursor=nxt)

@@ -1,0 +1,172 @@
+"""Object registration: parse, check limits, canonicalise, store per tenant.
+
+Inputs: a polygon vertex list, a GeoJSON polygon, an inline mesh, or an
+uploaded file (STL, OBJ, PLY meshes; DXF, SVG outlines). Size limits are
+checked on the raw input before any geometry work, so an oversized object
+costs almost nothing to refuse.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import PurePath
+from typing import Any
+
+import numpy as np
+
+from schemas.objects import GeoJSONInput, MeshInput, ObjectOut, PolygonInput
+from solver.errors import GeometryError
+
+from .errors import LimitExceeded, NotFound, ServiceError
+from .hashing import CanonicalObject, canonical_mesh, canonical_polygon
+from .settings import Settings
+from .store import Store
+
+__all__ = ["MESH_FORMATS", "OUTLINE_FORMATS", "ObjectService"]
+
+MESH_FORMATS = ("stl", "obj", "ply")
+OUTLINE_FORMATS = ("dxf", "svg")
+
+
+class ObjectService:
+    """Register and read objects of a tenant."""
+
+    def __init__(self, settings: Settings, store: Store):
+        self.settings = settings
+        self.store = store
+
+    # limits ------------------------------------------------------------------
+    def _check_vertices(self, n: int) -> None:
+        if n > self.settings.max_vertices:
+            raise LimitExceeded(
+                "vertex_limit",
+                f"the object has {n} vertices; the limit (CAGING_MAX_VERTICES) is {self.settings.max_vertices}",
+                {"limit": "max_vertices", "max": self.settings.max_vertices, "got": n},
+            )
+
+    def _check_faces(self, m: int) -> None:
+        if m > self.settings.max_faces:
+            raise LimitExceeded(
+                "face_limit",
+                f"the mesh has {m} faces; the limit (CAGING_MAX_FACES) is {self.settings.max_faces}",
+                {"limit": "max_faces", "max": self.settings.max_faces, "got": m},
+            )
+
+    # parsing -----------------------------------------------------------------
+    def canonical_from_json(self, body: PolygonInput | GeoJSONInput | MeshInput) -> CanonicalObject:
+        """Canonicalise a JSON object body."""
+        if isinstance(body, PolygonInput):
+            self._check_vertices(len(body.vertices))
+            return canonical_polygon(body.vertices)
+        if isinstance(body, GeoJSONInput):
+            ring, holes = _geojson_ring(body.geojson)
+            self._check_vertices(len(ring))
+            return canonical_polygon(ring, holes=holes)
+        self._check_vertices(len(body.vertices))
+        self._check_faces(len(body.faces))
+        return canonical_mesh(body.vertices, body.faces)
+
+    def canonical_from_file(self, filename: str, data: bytes, fmt: str | None = None, part: int | None = None) -> CanonicalObject:
+        """Canonicalise an uploaded mesh or outline file."""
+        ext = (fmt or PurePath(filename or "").suffix.lstrip(".")).lower()
+        if ext in MESH_FORMATS:
+            return self._mesh_file(data, ext)
+        if ext in OUTLINE_FORMATS:
+            return self._outline_file(data, ext, part)
+        raise ServiceError(
+            "unsupported_format",
+            f"cannot read {ext or 'a file without extension'!r}; send one of {', '.join(MESH_FORMATS + OUTLINE_FORMATS)}",
+            {"field": "file"},
+            status=415,
+        )
+
+    def _mesh_file(self, data: bytes, ext: str) -> CanonicalObject:
+        import trimesh
+
+        try:
+            loaded = trimesh.load(io.BytesIO(data), file_type=ext, process=False, force="mesh")
+        except Exception as exc:  # trimesh raises many types for malformed files
+            raise GeometryError("unreadable_file", f"cannot read the {ext.upper()} file: {exc}") from None
+        vertices = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))))
+        faces = np.asarray(getattr(loaded, "faces", np.empty((0, 3))))
+        if vertices.size == 0 or faces.size == 0:
+            raise GeometryError("unreadable_file", f"the {ext.upper()} file holds no triangles")
+        self._check_faces(len(faces))
+        # STL repeats each vertex per triangle; the limit is on distinct vertices.
+        self._check_vertices(len(np.unique(vertices, axis=0)))
+        return canonical_mesh(vertices, faces)
+
+    def _outline_file(self, data: bytes, ext: str, part: int | None) -> CanonicalObject:
+        import trimesh
+
+        try:
+            path = trimesh.load_path(io.BytesIO(data), file_type=ext)
+        except Exception as exc:  # trimesh raises many types for malformed drawings
+            raise GeometryError("unreadable_file", f"cannot read the {ext.upper()} drawing: {exc}") from None
+        polys = sorted(getattr(path, "polygons_full", None) or [], key=lambda p: -p.area)
+        if not polys:
+            raise GeometryError("no_closed_outline", f"the {ext.upper()} drawing holds no closed outline")
+        if part is None and len(polys) > 1:
+            areas = ", ".join(f"{i}: area {p.area:.4g}" for i, p in enumerate(polys))
+            raise GeometryError("several_parts", f"the drawing holds {len(polys)} outlines; choose one with part ({areas})",
+                                {"parts": len(polys)})
+        index = part or 0
+        if not 0 <= index < len(polys):
+            raise GeometryError("bad_part", f"part {index} does not exist; the drawing holds {len(polys)}", {"part": index})
+        chosen = polys[index]
+        ring = np.asarray(chosen.exterior.coords)[:, :2]
+        self._check_vertices(len(ring))
+        return canonical_polygon(ring, holes=len(chosen.interiors))
+
+    # storage -----------------------------------------------------------------
+    def save(self, tenant: str, obj: CanonicalObject) -> tuple[ObjectOut, bool]:
+        """Store ``obj`` for ``tenant`` (idempotent); returns its description and whether it was new."""
+        record = {
+            "id": obj.id,
+            "kind": obj.kind,
+            "geometry": {
+                "vertices": obj.vertices.tolist(),
+                "faces": None if obj.faces is None else obj.faces.tolist(),
+            },
+            "report": {
+                "checks": obj.checks,
+                "changes": obj.changes,
+                "index_map": obj.index_map,
+                "holes_ignored": obj.holes_ignored,
+                "quantum": obj.quantum,
+            },
+            "n_vertices": int(obj.vertices.shape[0]),
+            "n_faces": None if obj.faces is None else int(obj.faces.shape[0]),
+        }
+        row, created = self.store.put_object(tenant, record)
+        # The report describes this registration, even when the object was known.
+        row["report"] = record["report"]
+        return to_out(row), created
+
+    def get(self, tenant: str, object_id: str) -> dict[str, Any]:
+        """The stored record; 404 ``not_found`` for another tenant's or an unknown id."""
+        row = self.store.get_object(tenant, object_id)
+        if row is None:
+            raise NotFound("not_found", f"no object {object_id!r}", {"object_id": object_id})
+        return row
+
+
+def to_out(row: dict[str, Any]) -> ObjectOut:
+    """The API view of a stored object record."""
+    return ObjectOut(
+        id=row["id"], kind=row["kind"], n_vertices=row["n_vertices"], n_faces=row["n_faces"],
+        created_at=row["created_at"], report=row["report"], geometry=row["geometry"],
+    )
+
+
+def _geojson_ring(obj: dict[str, Any]) -> tuple[list[Any], int]:
+    """The outer ring and the number of holes of a GeoJSON Polygon or Feature."""
+    if obj.get("type") == "Feature":
+        obj = obj.get("geometry") or {}
+    if obj.get("type") != "Polygon":
+        raise GeometryError("bad_geojson", f"expected a GeoJSON Polygon, got {obj.get('type')!r}")
+    rings = obj.get("coordinates")
+    if not isinstance(rings, list) or not rings or not isinstance(rings[0], list):
+        raise GeometryError("bad_geojson", "a GeoJSON Polygon needs at least one ring")
+    ring = [pt[:2] if isinstance(pt, (list, tuple)) else pt for pt in rings[0]]
+    return ring, len(rings) - 1

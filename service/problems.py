@@ -1,0 +1,122 @@
+"""RFC 9457 problem responses and the exception handlers that produce them.
+
+Every failure the API can answer with has a stable ``code``:
+
+=========================  ======  ============================================
+code                       status  meaning
+=========================  ======  ============================================
+invalid_request            422     the body or a parameter fails the schema
+<solver error code>        422     the solver refused the geometry or grasp
+vertex_limit, face_limit   422     more vertices/faces than the configured limit
+wrong_object_kind          422     e.g. a mesh given to a planar job
+unsupported_format         415     an upload in a format that is not read
+body_too_large             413     the body exceeds ``CAGING_MAX_BODY_BYTES``
+unauthorized               401     missing or unknown API key
+not_found                  404     no such resource for this tenant
+method_not_allowed         405
+job_not_finished           409     a rendering of a job that has no result yet
+rate_limited               429     per-tenant rate limit (with Retry-After)
+database_unavailable       503     the job store cannot be reached
+cache_unavailable          503     the cache (Redis) cannot be reached
+scheduler_unavailable      503     the Dask scheduler cannot be reached
+internal_error             500     a bug; logged with the request id
+=========================  ======  ============================================
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from solver.errors import CagingError
+
+from .errors import ServiceError
+from .logs import request_id_var
+
+__all__ = ["PROBLEM_JSON", "problem_response", "install_handlers", "PROBLEM_RESPONSES"]
+
+PROBLEM_JSON = "application/problem+json"
+log = logging.getLogger("caging.api")
+
+_TITLES = {400: "Bad request", 401: "Unauthorized", 404: "Not found", 405: "Method not allowed", 409: "Conflict",
+           413: "Content too large", 415: "Unsupported media type", 422: "Unprocessable content",
+           429: "Too many requests", 500: "Internal server error", 503: "Service unavailable"}
+
+
+def problem_response(
+    request: Request | None,
+    status: int,
+    code: str,
+    detail: str,
+    location: dict[str, Any] | None = None,
+    headers: dict[str, str] | None = None,
+    **extra: Any,
+) -> JSONResponse:
+    """A problem+json response."""
+    body: dict[str, Any] = {
+        "type": f"https://caging.example/problems/{code}",
+        "title": _TITLES.get(status, "Error"),
+        "status": status,
+        "detail": detail,
+        "code": code,
+        "instance": request.url.path if request is not None else None,
+        "request_id": request_id_var.get(),
+    }
+    if location:
+        body["location"] = location
+    body.update(extra)
+    return JSONResponse(body, status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
+    errors = exc.errors()
+    first = errors[0] if errors else {}
+    where = ".".join(str(p) for p in first.get("loc", ()))
+    detail = f"{where}: {first.get('msg', 'invalid')}" if where else str(first.get("msg", "invalid request"))
+    clean = [{"loc": [str(p) for p in e.get("loc", ())], "msg": str(e.get("msg")), "type": str(e.get("type"))} for e in errors[:20]]
+    return problem_response(request, 422, "invalid_request", detail, {"field": where}, errors=clean)
+
+
+def install_handlers(app: FastAPI) -> None:
+    """Route every exception type to a problem response."""
+
+    @app.exception_handler(ServiceError)
+    async def _service(request: Request, exc: ServiceError) -> JSONResponse:
+        return problem_response(request, exc.status, exc.code, exc.message, exc.location, exc.headers)
+
+    @app.exception_handler(CagingError)
+    async def _caging(request: Request, exc: CagingError) -> JSONResponse:
+        return problem_response(request, 422, exc.code, exc.message, exc.location or None)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
+        return _validation(request, exc)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        code = {404: "not_found", 405: "method_not_allowed"}.get(exc.status_code, f"http_{exc.status_code}")
+        return problem_response(request, exc.status_code, code, str(exc.detail), headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(Exception)
+    async def _bug(request: Request, exc: Exception) -> JSONResponse:
+        log.exception("unhandled error", extra={"path": request.url.path})
+        return problem_response(request, 500, "internal_error", "an internal error occurred; it has been logged")
+
+
+def _problem_ref(description: str) -> dict[str, Any]:
+    return {"description": description, "content": {PROBLEM_JSON: {"schema": {"$ref": "#/components/schemas/Problem"}}}}
+
+
+PROBLEM_RESPONSES: dict[int | str, dict[str, Any]] = {
+    401: _problem_ref("Missing or unknown API key."),
+    413: _problem_ref("Request body too large."),
+    422: _problem_ref("Invalid input (schema, geometry or a limit)."),
+    429: _problem_ref("Rate limit exceeded; see Retry-After."),
+    503: _problem_ref("A backing service is unavailable."),
+}
+"""Responses every authenticated route documents."""

@@ -1,0 +1,40 @@
+"""``/v1/cage2d``: the synchronous planar query for small inputs."""
+
+from __future__ import annotations
+
+from anyio import to_thread
+from fastapi import APIRouter, Response
+
+from schemas.cage2d import Cage2DResult
+from schemas.jobs import Cage2DJobRequest, Job
+
+from ..deps import ServicesDep, Tenant
+from ..problems import PROBLEM_RESPONSES
+from .objects import finished_or_accepted
+from .responses import json_response
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/v1", tags=["cage2d"], responses=PROBLEM_RESPONSES)
+
+
+@router.post(
+    "/cage2d",
+    name="solve",
+    summary="Cage a polygon around a grasp, synchronously",
+    description=(
+        "Answers from the object's cached merge tree when there is one (milliseconds). Otherwise runs the `cage2d` "
+        "job and answers when it finishes within CAGING_SYNC_BUDGET_S, or 202 with the job's Location when not."
+    ),
+    response_model=Cage2DResult,
+    responses={202: {"model": Job, "description": "Taking longer than the budget; poll the Location."}},
+)
+async def solve_cage2d(body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
+    obj = await services.jobs.resolve_object(tenant, body)
+    request = body.model_dump(mode="json", exclude={"object"})
+    result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], request)
+    if result is not None:
+        return json_response(result)
+    row, _ = await services.jobs.create(tenant, body.model_copy(update={"object": None, "object_id": obj["id"]}))
+    row = await services.jobs.wait(tenant, row["id"], services.settings.sync_budget_s)
+    return finished_or_accepted(row)

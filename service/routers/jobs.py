@@ -1,0 +1,108 @@
+"""``/v1/jobs``: submit, poll (long poll with ``wait``), list, cancel, render.
+
+No ``from __future__ import annotations`` here: the request body type is
+built at run time from the kind registry and must be a real object.
+"""
+
+
+from typing import Annotated, Any
+
+from anyio import to_thread
+from fastapi import APIRouter, Body, Query, Response
+
+from schemas.jobs import Job, JobList, JobStatus
+
+from ..deps import ServicesDep, Tenant
+from ..errors import Conflict, NotFound
+from ..jobs import to_job
+from ..kinds import get_kind, request_union
+from ..problems import PROBLEM_RESPONSES
+from .responses import accepted, json_response
+
+__all__ = ["make_router"]
+
+_NOT_FOUND = PROBLEM_RESPONSES[422] | {"description": "No such job for this tenant."}
+
+
+def make_router() -> APIRouter:
+    """The jobs router; its request body is the union of the registered job kinds."""
+    router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=PROBLEM_RESPONSES)
+    JobRequest = request_union()
+
+    @router.post(
+        "",
+        name="create",
+        summary="Submit a job",
+        description=(
+            "The job id derives from the tenant, the canonical request and the solver version, so submitting the "
+            "same request again returns the same job: 202 when it was queued now, 200 when it already existed."
+        ),
+        response_model=Job,
+        status_code=202,
+        responses={200: {"model": Job, "description": "The same request was submitted before."}},
+    )
+    async def create_job(body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant) -> Response:  # type: ignore[valid-type]
+        row, created = await services.jobs.create(tenant, body)
+        return accepted(to_job(row), 202 if created else 200)
+
+    @router.get("", name="list", summary="List the tenant's jobs, newest first", response_model=JobList)
+    async def list_jobs(
+        services: ServicesDep,
+        tenant: Tenant,
+        limit: Annotated[int, Query(ge=1, le=100, description="Page size.")] = 20,
+        cursor: Annotated[str | None, Query(max_length=512, description="next_cursor of the previous page.")] = None,
+        status: Annotated[JobStatus | None, Query(description="Only jobs in this status.")] = None,
+    ) -> Response:
+        page = await services.jobs.list(tenant, limit, cursor, status)
+        return json_response(page.model_dump(mode="json"))
+
+    @router.get(
+        "/{job_id}",
+        name="get",
+        summary="Read a job (optionally waiting for it to finish)",
+        response_model=Job,
+        responses={404: _NOT_FOUND},
+    )
+    async def get_job(
+        job_id: str,
+        services: ServicesDep,
+        tenant: Tenant,
+        wait: Annotated[float, Query(ge=0, le=600, description="Seconds to wait for the job to finish (capped by CAGING_MAX_WAIT_S).")] = 0,
+    ) -> Response:
+        row = await services.jobs.wait(tenant, job_id, min(wait, services.settings.max_wait_s))
+        return json_response(to_job(row).model_dump(mode="json"))
+
+    @router.delete(
+        "/{job_id}",
+        name="cancel",
+        summary="Cancel a queued or running job",
+        response_model=Job,
+        responses={404: _NOT_FOUND, 409: PROBLEM_RESPONSES[422] | {"description": "The job had already finished."}},
+    )
+    async def cancel_job(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+        row = await services.jobs.get(tenant, job_id)
+        if row["status"] in ("succeeded", "failed", "cancelled"):
+            raise Conflict("job_finished", f"job {job_id} already {row['status']}", {"job_id": job_id})
+        row = await services.jobs.cancel(tenant, job_id)
+        return json_response(to_job(row).model_dump(mode="json"))
+
+    @router.get(
+        "/{job_id}/render.svg",
+        name="render",
+        summary="Draw a job's answer (SVG)",
+        response_class=Response,
+        responses={200: {"content": {"image/svg+xml": {}}, "description": "The drawing."}, 404: _NOT_FOUND,
+                   409: PROBLEM_RESPONSES[422] | {"description": "The job has no result yet."}},
+    )
+    async def render_job(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+        row = await services.jobs.get(tenant, job_id)
+        if row["status"] != "succeeded":
+            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
+        kind = get_kind(row["kind"])
+        if kind.render is None:
+            raise NotFound("no_rendering", f"job kind {kind.name!r} has no drawing", {"job_id": job_id})
+        obj = await to_thread.run_sync(services.objects.get, tenant, row["object_id"])
+        svg: Any = await to_thread.run_sync(kind.render, obj["geometry"], row["request"], row["result"])
+        return Response(svg, media_type="image/svg+xml")
+
+    return router

@@ -1,0 +1,142 @@
+"""``/v1/objects``: register polygons and meshes, read them, list their grasps."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from anyio import to_thread
+from fastapi import APIRouter, Request, Response
+from fastapi.exceptions import RequestValidationError
+from pydantic import TypeAdapter, ValidationError
+
+from schemas.cage2d import Grasps2DResult
+from schemas.jobs import Grasps2DJobRequest, Job
+from schemas.objects import ObjectCreate, ObjectOut
+
+from ..deps import ServicesDep, Tenant
+from ..errors import ServiceError
+from ..jobs import to_job
+from ..objects import MESH_FORMATS, OUTLINE_FORMATS, to_out
+from ..problems import PROBLEM_RESPONSES
+from .responses import accepted, json_response
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/v1/objects", tags=["objects"], responses=PROBLEM_RESPONSES)
+_create_adapter: TypeAdapter[Any] = TypeAdapter(ObjectCreate)
+
+_UPLOAD_SCHEMA = {
+    "type": "object",
+    "required": ["file"],
+    "properties": {
+        "file": {"type": "string", "format": "binary", "description": f"A {', '.join(MESH_FORMATS + OUTLINE_FORMATS)} file."},
+        "format": {"type": "string", "enum": list(MESH_FORMATS + OUTLINE_FORMATS), "description": "Overrides the file extension."},
+        "part": {"type": "integer", "minimum": 0, "description": "Which outline of a drawing with several (by decreasing area)."},
+    },
+}
+
+
+@router.post(
+    "",
+    name="create",
+    summary="Register a polygon or mesh",
+    description=(
+        "JSON body: a polygon vertex list, a GeoJSON polygon, or an inline mesh. Multipart: an STL, OBJ or PLY mesh "
+        "or a DXF/SVG outline as `file`. The id is the hash of the canonical geometry: the same shape with another "
+        "start vertex, orientation or file format gets the same id. 201 when new for this tenant, 200 when known."
+    ),
+    response_model=ObjectOut,
+    status_code=201,
+    responses={200: {"model": ObjectOut, "description": "Already registered by this tenant."}, 415: PROBLEM_RESPONSES[422]},
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {
+                "application/json": {
+                    "schema": {"$ref": "#/components/schemas/ObjectCreate"},
+                    "examples": {
+                        "polygon": {"value": {"type": "polygon", "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]]}},
+                        "geojson": {"value": {"type": "geojson", "geojson": {"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]]]}}},
+                    },
+                },
+                "multipart/form-data": {"schema": _UPLOAD_SCHEMA},
+            },
+        }
+    },
+)
+async def create_object(request: Request, services: ServicesDep, tenant: Tenant) -> Response:
+    ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if ctype == "multipart/form-data":
+        canon = await _from_upload(request, services)
+    elif ctype in ("application/json", "") or ctype.endswith("+json"):
+        raw = await request.body()
+        try:
+            body = _create_adapter.validate_json(raw)
+        except ValidationError as exc:
+            raise RequestValidationError([{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]) from None
+        canon = await to_thread.run_sync(services.objects.canonical_from_json, body)
+    else:
+        raise ServiceError("unsupported_media_type", f"send application/json or multipart/form-data, not {ctype!r}",
+                           {"header": "content-type"}, status=415)
+    out, created = await to_thread.run_sync(services.objects.save, tenant, canon)
+    return json_response(out.model_dump(mode="json"), 201 if created else 200, {"Location": f"/v1/objects/{out.id}"})
+
+
+async def _from_upload(request: Request, services: ServicesDep) -> Any:
+    form = await request.form()
+    upload = form.get("file")
+    if upload is None or isinstance(upload, str):
+        raise ServiceError("invalid_request", "the multipart body needs a file field named 'file'", {"field": "file"})
+    fmt = form.get("format")
+    part_raw = form.get("part")
+    part = None
+    if isinstance(part_raw, str) and part_raw != "":
+        if not part_raw.isdigit():
+            raise ServiceError("invalid_request", f"part must be a non-negative integer, got {part_raw!r}", {"field": "part"})
+        part = int(part_raw)
+    data = await upload.read()
+    return await to_thread.run_sync(
+        lambda: services.objects.canonical_from_file(upload.filename or "", data, fmt if isinstance(fmt, str) and fmt else None, part)
+    )
+
+
+@router.get("/{object_id}", name="get", summary="Read a registered object", response_model=ObjectOut,
+            responses={404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}})
+async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+    row = await to_thread.run_sync(services.objects.get, tenant, object_id)
+    return json_response(to_out(row).model_dump(mode="json"))
+
+
+@router.get(
+    "/{object_id}/grasps",
+    name="grasps",
+    summary="All immobilizing grasps of a polygon",
+    description=(
+        "Read from the object's cached merge tree. When the tree is not built yet, a `grasps2d` job builds it: the "
+        "answer comes directly if that takes less than the synchronous budget, else 202 with the job's Location."
+    ),
+    response_model=Grasps2DResult,
+    responses={202: {"model": Job, "description": "Still computing; poll the Location."},
+               404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+)
+async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+    obj = await to_thread.run_sync(services.objects.get, tenant, object_id)
+    if obj["kind"] != "polygon":
+        raise ServiceError("wrong_object_kind", f"object {object_id} is a {obj['kind']}; grasp listings are planar", {"object_id": object_id})
+    cached = await to_thread.run_sync(services.answers.grasps, object_id, obj["geometry"])
+    if cached is not None:
+        return json_response(cached)
+    row, _ = await services.jobs.create(tenant, Grasps2DJobRequest(object_id=object_id))
+    row = await services.jobs.wait(tenant, row["id"], services.settings.sync_budget_s)
+    return finished_or_accepted(row)
+
+
+def finished_or_accepted(row: dict[str, Any]) -> Response:
+    """The result of a finished job (its problem if it failed), else 202 with its Location."""
+    job = to_job(row)
+    if job.status == "succeeded":
+        return json_response(job.result)
+    if job.status == "failed" and job.problem is not None:
+        body = job.problem.model_dump(mode="json", exclude_none=True)
+        return json_response(body | {"job_id": job.id}, job.problem.status, {"Content-Type": "application/problem+json"})
+    return accepted(job)

@@ -1,0 +1,73 @@
+"""Service settings, read from ``CAGING_*`` environment variables (pydantic-settings).
+
+Every field is documented in the README section "Service"; the env var is
+``CAGING_`` plus the field name in capitals (``CAGING_DATABASE_URL``).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["Settings", "get_settings"]
+
+_DEFAULT_HOME = Path.home() / ".caging"
+
+
+class Settings(BaseSettings):
+    """Everything the service can be configured with."""
+
+    model_config = SettingsConfigDict(env_prefix="CAGING_", extra="ignore")
+
+    host: str = Field(default="127.0.0.1", description="Bind address of `caging serve`.")
+    port: int = Field(default=8000, description="Port of `caging serve`.")
+    database_url: str = Field(
+        default=f"sqlite:///{_DEFAULT_HOME / 'jobs.sqlite'}",
+        description="Job store: SQLite file by default, postgresql+psycopg://... when shared.",
+    )
+    cache_url: str = Field(default=str(_DEFAULT_HOME / "cache"), description="Cache: a directory, or redis://host:port/db.")
+    scheduler_address: str | None = Field(
+        default=None, description="Dask scheduler (tcp://host:8786). Unset: start an embedded LocalCluster."
+    )
+    workers: int = Field(default=2, ge=1, description="Embedded LocalCluster worker processes.")
+    worker_memory_limit: str = Field(default="2GiB", description="Embedded worker memory limit (Dask restarts a worker above it).")
+    api_keys: str = Field(
+        default="",
+        description="Comma-separated key:tenant pairs. Empty: anonymous access, served only on a loopback bind to loopback clients.",
+    )
+    anonymous_tenant: str = Field(default="public", description="Tenant of unauthenticated requests.")
+    max_body_bytes: int = Field(default=8 * 1024 * 1024, description="Largest request body (413 above).")
+    max_vertices: int = Field(default=5000, description="Largest polygon or mesh vertex count (422 above).")
+    max_faces: int = Field(default=50000, description="Largest mesh face count (422 above).")
+    rate_limit_per_s: float = Field(default=200.0, description="Sustained requests per second per tenant (429 above).")
+    rate_burst: int = Field(default=400, description="Burst size of the per-tenant token bucket.")
+    job_timeout_s: float = Field(default=120.0, description="Wall-clock limit of one job attempt.")
+    job_memory_mb: int = Field(default=1536, description="Address-space limit of one job attempt (MiB).")
+    job_max_attempts: int = Field(default=3, ge=1, description="Attempts before a job whose worker dies fails.")
+    sync_budget_s: float = Field(default=2.0, description="POST /v1/cage2d answers 202 when the job takes longer.")
+    max_wait_s: float = Field(default=30.0, description="Largest ?wait= of a job long poll.")
+    cors_origins: str = Field(default="", description="Comma-separated allowed CORS origins; empty: CORS off.")
+    tree_memory_items: int = Field(default=64, description="Merge trees kept in the API process (LRU).")
+    log_level: str = Field(default="INFO")
+
+    def key_map(self) -> dict[str, str]:
+        """API key -> tenant."""
+        out: dict[str, str] = {}
+        for pair in filter(None, (p.strip() for p in self.api_keys.split(","))):
+            key, sep, tenant = pair.partition(":")
+            if not sep or not key or not tenant:
+                raise ValueError("CAGING_API_KEYS must be comma-separated key:tenant pairs")
+            out[key] = tenant
+        return out
+
+    def cors_list(self) -> list[str]:
+        return [o.strip() for o in self.cors_origins.split(",") if o.strip()]
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """Settings from the environment, read once."""
+    return Settings()
