@@ -103,6 +103,14 @@ class ContactSpace3D:
         out = [self._minima[pid] for pid in ids]
         return [k for k, _ in out], [v for _, v in out]
 
+    def candidates(self, fi: np.ndarray, fj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The 42 candidates of each polychoron (see ``polychoron_nodes``), values recorded."""
+        keys, vals = polychoron_nodes(self.feat, fi, fj)
+        self.polychora_evaluated += len(fi)
+        ok = np.isfinite(vals)
+        self._values.update(zip(keys[ok].tolist(), vals[ok].tolist()))
+        return keys, vals
+
     def nodes_of(self, fi: np.ndarray, fj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All boundary nodes of the given polychora: keys (k,) int and values (k,) float."""
         keys, vals = polychoron_nodes(self.feat, fi, fj)

@@ -43,6 +43,9 @@ class Features:
         ``+1`` convex, ``-1`` reflex (concave), ``0`` flat (coplanar faces).
     vertex_faces : list of (k,) int
         Faces around each vertex.
+    inward : (F, 3, 3) float
+        For side ``k`` of each face (corner ``k`` to ``k+1``), the unit vector
+        in the face's plane, perpendicular to the side, pointing into the face.
     scale : float
         Diagonal of the bounding box.
     eps : float
@@ -57,6 +60,7 @@ class Features:
     edge_faces: np.ndarray
     edge_kind: np.ndarray
     vertex_faces: list[np.ndarray]
+    inward: np.ndarray
     scale: float
     eps: float
 
@@ -86,7 +90,10 @@ class Features:
         counts = np.bincount(f.reshape(-1), minlength=len(v))
         splits = np.cumsum(counts)[:-1]
         vertex_faces = np.split(vf_order // 3, splits)
-        return cls(v, f, n, edges, face_edges, edge_faces, kind.astype(np.int8), vertex_faces, scale,
+        side = np.roll(tri, -1, axis=1) - tri
+        inward = np.cross(n[:, None, :], side)
+        inward /= np.linalg.norm(inward, axis=2, keepdims=True)
+        return cls(v, f, n, edges, face_edges, edge_faces, kind.astype(np.int8), vertex_faces, inward, scale,
                    TOL.mesh_length(scale))
 
     @property

@@ -21,7 +21,7 @@ import trimesh
 
 from ..tolerance import TOL
 from .contact import ContactSpace3D
-from .medial import classify_contact_pair, direction_state
+from .medial import classify_contact_pair, direction_state, surface_approaches
 
 __all__ = ["CagingGraph3D", "RayCaster"]
 
@@ -97,16 +97,23 @@ class CagingGraph3D:
         return self.space.is_escape(node)
 
     def neighbours(self, node: int) -> list[int]:
-        """Star neighbours on every polychoron of the node, plus its tunnel targets."""
+        """Star neighbours on every polychoron of the node, plus its tunnel targets.
+
+        All polychora of the node are evaluated in one vectorised call: the
+        minimum of each, and every node of those whose minimum the node is.
+        """
         sp = self.space
         fi, fj = sp.polychora(node)
-        mins, vals = sp.minima(fi, fj)
+        keys, vals = sp.candidates(fi, fj)
         d = sp.value(node)
-        out = [m for m in mins if m != node]
-        at_min = np.array(vals) >= d - sp.eps
+        arg = np.argmin(vals, axis=1)
+        rows = np.arange(len(fi))
+        mins = vals[rows, arg]
+        out = [m for m in keys[rows, arg].tolist() if m != node]
+        at_min = mins >= d - sp.eps
         if at_min.any():
-            keys, _ = sp.nodes_of(fi[at_min], fj[at_min])
-            out.extend(keys.tolist())
+            sub_k, sub_v = keys[at_min], vals[at_min]
+            out.extend(sub_k[np.isfinite(sub_v)].tolist())
         if self.tunnels and at_min.all() and d > sp.eps:
             out.extend(self.tunnel_targets(node))
         return out
@@ -129,7 +136,14 @@ class CagingGraph3D:
 
     def is_immobilizing(self, node: int) -> bool:
         """Both medial regions empty (and ``d > 0``)."""
-        if self.space.is_escape(node):
+        sp = self.space
+        if sp.is_escape(node):
+            return False
+        a, b = sp.features_of(node)
+        p1, p2 = sp.points(node)
+        w = (p2 - p1) / np.linalg.norm(p2 - p1)
+        # Cheap necessary condition first: no surface direction approaches the other finger.
+        if surface_approaches(sp.links(a), w) or surface_approaches(sp.links(b), -w):
             return False
         return self.classify(node)["type"] == "immobilizing"
 

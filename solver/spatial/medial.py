@@ -34,8 +34,17 @@ import numpy as np
 
 from ..tolerance import TOL
 from .features import EDGE, FACE, VERTEX, Features
+from .nodes import cross as _cross
 
-__all__ = ["Link", "LinkCache", "direction_state", "surface_approaches", "medial_class", "classify_contact_pair"]
+__all__ = [
+    "Link",
+    "LinkCache",
+    "direction_state",
+    "direction_states",
+    "surface_approaches",
+    "medial_class",
+    "classify_contact_pair",
+]
 
 _RIM_LIFT = 1e-3
 """Largest angle (radians) by which a rim arc's test direction is lifted off the rim."""
@@ -50,12 +59,26 @@ class Link:
     loops : list of ((k, 3) float, (k, 3) float)
         Per closed loop: directions ``U`` and the unit normal of the face
         holding the arc from ``U[k]`` to ``U[k + 1]`` (cyclic).
+    arcs : list of tuple of arrays
+        Per loop, derived once: next directions, edge pseudonormals
+        (sum of the two faces' normals at ``U[k]``) and ``U[k] x U[k+1]``.
     apex_normal : (3,) float
         Angle-weighted pseudonormal at the apex.
     """
 
     loops: list[tuple[np.ndarray, np.ndarray]]
     apex_normal: np.ndarray
+
+    @property
+    def arcs(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        cached = self.__dict__.get("_arcs")
+        if cached is None:
+            cached = []
+            for U, N in self.loops:
+                nxt = np.roll(U, -1, axis=0)
+                cached.append((U, N, nxt, N + np.roll(N, 1, axis=0), _cross(U, nxt)))
+            object.__setattr__(self, "_arcs", cached)
+        return cached
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -66,7 +89,7 @@ def _face_link(feat: Features, f: int) -> Link:
     n = feat.normals[f]
     tri = feat.vertices[feat.faces[f]]
     t1 = _unit(tri[1] - tri[0])
-    t2 = np.cross(n, t1)
+    t2 = _cross(n, t1)
     U = np.stack([t1, t2, -t1, -t2])
     return Link([(U, np.tile(n, (4, 1)))], n.copy())
 
@@ -137,30 +160,36 @@ def direction_state(link: Link, w: np.ndarray) -> str:
     w : (3,) float
         Unit direction from the feature point.
     """
-    best, normal = -np.inf, link.apex_normal
-    for U, N in link.loops:
-        nxt = np.roll(U, -1, axis=0)
-        prev_n = np.roll(N, 1, axis=0)
-        vals = U @ w
-        i = int(np.argmax(vals))
-        if vals[i] > best:
-            best, normal = float(vals[i]), N[i] + prev_n[i]
-        wp = w - (N @ w)[:, None] * N
-        c = np.cross(U, nxt)
-        alpha = np.einsum("ij,ij->i", np.cross(wp, nxt), c)
-        beta = np.einsum("ij,ij->i", np.cross(U, wp), c)
-        inside = (alpha > 0) & (beta > 0)
-        if inside.any():
-            lens = np.linalg.norm(wp, axis=1)
-            lens[~inside] = -np.inf
-            j = int(np.argmax(lens))
-            if lens[j] > best:
-                best, normal = float(lens[j]), N[j]
-    if best > 0.0 and 1.0 - best * best <= TOL.mesh_angle**2:
-        return "tangent"
-    if best <= 0.0:
-        normal = link.apex_normal
-    return "inside" if float(np.dot(normal, w)) < 0.0 else "free"
+    return direction_states(link, np.asarray(w, dtype=float)[None])[0]
+
+
+def direction_states(link: Link, W: np.ndarray) -> list[str]:
+    """:func:`direction_state` for many unit directions ``W`` (k, 3) at once."""
+    k = len(W)
+    best = np.full(k, -np.inf)
+    normal = np.tile(link.apex_normal, (k, 1))
+    for U, N, nxt, edge_n, c in link.arcs:
+        vals = W @ U.T  # (k, m)
+        i = np.argmax(vals, axis=1)
+        v = vals[np.arange(k), i]
+        better = v > best
+        best[better] = v[better]
+        normal[better] = edge_n[i[better]]
+        wn = W @ N.T  # (k, m)
+        wp = W[:, None, :] - wn[:, :, None] * N[None]  # (k, m, 3)
+        alpha = np.einsum("kmj,mj->km", _cross(wp, nxt[None]), c)
+        beta = np.einsum("kmj,mj->km", _cross(U[None], wp), c)
+        lens = np.sqrt(np.einsum("kmj,kmj->km", wp, wp))
+        lens[~((alpha > 0) & (beta > 0))] = -np.inf
+        j = np.argmax(lens, axis=1)
+        lv = lens[np.arange(k), j]
+        better = lv > best
+        best[better] = lv[better]
+        normal[better] = N[j[better]]
+    normal[best <= 0.0] = link.apex_normal
+    side = np.einsum("kj,kj->k", normal, W)
+    tangent = (best > 0.0) & (1.0 - best * best <= TOL.mesh_angle**2)
+    return ["tangent" if t else ("inside" if sd < 0.0 else "free") for t, sd in zip(tangent.tolist(), side.tolist())]
 
 
 def surface_approaches(link: Link, w: np.ndarray) -> bool:
@@ -176,11 +205,11 @@ def medial_class(link: Link, w: np.ndarray) -> str:
     {"empty", "connected", "disconnected"}
     """
     tol = TOL.mesh_angle
-    e1 = np.cross(w, [1.0, 0.0, 0.0])
+    e1 = _cross(w, [1.0, 0.0, 0.0])
     if np.linalg.norm(e1) < 0.5:
-        e1 = np.cross(w, [0.0, 1.0, 0.0])
+        e1 = _cross(w, [0.0, 1.0, 0.0])
     e1 = _unit(e1)
-    e2 = np.cross(w, e1)
+    e2 = _cross(w, e1)
     ends: list[tuple[float, int]] = []  # (angle on the rim, chord id)
     chord = 0
     any_plus = False
@@ -232,15 +261,12 @@ def medial_class(link: Link, w: np.ndarray) -> str:
     # Colour each rim arc by a direction just above its midpoint: on the rim
     # itself a face perpendicular to w (parallel opposing faces) is tangent.
     lift = min(_RIM_LIFT, 0.5 * lowest)
-    free_roots = set()
-    for m in range(n):
-        a0, a1 = ends[m][0], ends[(m + 1) % n][0]
-        if m == n - 1:
-            a1 += 2.0 * math.pi
-        mid = 0.5 * (a0 + a1)
-        v = _unit(math.cos(mid) * e1 + math.sin(mid) * e2 + lift * w)
-        if direction_state(link, v) == "free":
-            free_roots.add(find(m))
+    angles = np.array([a for a, _ in ends])
+    upper = np.roll(angles, -1)
+    upper[-1] += 2.0 * math.pi
+    mid = 0.5 * (angles + upper)
+    probes = _unit(np.cos(mid)[:, None] * e1 + np.sin(mid)[:, None] * e2 + lift * w)
+    free_roots = {find(m) for m, st in enumerate(direction_states(link, probes)) if st == "free"}
     if not free_roots:
         return "empty"
     return "connected" if len(free_roots) == 1 else "disconnected"

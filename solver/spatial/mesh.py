@@ -96,7 +96,8 @@ def _from_file(source: str | os.PathLike, file_type: str | None) -> trimesh.Trim
     path = os.fspath(source)
     ext = (file_type or os.path.splitext(path)[1].lstrip(".")).lower()
     if ext not in _FORMATS:
-        raise GeometryError("unsupported_format", f"{path}: unsupported mesh format {ext!r} (use {', '.join(_FORMATS)})")
+        raise GeometryError("unsupported_format",
+                            f"{path}: unsupported mesh format {ext!r} (use {', '.join(_FORMATS)})")
     if not os.path.exists(path):
         raise GeometryError("not_found", f"{path}: no such file")
     try:

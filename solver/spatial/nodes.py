@@ -22,9 +22,22 @@ import numpy as np
 from ..tolerance import TOL
 from .features import EDGE, FACE, VERTEX, Features
 
-__all__ = ["PAIR_KINDS", "polychoron_nodes", "node_points", "pair_values"]
+__all__ = ["PAIR_KINDS", "polychoron_nodes", "node_points", "pair_values", "cross"]
 
 PAIR_KINDS = ("VV", "VE", "EV", "VF", "FV", "EE")
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis (``np.cross`` is slow on small arrays)."""
+    a, b = np.broadcast_arrays(a, b)
+    out = np.empty(a.shape)
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+_cross = cross
 
 
 def _vertex_edge(p: np.ndarray, e0: np.ndarray, e1: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -48,7 +61,8 @@ def _vertex_edge(p: np.ndarray, e0: np.ndarray, e1: np.ndarray, eps: float) -> t
     return np.linalg.norm(p - foot, axis=-1), ok
 
 
-def _vertex_face(p: np.ndarray, tri: np.ndarray, n: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+def _vertex_face(p: np.ndarray, tri: np.ndarray, n: np.ndarray, inward: np.ndarray,
+                 eps: float) -> tuple[np.ndarray, np.ndarray]:
     """Distance from points to face planes and whether the foot is strictly inside.
 
     Parameters
@@ -57,16 +71,13 @@ def _vertex_face(p: np.ndarray, tri: np.ndarray, n: np.ndarray, eps: float) -> t
     tri : (..., 3, 3) float
     n : (..., 3) float
         Unit normals.
+    inward : (..., 3, 3) float
+        Unit in-plane inward normals of the sides (``Features.inward``).
     """
     h = np.einsum("...k,...k->...", p - tri[..., 0, :], n)
     foot = p - h[..., None] * n
-    ok = np.ones(h.shape, dtype=bool)
-    for k in range(3):
-        a, b = tri[..., k, :], tri[..., (k + 1) % 3, :]
-        side = b - a
-        dist = np.einsum("...k,...k->...", np.cross(side, foot - a), n) / np.linalg.norm(side, axis=-1)
-        ok &= dist > eps
-    return np.abs(h), ok
+    dist = np.einsum("...sk,...sk->...s", foot[..., None, :] - tri, inward)
+    return np.abs(h), np.all(dist > eps, axis=-1)
 
 
 def _edge_edge(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -114,7 +125,8 @@ def polychoron_nodes(feat: Features, fi: np.ndarray, fj: np.ndarray) -> tuple[np
     eps = feat.eps
     m = len(fi)
     # VV
-    d_vv = np.linalg.norm(pi[:, :, None, :] - pj[:, None, :, :], axis=-1).reshape(m, 9)
+    diff = pi[:, :, None, :] - pj[:, None, :, :]
+    d_vv = np.sqrt(np.einsum("...k,...k->...", diff, diff)).reshape(m, 9)
     k_vv = (vi[:, :, None] * nf + vj[:, None, :]).reshape(m, 9)
     # VE: vertex of i, edge of j
     d_ve, ok_ve = _vertex_edge(pi[:, :, None, :], ea_j[:, None], eb_j[:, None], eps)
@@ -123,9 +135,9 @@ def polychoron_nodes(feat: Features, fi: np.ndarray, fj: np.ndarray) -> tuple[np
     d_ev, ok_ev = _vertex_edge(pj[:, None, :, :], ea_i[:, :, None], eb_i[:, :, None], eps)
     k_ev = (V + ei)[:, :, None] * nf + vj[:, None, :]
     # VF / FV
-    d_vf, ok_vf = _vertex_face(pi, pj[:, None], feat.normals[fj][:, None], eps)
+    d_vf, ok_vf = _vertex_face(pi, pj[:, None], feat.normals[fj][:, None], feat.inward[fj][:, None], eps)
     k_vf = vi * nf + (V + E + fj)[:, None]
-    d_fv, ok_fv = _vertex_face(pj, pi[:, None], feat.normals[fi][:, None], eps)
+    d_fv, ok_fv = _vertex_face(pj, pi[:, None], feat.normals[fi][:, None], feat.inward[fi][:, None], eps)
     k_fv = (V + E + fi)[:, None] * nf + vj
     # EE
     d_ee, ok_ee = _edge_edge(ea_i[:, :, None], eb_i[:, :, None], ea_j[:, None], eb_j[:, None], eps)
@@ -197,7 +209,7 @@ def _closest(feat: Features, fa: int, fb: int) -> tuple[np.ndarray, np.ndarray, 
         return p.copy(), e0 + t * u, bool(ok)
     if ka == VERTEX and kb == FACE:
         p, tri, n = X[ia], X[feat.faces[ib]], feat.normals[ib]
-        _, ok = _vertex_face(p, tri, n, eps)
+        _, ok = _vertex_face(p, tri, n, feat.inward[ib], eps)
         return p.copy(), p - np.dot(p - tri[0], n) * n, bool(ok)
     if ka == EDGE and kb == EDGE:
         a0, a1 = X[feat.edges[ia, 0]], X[feat.edges[ia, 1]]

@@ -50,7 +50,22 @@ def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
     low.apply_translation((cx, cy, -T / 2))
     high = low.copy()
     high.apply_translation((0, 0, height + T))
-    return trimesh.boolean.union([low, prism, high], engine="manifold")
+    mesh = trimesh.boolean.union([low, prism, high], engine="manifold")
+    ring = np.asarray(poly.exterior.coords)[:-1]
+    exact = np.concatenate([np.c_[ring, np.zeros(len(ring))], np.c_[ring, np.full(len(ring), height)],
+                            low.vertices, high.vertices])
+    return _snap_to(mesh, exact)
+
+
+def _snap_to(mesh: trimesh.Trimesh, exact: np.ndarray) -> trimesh.Trimesh:
+    """Move vertices back onto known exact positions (manifold3d rounds them to float32)."""
+    from scipy.spatial import cKDTree
+
+    dist, idx = cKDTree(exact).query(mesh.vertices)
+    near = dist <= 1e-5 * float(np.ptp(exact, axis=0).max())
+    v = mesh.vertices.copy()
+    v[near] = exact[idx[near]]
+    return trimesh.Trimesh(v, mesh.faces, process=False)
 
 
 def dimpled_slab(size: float, thickness: float, depth: float, radius: float, segments: int = 8) -> trimesh.Trimesh:
@@ -77,7 +92,13 @@ def dimpled_slab(size: float, thickness: float, depth: float, radius: float, seg
     top.apply_translation((0, 0, thickness / 2 + depth))
     bottom = cone.copy()
     bottom.apply_translation((0, 0, -thickness / 2 - depth))
-    return trimesh.boolean.difference([slab, top, bottom], engine="manifold")
+    mesh = trimesh.boolean.difference([slab, top, bottom], engine="manifold")
+    ang = 2 * np.pi * np.arange(segments) / segments
+    rim = np.c_[radius * np.cos(ang), radius * np.sin(ang)]
+    h = thickness / 2
+    exact = np.concatenate([slab.vertices, np.c_[rim, np.full(segments, h)], np.c_[rim, np.full(segments, -h)],
+                            [[0, 0, h - depth], [0, 0, depth - h]]])
+    return _snap_to(mesh, exact)
 
 
 def bumpy_sphere(subdivisions: int = 6, bumps: int = 7, amplitude: float = 0.15, seed: int = 0) -> trimesh.Trimesh:
