@@ -127,14 +127,22 @@ def place_grasp(space: ContactSpace3D, grasp: Mapping[str, Any]) -> Placement3D:
 
 
 def squeeze(graph: CagingGraph3D, placement: Placement3D, max_steps: int = 100000) -> tuple[int, list[int]]:
-    """Close the fingers from a placement onto a local minimum of the graph.
+    """Close the fingers from a placement onto an immobilizing grasp (or an escape).
+
+    Descends to a strictly lower neighbour while there is one. At a node
+    with no lower neighbour it floods the plateau of tied nodes (parallel
+    faces and edges make them common): a lower node found there continues
+    the descent; otherwise the first immobilizing node of the plateau is the
+    answer. Every step is an edge of the graph whose far end is not higher,
+    so the opening never exceeds the start's.
 
     Returns
     -------
     node : int
-        The node reached (a local minimum, possibly an escape node).
+        An immobilizing node, an escape node, or (when the fingers slide on
+        a plateau without an immobilizing grasp) the plateau's first node.
     path : list of int
-        Nodes visited, start cell minimum first.
+        Nodes stepped through, the start cell's minimum first.
     """
     space = graph.space
     node = space.cell_minimum(*placement.features)
@@ -142,13 +150,41 @@ def squeeze(graph: CagingGraph3D, placement: Placement3D, max_steps: int = 10000
     for _ in range(max_steps):
         if graph.is_escape(node):
             break
-        best, best_val = node, graph.value(node) - space.eps
+        level = graph.value(node)
+        best, best_val = node, level - space.eps
         for nb in graph.neighbours(node):
             v = graph.value(nb)
             if v < best_val:
                 best, best_val = nb, v
         if best == node:
-            break
+            best = _plateau_exit(graph, node, level, max_steps)
+            if best == node:
+                break
         node = best
         path.append(node)
     return node, path
+
+
+def _plateau_exit(graph: CagingGraph3D, start: int, level: float, limit: int) -> int:
+    """A lower node reachable on the plateau of ``start``, else its first immobilizing node, else ``start``."""
+    eps = graph.space.eps
+    if graph.is_immobilizing(start):
+        return start
+    seen = {start}
+    queue = [start]
+    found = start
+    for node in queue:
+        if len(seen) > limit:
+            break
+        for nb in graph.neighbours(node):
+            if nb in seen:
+                continue
+            v = graph.value(nb)
+            if v < level - eps:
+                return nb
+            if v <= level + eps:
+                seen.add(nb)
+                queue.append(nb)
+                if found == start and graph.is_immobilizing(nb):
+                    found = nb
+    return found
