@@ -82,7 +82,7 @@ class JobEngine:
                     threads_per_worker=1,
                     processes=True,
                     memory_limit=self.settings.worker_memory_limit,
-                    dashboard_address=None,
+                    dashboard_address=":0",
                     asynchronous=True,
                     silence_logs=logging.WARNING,
                 )
