@@ -77,13 +77,21 @@ def surface_directions(feat: Features) -> np.ndarray:
     return out
 
 
-def _scan(space: ContactSpace3D, a: int, kind: str, after: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Nodes with finger 1 on feature ``a`` and finger 2 on every feature of ``kind``.
+def _scan(space: ContactSpace3D, A: np.ndarray, kind: str, after: bool) -> tuple[np.ndarray, ...]:
+    """Nodes with finger 1 on features ``A`` (one kind) and finger 2 on every feature of ``kind``.
+
+    Parameters
+    ----------
+    A : (k,) int
+        Global feature ids, all vertices, all edges or all faces.
+    kind : {"V", "E", "F"}
+    after : bool
+        Keep only partners with a larger id (each unordered pair once).
 
     Returns
     -------
-    fb : (m,) int
-        Global ids of the partner features forming nodes.
+    fa, fb : (m,) int
+        Feature ids of the pairs forming nodes.
     p1, p2 : (m, 3) float
         Finger positions.
     """
@@ -92,81 +100,95 @@ def _scan(space: ContactSpace3D, a: int, kind: str, after: bool) -> tuple[np.nda
     X = feat.vertices
     eps = space.eps
     ea, eb = X[feat.edges[:, 0]], X[feat.edges[:, 1]]
-    ka, ia = feat.kind(a)
+    ka, _ = feat.kind(int(A[0]))
+    ia = A - (0, V, V + E)[ka]
     if kind == "V":
-        bs = np.arange(ia + 1 if (after and ka == 0) else 0, V)
-        p2 = X[bs]
-        fb = bs
+        fb = np.arange(V)
+        q = X[None, :, :]
         if ka == 0:
-            p1 = np.broadcast_to(X[ia], p2.shape)
-            ok = bs != ia
+            p1 = np.broadcast_to(X[ia][:, None, :], (len(A), V, 3))
+            p2 = np.broadcast_to(q, p1.shape)
+            ok = np.ones(p1.shape[:2], dtype=bool)
         elif ka == 1:
-            a0, a1 = ea[ia], eb[ia]
-            u = a1 - a0
-            t = (p2 - a0) @ u / float(u @ u)
-            length = float(np.linalg.norm(u))
+            a0, u = ea[ia][:, None, :], (eb - ea)[ia][:, None, :]
+            t = np.einsum("kmj,kmj->km", q - a0, np.broadcast_to(u, (len(A), V, 3))) / np.einsum("kmj,kmj->km", u, u)
+            length = np.linalg.norm(u, axis=2)
             ok = (t * length > eps) & ((1 - t) * length > eps)
-            p1 = a0 + t[:, None] * u
+            p1 = a0 + t[:, :, None] * u
+            p2 = np.broadcast_to(q, p1.shape)
         else:
-            tri, n = X[feat.faces[ia]], feat.normals[ia]
-            h = (p2 - tri[0]) @ n
-            p1 = p2 - h[:, None] * n
-            dist = np.einsum("msk,sk->ms", p1[:, None, :] - tri[None], feat.inward[ia])
-            ok = np.all(dist > eps, axis=1)
+            tri, n = X[feat.faces[ia]], feat.normals[ia][:, None, :]
+            h = np.einsum("kmj,kmj->km", q - tri[:, None, 0, :], np.broadcast_to(n, (len(A), V, 3)))
+            p1 = q - h[:, :, None] * n
+            dist = np.einsum("kmsj,ksj->kms", p1[:, :, None, :] - tri[:, None], feat.inward[ia])
+            ok = np.all(dist > eps, axis=2)
+            p2 = np.broadcast_to(q, p1.shape)
     elif kind == "E":
-        bs = np.arange(ia + 1 if (after and ka == 1) else 0, E)
-        b0, b1 = ea[bs], eb[bs]
-        fb = V + bs
+        fb = V + np.arange(E)
+        b0, v = ea[None], (eb - ea)[None]
         if ka == 0:
-            u = b1 - b0
-            t = np.einsum("ij,ij->i", X[ia] - b0, u) / np.einsum("ij,ij->i", u, u)
-            length = np.linalg.norm(u, axis=1)
+            pa = X[ia][:, None, :]
+            t = np.einsum("kmj,kmj->km", pa - b0, np.broadcast_to(v, (len(A), E, 3))) / np.einsum("kmj,kmj->km", v, v)
+            length = np.linalg.norm(v, axis=2)
             ok = (t * length > eps) & ((1 - t) * length > eps)
-            p1 = np.broadcast_to(X[ia], b0.shape)
-            p2 = b0 + t[:, None] * u
+            p1 = np.broadcast_to(pa, (len(A), E, 3))
+            p2 = b0 + t[:, :, None] * v
         else:
-            a0, a1 = ea[ia], eb[ia]
-            uu, vv, w0 = a1 - a0, b1 - b0, a0 - b0
-            A = float(uu @ uu)
-            B = vv @ uu
-            C = np.einsum("ij,ij->i", vv, vv)
-            D = w0 @ uu
-            Ee = np.einsum("ij,ij->i", vv, w0)
-            den = A * C - B * B
-            par = den <= TOL.mesh_angle**2 * A * C
+            a0, u = ea[ia][:, None, :], (eb - ea)[ia][:, None, :]
+            w0 = a0 - b0
+            Aa = np.einsum("kmj,kmj->km", u, u)
+            B = np.einsum("kmj,kmj->km", np.broadcast_to(u, w0.shape), np.broadcast_to(v, w0.shape))
+            C = np.einsum("kmj,kmj->km", v, v)
+            D = np.einsum("kmj,kmj->km", w0, np.broadcast_to(u, w0.shape))
+            Ee = np.einsum("kmj,kmj->km", w0, np.broadcast_to(v, w0.shape))
+            den = Aa * C - B * B
+            par = den <= TOL.mesh_angle**2 * Aa * C
             den = np.where(par, 1.0, den)
             s = (B * Ee - C * D) / den
-            t = (A * Ee - B * D) / den
-            la, lb = np.sqrt(A), np.sqrt(C)
+            t = (Aa * Ee - B * D) / den
+            la, lb = np.sqrt(Aa), np.sqrt(C)
             ok = ~par & (s * la > eps) & ((1 - s) * la > eps) & (t * lb > eps) & ((1 - t) * lb > eps)
-            p1 = a0 + s[:, None] * uu
-            p2 = b0 + t[:, None] * vv
-    else:  # faces, finger 1 at vertex a
-        bs = np.arange(feat.n_faces)
+            p1 = a0 + s[:, :, None] * u
+            p2 = b0 + t[:, :, None] * v
+    else:  # faces, finger 1 at vertices
+        fb = V + E + np.arange(feat.n_faces)
         tri, n = X[feat.faces], feat.normals
-        h = np.einsum("ij,ij->i", X[ia] - tri[:, 0], n)
-        p2 = X[ia] - h[:, None] * n
-        dist = np.einsum("isk,isk->is", p2[:, None, :] - tri, feat.inward)
-        ok = np.all(dist > eps, axis=1)
-        p1 = np.broadcast_to(X[ia], p2.shape)
-        fb = V + E + bs
-    return fb[ok], p1[ok], p2[ok]
+        pa = X[ia][:, None, :]
+        h = np.einsum("kmj,mj->km", pa - tri[None, :, 0, :], n)
+        p2 = pa - h[:, :, None] * n[None]
+        dist = np.einsum("kmsj,msj->kms", p2[:, :, None, :] - tri[None], feat.inward)
+        ok = np.all(dist > eps, axis=2)
+        p1 = np.broadcast_to(pa, p2.shape)
+    if after:
+        ok &= fb[None, :] > A[:, None]
+    rows, cols = np.nonzero(ok)
+    return A[rows], fb[cols], p1[rows, cols], p2[rows, cols]
 
 
-def _passing(space: ContactSpace3D, S: np.ndarray, a: int, kind: str, after: bool) -> list[int]:
-    """Keys of nodes (finger 1 on ``a``) passing the ``M'``-empty test at both fingers."""
-    fb, p1, p2 = _scan(space, a, kind, after)
-    d = p2 - p1
-    norm = np.linalg.norm(d, axis=1)
-    big = norm > space.eps
-    if not big.any():
+_CHUNK = 2_000_000
+"""Pairs evaluated per vectorised block (bounds the scan's memory)."""
+
+
+def _passing(space: ContactSpace3D, S: np.ndarray, A: np.ndarray, kind: str, after: bool) -> list[int]:
+    """Keys of nodes (finger 1 on ``A``) passing the ``M'``-empty test at both fingers."""
+    if len(A) == 0:
         return []
-    w = d[big] / norm[big, None]
-    fb = fb[big]
+    feat = space.feat
+    m = {"V": feat.n_vertices, "E": feat.n_edges, "F": feat.n_faces}[kind]
+    step = max(1, _CHUNK // max(m, 1))
+    out: list[int] = []
     tol = TOL.mesh_angle
-    keep = (np.einsum("kj,mj->mk", S[a], w).max(axis=1) <= tol) & (
-        np.einsum("mkj,mj->mk", S[fb], -w).max(axis=1) <= tol)
-    return [space.key(a, b) for b in fb[keep].tolist()]
+    for i in range(0, len(A), step):
+        fa, fb, p1, p2 = _scan(space, A[i:i + step], kind, after)
+        d = p2 - p1
+        norm = np.linalg.norm(d, axis=1)
+        big = norm > space.eps
+        fa, fb = fa[big], fb[big]
+        w = d[big] / norm[big, None]
+        keep = (np.einsum("mkj,mj->mk", S[fa], w).max(axis=1) <= tol) & (
+            np.einsum("mkj,mj->mk", S[fb], -w).max(axis=1) <= tol)
+        out.extend((fa[keep] * space.nf + fb[keep]).tolist())
+    return out
 
 
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}
@@ -189,15 +211,17 @@ def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None
     graph = CagingGraph3D(space)
     cands: list[int] = []
     if first is None:
-        for a in range(V):
-            for kind in ("V", "E", "F"):
-                cands += _passing(space, S, a, kind, after=True)
-        for a in range(V, V + E):
-            cands += _passing(space, S, a, "E", after=True)
+        verts = np.arange(V)
+        for kind in ("V", "E", "F"):
+            cands += _passing(space, S, verts, kind, after=True)
+        cands += _passing(space, S, V + np.arange(E), "E", after=True)
     else:
-        for a in np.asarray(first).tolist():
-            for kind in _PARTNERS[feat.kind(a)[0]]:
-                cands += _passing(space, S, a, kind, after=False)
+        first = np.asarray(first, dtype=np.int64)
+        bounds = (0, V, V + E, feat.n_features)
+        for k in range(3):
+            group = first[(first >= bounds[k]) & (first < bounds[k + 1])]
+            for kind in _PARTNERS[k]:
+                cands += _passing(space, S, group, kind, after=False)
     return [k for k in cands if graph.is_immobilizing(k)]
 
 
