@@ -1,0 +1,379 @@
+"""Brute-force escape openings, written from the definitions, not from the graph.
+
+Two references live here, both independent of ``solver.planar``:
+
+* :func:`free_space_escape` -- the escape opening sigma_esc of a grasp, from
+  its definition (thesis Section 2.3): the smallest c such that a path in the
+  free configuration space F (both point fingers outside the polygon's
+  interior) joins the grasp to a placement with coincident fingers, with the
+  finger distance never above c. F is sampled by a 4D occupancy grid over
+  (p1, p2); for a trial c the sub-level set {|p1 - p2| <= c} of that grid is
+  labelled with ``scipy.ndimage.label`` (face connectivity: one finger makes
+  one axis step at a time) and c is bisected over the finitely many distances
+  the grid can realise. This is DESIGN.md section 6.
+
+* :func:`contact_space_escape` -- the same bottleneck restricted to contact
+  space U (both fingers on the boundary, no tunnel curves), on a fine grid of
+  the torus U. It is *not* the escape opening when the polygon has
+  handle-like features; it exists to show, independently of the solver, that
+  paths through free space off the boundary (the tunnel curves) matter.
+
+Error bounds
+------------
+Let ``h`` be the grid step and sigma* the exact escape opening.
+
+Every grid step is a segment between two free grid points that is checked
+not to cross the polygon's interior (grid points with a crossing step are
+dropped), and along a segment of one finger the distance to the other finger
+is convex, so it never exceeds its end values. The grid path is therefore a
+real path in F and ``sigma* <= reference`` holds for every polygon, as long as
+the grasp points are joined to their grid points by free segments (checked).
+
+For a polygon whose vertices lie on the grid and whose edges run at multiples
+of 45 degrees ("octilinear on the grid", :func:`is_grid_aligned`), every grid
+cell is free, blocked, or cut along its diagonal, so any free point lies in a
+cell whose free corners are joined by free grid steps; a continuous escape
+path can be tracked by grid points at most ``sqrt(2) h`` from each finger,
+hence ``reference <= sigma* + 2 sqrt(2) h``. For other polygons the tracking
+radius is larger near reflex vertices that do not sit on the grid; for free
+wedges of at least 90 degrees and walls and gaps at least 4 h wide it is
+below ``(1 + 1/sqrt 2) h + h``, giving ``reference <= sigma* + 2 (2 + 1/sqrt 2) h``
+(about 5.4 h). The general bound is an estimate under those assumptions, and
+is checked empirically on rotated closed-form cases in ``test_reference.py``.
+
+Examples
+--------
+>>> square = [(0, 0), (4, 0), (4, 4), (0, 4)]
+>>> r = free_space_escape(square, (2, 0), (2, 4), h=0.5)
+>>> round(r.value, 6), r.aligned
+(4.0, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import shapely
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+__all__ = [
+    "FreeSpaceResult",
+    "free_space_escape",
+    "contact_space_escape",
+    "is_grid_aligned",
+    "memoised",
+    "ALIGNED_BOUND",
+    "GENERAL_BOUND",
+]
+
+ALIGNED_BOUND = 2.0 * np.sqrt(2.0)
+"""Over-estimate bound, in grid steps, for octilinear polygons on the grid."""
+
+GENERAL_BOUND = 2.0 * (2.0 + 1.0 / np.sqrt(2.0))
+"""Over-estimate bound, in grid steps, for other thick-walled polygons (estimate)."""
+
+_EXACT = 1e-9
+"""Relative slack for "this coordinate is an integer number of grid steps"."""
+
+_NOISE = 1e-7
+"""Grid units by which a point may be inside the polygon and still count as on its boundary."""
+
+
+@dataclass(frozen=True)
+class FreeSpaceResult:
+    """The grid bottleneck of one grasp.
+
+    Attributes
+    ----------
+    value : float
+        Reference escape opening (object units); an upper bound of sigma*.
+    h : float
+        Grid step.
+    aligned : bool
+        The polygon is octilinear with vertices on the grid.
+    bound : float
+        ``value - sigma*`` lies in ``[0, bound]`` (see the module notes).
+    grid_shape : tuple of int
+        ``(nx, ny)`` grid points per finger; the labelled array is
+        ``(nx, ny, nx, ny)``.
+    dropped : int
+        Free grid points dropped because one of their steps crossed the
+        interior.
+    """
+
+    value: float
+    h: float
+    aligned: bool
+    bound: float
+    grid_shape: tuple[int, int]
+    dropped: int
+
+
+def _ring(vertices: Sequence[Sequence[float]]) -> np.ndarray:
+    v = np.asarray(vertices, dtype=np.float64)
+    if np.allclose(v[0], v[-1]):
+        v = v[:-1]
+    return v
+
+
+def is_grid_aligned(vertices: Sequence[Sequence[float]], h: float) -> bool:
+    """Whether all vertices are grid points and all edges run at k * 45 degrees.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+    h : float
+        Grid step (the grid contains the origin).
+    """
+    v = _ring(vertices)
+    q = v / h
+    if not np.allclose(q, np.round(q), rtol=0, atol=_EXACT * max(1.0, np.abs(q).max())):
+        return False
+    e = np.roll(q, -1, axis=0) - q
+    ax, ay = np.abs(np.round(e[:, 0])), np.abs(np.round(e[:, 1]))
+    return bool(np.all((ax == 0) | (ay == 0) | (ax == ay)))
+
+
+def _core(poly: shapely.Polygon) -> shapely.Polygon:
+    """The polygon's interior shrunk by a rounding-noise margin (grid units).
+
+    A point or segment meets the interior iff it meets this core; points and
+    segments on the boundary, up to float noise, do not.
+    """
+    return shapely.buffer(poly, -_NOISE, join_style="mitre")
+
+
+def _segments_cross_interior(core: shapely.Polygon, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(m,) bool: does segment a[k]-b[k] meet the polygon's interior."""
+    return shapely.intersects(shapely.linestrings(np.stack([a, b], axis=1)), core)
+
+
+_STEPS = ((1, 0), (0, 1))
+"""Grid steps of one finger (and their opposites): axis steps only.
+
+Diagonal steps would follow 45-degree edges more closely, but a diagonal step
+beside a convex corner cuts through it, and dropping the end points of such
+steps costs more accuracy than the staircase along a 45-degree edge does.
+"""
+
+_ONE_FINGER = ndimage.generate_binary_structure(4, 1)
+"""4D connectivity: one finger makes one axis step."""
+
+
+def _free_grid(core: shapely.Polygon, nx: int, ny: int) -> tuple[np.ndarray, int]:
+    """Grid points outside the interior, minus those with a step crossing it.
+
+    Every step between two kept points is then a segment in free space.
+    """
+    gx, gy = np.meshgrid(np.arange(nx, dtype=np.float64), np.arange(ny, dtype=np.float64), indexing="ij")
+    free = ~shapely.contains_xy(core, gx, gy)
+    dropped = 0
+    for di, dj in _STEPS:
+        a = np.argwhere(free)
+        b = a + (di, dj)
+        inside = (b[:, 0] >= 0) & (b[:, 0] < nx) & (b[:, 1] >= 0) & (b[:, 1] < ny)
+        a, b = a[inside], b[inside]
+        both = free[b[:, 0], b[:, 1]]
+        a, b = a[both], b[both]
+        if len(a) == 0:
+            continue
+        bad = _segments_cross_interior(core, a.astype(np.float64), b.astype(np.float64))
+        for p in np.concatenate([a[bad], b[bad]]):
+            if free[p[0], p[1]]:
+                free[p[0], p[1]] = False
+                dropped += 1
+    return free, dropped
+
+
+def _grid_point(core: shapely.Polygon, free: np.ndarray, p: np.ndarray) -> tuple[int, int]:
+    """The grid point a boundary point starts from: itself, or the nearest free
+    grid point joined to it by a free segment."""
+    r = np.round(p)
+    nx, ny = free.shape
+    if np.allclose(r, p, atol=_EXACT * max(1.0, float(np.abs(p).max()))):
+        i, j = int(r[0]), int(r[1])
+        if 0 <= i < nx and 0 <= j < ny and free[i, j]:
+            return i, j
+    cand = np.argwhere(free)
+    order = np.argsort(np.hypot(cand[:, 0] - p[0], cand[:, 1] - p[1]))[:64]
+    cand = cand[order]
+    ok = ~_segments_cross_interior(core, np.repeat(p[None, :], len(cand), axis=0), cand.astype(np.float64))
+    if not ok.any():
+        raise ValueError(f"no free grid point is visible from the grasp point {p.tolist()}; refine the grid")
+    i, j = cand[int(np.argmax(ok))]
+    return int(i), int(j)
+
+
+def _lowest_escaping(levels: np.ndarray, escapes: Callable[[Any], bool]) -> Any:
+    """Smallest of the sorted ``levels`` at which ``escapes`` holds (it is monotone)."""
+    lo_i, hi_i = 0, len(levels) - 1
+    if not escapes(levels[hi_i]):
+        raise RuntimeError("the grid never reaches an escape: the grid box is too small")
+    while lo_i < hi_i:
+        mid = (lo_i + hi_i) // 2
+        if escapes(levels[mid]):
+            hi_i = mid
+        else:
+            lo_i = mid + 1
+    return levels[lo_i]
+
+
+def free_space_escape(
+    vertices: Sequence[Sequence[float]],
+    p1: Sequence[float],
+    p2: Sequence[float],
+    h: float,
+) -> FreeSpaceResult:
+    """Escape opening of the grasp (p1, p2) by the 4D free-space grid.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+        The polygon's outer ring, either orientation.
+    p1, p2 : (2,) float
+        Finger points on the boundary.
+    h : float
+        Grid step in object units. Cost grows as ``(extent / h) ** 4``.
+
+    Returns
+    -------
+    FreeSpaceResult
+    """
+    v = _ring(vertices)
+    lo = np.floor(v.min(axis=0) / h) * h - 2 * h
+    hi = np.ceil(v.max(axis=0) / h) * h + 2 * h
+    nx, ny = (np.round((hi - lo) / h).astype(int) + 1).tolist()
+    local = (v - lo) / h
+    if is_grid_aligned(v, h):
+        # The vertices are grid points; remove the rounding noise of the division.
+        local = np.round(local)
+    core = _core(shapely.Polygon(local))
+    free, dropped = _free_grid(core, nx, ny)
+    a = _grid_point(core, free, (np.asarray(p1, float) - lo) / h)
+    b = _grid_point(core, free, (np.asarray(p2, float) - lo) / h)
+
+    di = np.arange(nx)[:, None] - np.arange(nx)[None, :]
+    dj = np.arange(ny)[:, None] - np.arange(ny)[None, :]
+    dtype = np.int16 if 2 * max(nx, ny) ** 2 < np.iinfo(np.int16).max else np.int32
+    dist2 = (di[:, None, :, None] ** 2 + dj[None, :, None, :] ** 2).astype(dtype)
+    free4 = free[:, :, None, None] & free[None, None, :, :]
+    diag = np.argwhere(free)
+
+    def escapes(k2: int) -> bool:
+        labels, _ = ndimage.label(free4 & (dist2 <= k2), structure=_ONE_FINGER)
+        start = labels[a[0], a[1], b[0], b[1]]
+        return bool(start) and bool(np.any(labels[diag[:, 0], diag[:, 1], diag[:, 0], diag[:, 1]] == start))
+
+    start2 = (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
+    sq = np.unique(np.arange(nx)[:, None] ** 2 + np.arange(ny)[None, :] ** 2)
+    levels = sq[sq >= start2]
+    grid_value = float(np.sqrt(_lowest_escaping(levels, lambda k: escapes(int(k))))) * h
+    value = max(grid_value, float(np.hypot(*(np.asarray(p1, float) - np.asarray(p2, float)))))
+    aligned = is_grid_aligned(v, h) and dropped == 0
+    bound = (ALIGNED_BOUND if aligned else GENERAL_BOUND) * h
+    return FreeSpaceResult(value, h, aligned, bound, (nx, ny), dropped)
+
+
+_MEMO: dict[tuple, object] = {}
+
+
+def memoised(func, vertices: Sequence[Sequence[float]], p1: Sequence[float], p2: Sequence[float], step: float):
+    """``func(vertices, p1, p2, step)``, computed once per test session.
+
+    Several tests ask the reference about the same grasp; the 4D labelling is
+    the expensive part of the suite.
+    """
+    key = (func.__name__, np.asarray(vertices, float).tobytes(), tuple(map(float, p1)), tuple(map(float, p2)), float(step))
+    if key not in _MEMO:
+        _MEMO[key] = func(vertices, p1, p2, step)
+    return _MEMO[key]
+
+
+def _arc(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    e = np.roll(v, -1, axis=0) - v
+    lengths = np.hypot(e[:, 0], e[:, 1])
+    starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    return starts, lengths, float(lengths.sum())
+
+
+def _boundary_samples(v: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Arc-length samples containing every vertex, spacing at most ds."""
+    starts, lengths, _ = _arc(v)
+    s, pts = [], []
+    for i, (s0, ln) in enumerate(zip(starts, lengths)):
+        k = max(1, int(np.ceil(ln / ds)))
+        t = np.arange(k) / k
+        a, b = v[i], v[(i + 1) % len(v)]
+        s.append(s0 + t * ln)
+        pts.append(a[None, :] + t[:, None] * (b - a)[None, :])
+    return np.concatenate(s), np.concatenate(pts)
+
+
+def _arc_param(v: np.ndarray, p: np.ndarray) -> float:
+    """Arc length of the boundary point nearest to p."""
+    starts, lengths, _ = _arc(v)
+    a = v
+    b = np.roll(v, -1, axis=0)
+    t = np.clip(np.einsum("ij,ij->i", p[None, :] - a, b - a) / lengths**2, 0.0, 1.0)
+    foot = a + t[:, None] * (b - a)
+    k = int(np.argmin(np.hypot(*(foot - p[None, :]).T)))
+    return float(starts[k] + t[k] * lengths[k])
+
+
+def contact_space_escape(
+    vertices: Sequence[Sequence[float]],
+    p1: Sequence[float],
+    p2: Sequence[float],
+    ds: float,
+) -> float:
+    """Bottleneck from (p1, p2) to the diagonal within contact space only.
+
+    Both fingers stay on the boundary (no tunnel curves). The torus U is
+    sampled with spacing at most ``ds`` (every vertex is a sample, so each grid
+    step stays inside one contact-space rectangle, where d is convex); the
+    value is an upper bound of the contact-space bottleneck and exceeds it by
+    at most ``2 ds`` (d is 1-Lipschitz in each finger's arc length).
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+    p1, p2 : (2,) float
+        Finger points on the boundary.
+    ds : float
+        Arc-length spacing.
+
+    Returns
+    -------
+    float
+    """
+    v = _ring(vertices)
+    if shapely.Polygon(v).exterior.is_ccw is False:
+        v = v[::-1]
+    s, pts = _boundary_samples(v, ds)
+    n = len(s)
+    d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+    i0 = int(np.argmin(np.abs(s - _arc_param(v, np.asarray(p1, float)))))
+    j0 = int(np.argmin(np.abs(s - _arc_param(v, np.asarray(p2, float)))))
+    # The sampled start must be exactly the grasp, or the bound is void.
+    if not (np.allclose(pts[i0], p1, atol=1e-9 * n) and np.allclose(pts[j0], p2, atol=1e-9 * n)):
+        raise ValueError("grasp points must be boundary samples: put them at vertices or on the ds lattice")
+    idx = np.arange(n * n).reshape(n, n)
+    seam_a = np.concatenate([idx[-1, :], idx[:, -1]])
+    seam_b = np.concatenate([idx[0, :], idx[:, 0]])
+
+    def escapes(c: float) -> bool:
+        mask = d <= c
+        labels, m = ndimage.label(mask)
+        both = mask.ravel()[seam_a] & mask.ravel()[seam_b]
+        la, lb = labels.ravel()[seam_a][both], labels.ravel()[seam_b][both]
+        graph = coo_matrix((np.ones(len(la)), (la, lb)), shape=(m + 1, m + 1))
+        _, comp = connected_components(graph, directed=False)
+        start = labels[i0, j0]
+        diag_labels = labels[np.arange(n), np.arange(n)]
+        return bool(start) and bool(np.any(comp[diag_labels] == comp[start]))
+
+    return float(_lowest_escaping(np.unique(d[d >= d[i0, j0]]), lambda c: escapes(float(c))))

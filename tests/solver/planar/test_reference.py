@@ -1,0 +1,216 @@
+"""The planar solver against brute-force references written from the definitions.
+
+First the references are validated on their own (closed-form answers, a
+rotated copy under the general bound); then the solver's escape opening is
+compared with the free-space reference on every shape of ``shapes.py``, and
+the solver without tunnel edges with the contact-space reference.
+
+Resolutions: CI uses grid step ``H_CI`` (a few seconds per shape); the
+``slow`` tests repeat the comparison at ``H_SLOW`` (about half a minute per
+shape). Run them with ``python -m pytest -m slow tests/solver/planar``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver.planar import build_merge_tree, cage2d, immobilizing_grasps
+from solver.polygon import normalize_polygon
+
+from .reference import (
+    ALIGNED_BOUND,
+    GENERAL_BOUND,
+    contact_space_escape,
+    free_space_escape,
+    memoised,
+)
+from .shapes import SHAPES, Shape, by_name
+
+H_CI = 0.25
+H_SLOW = 0.125
+DS_CI = 0.05
+DS_SLOW = 0.02
+SLACK = 1e-9
+"""Float slack on comparisons of exact values (object units, shapes of size ~10)."""
+
+CAGED = [s for s in SHAPES if s.caged]
+
+
+def _rotate(vertices, angle: float, centre=(0.0, 0.0)) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    v = np.asarray(vertices, float) - centre
+    return v @ np.array([[c, s], [-s, c]]) + centre
+
+
+def _free(shape: Shape, h: float = H_CI):
+    return memoised(free_space_escape, shape.vertices, shape.finger1, shape.finger2, h)
+
+
+def _contact(shape: Shape, ds: float = DS_CI) -> float:
+    return memoised(contact_space_escape, shape.vertices, shape.finger1, shape.finger2, ds)
+
+
+def _solve(shape: Shape, **kw):
+    poly, _ = normalize_polygon(shape.vertices)
+    return cage2d(poly, shape.grasp(), **kw)
+
+
+# -- the references on their own ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "vertices, p1, p2",
+    [
+        ([(0, 0), (4, 0), (4, 4), (0, 4)], (2, 0), (2, 4)),
+        ([(0, 0), (6, 0), (6, 2), (0, 2)], (1, 0), (5, 2)),
+        ([(0, 0), (5, -1), (8, 2), (7, 6), (3, 8), (-1, 4)], (0, 0), (3.8, 7.6)),
+    ],
+    ids=["square", "rectangle_diagonal", "hexagon"],
+)
+def test_reference_convex_escapes_at_its_own_opening(vertices, p1, p2):
+    """Convex polygons: sigma_esc equals the grasp's opening (see shapes.CONVEX_HEXAGON)."""
+    r = free_space_escape(vertices, p1, p2, H_CI)
+    opening = math.dist(p1, p2)
+    assert opening - SLACK <= r.value <= opening + r.bound + SLACK
+
+
+@pytest.mark.parametrize("shape", [s for s in SHAPES if s.closed_form is not None], ids=lambda s: s.name)
+def test_reference_reproduces_closed_forms(shape):
+    """Hand-derived escape openings lie in the reference's window [value - bound, value]."""
+    r = _free(shape)
+    assert r.aligned, "closed-form shapes are on the grid, so the tight bound applies"
+    assert r.value - r.bound - SLACK <= shape.closed_form <= r.value + SLACK
+
+
+def test_reference_general_bound_holds_on_a_rotated_shape():
+    """Off the grid (rotated by 0.5 rad) the dumbbell's sigma_esc = 5 stays in the general window."""
+    shape = by_name("dumbbell_parallel")
+    centre = (5.0, 3.0)
+    v = _rotate(shape.vertices, 0.5, centre)
+    p1, p2 = _rotate([shape.finger1, shape.finger2], 0.5, centre)
+    r = free_space_escape(v, p1, p2, H_CI)
+    assert not r.aligned
+    assert r.bound == pytest.approx(GENERAL_BOUND * H_CI)
+    assert r.value - r.bound - SLACK <= shape.closed_form <= r.value + SLACK
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: s.name)
+def test_contact_space_reference_is_never_below_free_space(shape):
+    """A path along the boundary is a path in free space: sigma_U >= sigma*."""
+    r = _free(shape)
+    assert _contact(shape) >= r.value - r.bound - SLACK
+
+
+def test_contact_space_alone_misses_the_bottle_escape():
+    """Independently of the solver: without leaving the boundary the bottle needs 7.5, in free
+    space 4.61 -- the gap is far beyond both references' errors (tunnel curves matter)."""
+    shape = by_name("bottle_handle")
+    u = _contact(shape)
+    r = _free(shape)
+    assert shape.contact_only - 2 * DS_CI - SLACK <= u <= shape.contact_only + SLACK
+    assert r.value + SLACK < u - 2 * DS_CI
+
+
+# -- the solver against them ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("shape", CAGED, ids=lambda s: s.name)
+def test_escape_opening_matches_free_space_reference(shape):
+    r = _free(shape)
+    res = _solve(shape).to_dict()
+    assert res["caged"] is True
+    sigma = res["escape_opening"]
+    assert sigma is not None
+    # sigma* <= reference (rigorous) and reference <= sigma* + bound.
+    assert r.value - r.bound - SLACK <= sigma <= r.value + SLACK, (sigma, r)
+    # A boundary-only path is a free-space path, so the true answer is also <= sigma_U.
+    assert sigma <= _contact(shape) + SLACK
+    assert sigma > shape.opening + SLACK, "a caged grasp opens before it escapes"
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: s.name)
+def test_without_tunnels_solver_matches_contact_space_reference(shape):
+    """Theorem 2.6.4 without tunnels: the caging graph equals contact space's sublevel sets."""
+    res = _solve(shape, tunnels=False).to_dict()
+    u = _contact(shape)
+    if not shape.caged:
+        assert res["caged"] is False
+        assert u <= shape.opening + 2 * DS_CI + SLACK
+        return
+    assert u - 2 * DS_CI - SLACK <= res["escape_opening"] <= u + SLACK
+
+
+def test_bottle_is_wrong_without_tunnels_and_right_with_them():
+    shape = by_name("bottle_handle")
+    r = _free(shape)
+    with_t = _solve(shape).to_dict()["escape_opening"]
+    without = _solve(shape, tunnels=False).to_dict()["escape_opening"]
+    assert with_t == pytest.approx(shape.closed_form, abs=SLACK)
+    assert without == pytest.approx(shape.contact_only, abs=SLACK)
+    # The tunnel-less answer is outside the reference's window; the tunnelled one inside.
+    assert without > r.value + SLACK
+    assert r.value - r.bound <= with_t <= r.value + SLACK
+
+
+def test_convex_polygon_has_no_squeezing_cage():
+    shape = by_name("convex_hexagon")
+    poly, _ = normalize_polygon(shape.vertices)
+    assert immobilizing_grasps(poly) == []
+    assert build_merge_tree(poly).immobilizing_grasps() == []
+    res = _solve(shape).to_dict()
+    assert res["caged"] is False
+    assert res["escape_opening"] is None and res["caging_sets"] == []
+    r = _free(shape)
+    assert r.value <= shape.opening + r.bound + SLACK, "the reference agrees: it escapes at its own opening"
+
+
+@pytest.mark.parametrize(
+    "vertices",
+    [
+        [(0, 0), (6, 0), (6, 2), (0, 2)],
+        [(math.cos(2 * math.pi * k / 9), math.sin(2 * math.pi * k / 9)) for k in range(9)],
+        [(0, 0), (4, 0), (5, 3), (2, 5), (-1, 2)],
+    ],
+    ids=["rectangle", "regular_9gon", "pentagon"],
+)
+def test_convex_polygons_have_no_immobilizing_grasps(vertices):
+    """Parallel edges give degenerate minima, but no strict (immobilizing) squeezing grasp."""
+    poly, _ = normalize_polygon(vertices)
+    assert immobilizing_grasps(poly) == []
+    v = np.asarray(vertices, float)
+    grasp = {"finger1": {"point": v[0].tolist()}, "finger2": {"point": ((v[2] + v[3]) / 2).tolist()}}
+    assert cage2d(poly, grasp).to_dict()["caged"] is False
+
+
+@pytest.mark.parametrize("shape", CAGED, ids=lambda s: s.name)
+def test_merge_tree_equals_search_on_reference_shapes(shape):
+    poly, _ = normalize_polygon(shape.vertices)
+    search = cage2d(poly, shape.grasp()).to_dict()
+    tree = build_merge_tree(poly).query(shape.grasp()).to_dict()
+    assert tree["stats"]["method"] == "merge_tree"
+    assert tree["escape_opening"] == pytest.approx(search["escape_opening"], abs=SLACK)
+    assert [c["max_opening"] for c in tree["caging_sets"]] == pytest.approx(
+        [c["max_opening"] for c in search["caging_sets"]], abs=SLACK
+    )
+
+
+# -- finer resolution -----------------------------------------------------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: s.name)
+def test_escape_opening_matches_fine_reference(shape):
+    r = free_space_escape(shape.vertices, shape.finger1, shape.finger2, H_SLOW)
+    assert r.bound == pytest.approx((ALIGNED_BOUND if r.aligned else GENERAL_BOUND) * H_SLOW)
+    res = _solve(shape).to_dict()
+    if not shape.caged:
+        assert res["caged"] is False
+        assert r.value <= shape.opening + r.bound + SLACK
+        return
+    assert r.value - r.bound - SLACK <= res["escape_opening"] <= r.value + SLACK
+    u = contact_space_escape(shape.vertices, shape.finger1, shape.finger2, DS_SLOW)
+    nt = _solve(shape, tunnels=False).to_dict()["escape_opening"]
+    assert u - 2 * DS_SLOW - SLACK <= nt <= u + SLACK
