@@ -7,9 +7,11 @@
 # $CAGING_SMOKE_CACHE). No Docker engine runs either: buildah builds and runs with chroot
 # isolation, which shares the host's network, so the service is reached on loopback.
 #
-# Usage: scripts/container_smoke.sh [--build-only]
+# Usage: scripts/container_smoke.sh [--build-only | --compose]
 #   needs root; installs buildah and debootstrap from Debian if absent. --build-only stops after
-#   the lint, the build and the image inspection.
+#   the lint, the build and the image inspection. --compose also runs compose.yaml's api,
+#   scheduler and worker services from the image (scripts/compose_smoke.py) against this
+#   machine's PostgreSQL and Redis, and sends one job through them.
 # Environment (all optional):
 #   CAGING_SMOKE_CACHE   cache directory for the base rootfs   (default /var/cache/caging-smoke)
 #   CAGING_SMOKE_SUITE   Debian suite of the base image        (default bookworm)
@@ -161,12 +163,12 @@ check_container_user() {
 }
 
 check_healthcheck_command() {
-    # Run the image's own HEALTHCHECK command inside the container, as the engine would.
-    local cmd
-    cmd=$(buildah inspect --type image --format '{{json .Docker.Config.Healthcheck.Test}}' "$IMAGE_TAG")
-    python3 - "$cmd" "$RUN_CONTAINER" "$PORT" <<'EOF' || fail "the image's HEALTHCHECK command failed"
+    # Run the image's own HEALTHCHECK command inside the container, as an engine would.
+    buildah inspect --type image "$IMAGE_TAG" >"$LOG_DIR/image.json"
+    python3 - "$LOG_DIR/image.json" "$RUN_CONTAINER" "$PORT" <<'EOF' || fail "the image's HEALTHCHECK command failed"
 import json, subprocess, sys
-test, container, port = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3]
+config_path, container, port = sys.argv[1:]
+test = json.load(open(config_path))["Docker"]["config"]["Healthcheck"]["Test"]
 if test[0] == "CMD":
     argv = test[1:]
 elif test[0] == "CMD-SHELL":
@@ -200,6 +202,11 @@ main() {
     check_container_user
     check_healthcheck_command
     check_one_job
+    if [[ "${1:-}" == "--compose" ]]; then
+        log "compose services from the image (distributed mode)"
+        python3 scripts/compose_smoke.py "$IMAGE_TAG" --logdir "$LOG_DIR/compose" \
+            || fail "the compose run failed, logs in $LOG_DIR/compose"
+    fi
     log "PASS in $((SECONDS - t0)) s"
 }
 

@@ -1,8 +1,8 @@
 """One job through a running service: register, submit, poll, read (used by container_smoke.sh).
 
-Registers a small notched polygon, submits a ``cage2d`` job around a grasp inside its notch,
-long-polls it to the end and checks the answer is a real cage (finite escape opening, at
-least one caging set, punctures ordered). Exit status 0 on success, 1 with a message.
+Registers an I-beam outline, submits a ``cage2d`` job around a grasp squeezing its waist,
+long-polls it to the end and checks the answer is a real cage: caged, an escape opening
+within the bounds its geometry gives, caging sets ordered. Exit 0 on success, 1 with a message.
 
 Usage: python scripts/smoke_job.py --base-url http://127.0.0.1:8000 --api-key KEY
 """
@@ -14,20 +14,23 @@ import math
 import sys
 import time
 
+from pathlib import Path
+
 import httpx
 
-NOTCHED = [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]]
-GRASP = {"finger1": {"point": [1, 2]}, "finger2": {"point": [3, 2]}}
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bench.servers import IBEAM, IBEAM_ESCAPE_BOUNDS, IBEAM_GRASP  # noqa: E402
 
 
 def run(base_url: str, api_key: str, timeout_s: float = 120.0) -> str:
     """Do the cycle; return a one-line summary or raise ``AssertionError``."""
     with httpx.Client(base_url=base_url, headers={"Authorization": f"Bearer {api_key}"}, timeout=30.0) as client:
-        resp = client.post("/v1/objects", json={"type": "polygon", "vertices": NOTCHED})
+        resp = client.post("/v1/objects", json={"type": "polygon", "vertices": IBEAM})
         assert resp.status_code in (200, 201), f"register: HTTP {resp.status_code} {resp.text[:300]}"
         object_id = resp.json()["id"]
-        resp = client.post("/v1/jobs", json={"kind": "cage2d", "object_id": object_id, "grasp": GRASP})
-        assert resp.status_code == 202, f"submit: HTTP {resp.status_code} {resp.text[:300]}"
+        resp = client.post("/v1/jobs", json={"kind": "cage2d", "object_id": object_id, "grasp": IBEAM_GRASP})
+        assert resp.status_code in (200, 202), f"submit: HTTP {resp.status_code} {resp.text[:300]}"
         location = resp.headers["location"]
         deadline = time.monotonic() + timeout_s
         while True:
@@ -39,11 +42,13 @@ def run(base_url: str, api_key: str, timeout_s: float = 120.0) -> str:
             assert time.monotonic() < deadline, f"job {job['id']} still {job['status']} after {timeout_s:.0f} s"
         assert job["status"] == "succeeded", f"job {job['id']} {job['status']}: {job.get('problem')}"
         result = job["result"]
-        assert result["caged"], "the grasp inside the notch is reported as not caged"
+        assert result["caged"], "the grasp squeezing the waist is reported as not caged"
         sigma = result["escape_opening"]
-        assert sigma is not None and math.isfinite(sigma) and sigma > 0, f"escape opening {sigma!r}"
+        lo, hi = IBEAM_ESCAPE_BOUNDS
+        within = sigma is not None and lo < sigma and (sigma <= hi or math.isclose(sigma, hi))
+        assert within, f"escape opening {sigma!r} outside ({lo}, {hi}]"
         sets = result["caging_sets"]
-        assert sets, "no caging set around a grasp inside the notch"
+        assert sets, "no caging set around the waist grasp"
         limits = [s["max_opening"] for s in sets]
         assert limits == sorted(limits), f"punctures not ordered: {limits}"
         return f"job {job['id']} succeeded: escape opening {sigma:.4g}, {len(sets)} caging set(s)"
