@@ -27,14 +27,37 @@ import psutil
 __all__ = ["SandboxOutcome", "run_sandboxed"]
 
 _POLL_S = 0.05
+_PR_SET_PDEATHSIG = 1
 
 
 class SandboxOutcome(dict):
     """``{"status": "ok"|"error"|"timeout"|"stopped", "result"|"error": ...}``."""
 
 
+def _plain(value: Any) -> Any:
+    """JSON form of numpy scalars and arrays that solver results may carry."""
+    import numpy as np
+
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"Object of type {type(value).__name__} is not JSON serializable")
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent (the worker) dies."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):
+        pass  # not Linux: an orphaned attempt runs to its end and its answer is dropped
+
+
 def _child(fn: Callable[[Callable[[float], None]], Any], wfd: int, memory_bytes: int) -> None:
     try:
+        _die_with_parent()
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         base = psutil.Process().memory_info().vms
         limit = base + memory_bytes
@@ -46,7 +69,7 @@ def _child(fn: Callable[[Callable[[float], None]], Any], wfd: int, memory_bytes:
 
         try:
             result = fn(progress)
-            line = json.dumps({"ok": result}, allow_nan=False)
+            line = json.dumps({"ok": result}, allow_nan=False, default=_plain)
         except MemoryError:
             line = json.dumps({"error": {"code": "memory_limit", "message": f"the job needed more than {memory_bytes // 2**20} MiB"}})
         except Exception as exc:  # the job's own failure, reported with its code when it has one
