@@ -1,0 +1,98 @@
+"""The hand triangle of a shape ``sigma`` (Section 4.1, Fig. 4.1).
+
+``sigma1 = |f2 - f3|``, ``sigma2 = |f3 - f1|``, ``sigma3 = |f1 - f2|`` and the
+fingers are numbered counter-clockwise, so a shape fixes the hand up to a rigid
+motion. Finger ``c``'s *next* finger is ``c + 1`` and its *previous* one
+``c - 1`` (mod 3); turning counter-clockwise about finger ``c`` from the
+direction of the next finger to the direction of the previous one sweeps the
+interior angle at ``c``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["valid_shape", "interior_angles", "spoke_lengths", "hand_points"]
+
+
+def valid_shape(sigma: np.ndarray, eps: float) -> np.ndarray:
+    """True where ``sigma`` is a (possibly flat) triangle with positive sides.
+
+    Parameters
+    ----------
+    sigma : (..., 3) float
+    eps : float
+        Length tolerance.
+
+    Returns
+    -------
+    (...,) bool
+    """
+    s = np.asarray(sigma, dtype=float)
+    total = s.sum(axis=-1)
+    return (s.min(axis=-1) > eps) & (2.0 * s.max(axis=-1) <= total + eps)
+
+
+def interior_angles(sigma: np.ndarray) -> np.ndarray:
+    """Interior angle of the hand triangle at each finger.
+
+    Parameters
+    ----------
+    sigma : (..., 3) float
+        Valid shapes.
+
+    Returns
+    -------
+    (..., 3) float
+        ``alpha_c`` at finger ``c`` (opposite side ``sigma_c``), by the law
+        of cosines, clipped for flat triangles.
+    """
+    s = np.asarray(sigma, dtype=float)
+    a, b, c = s[..., 0], s[..., 1], s[..., 2]
+    cos1 = (b * b + c * c - a * a) / (2.0 * b * c)
+    cos2 = (c * c + a * a - b * b) / (2.0 * c * a)
+    cos3 = (a * a + b * b - c * c) / (2.0 * a * b)
+    return np.arccos(np.clip(np.stack([cos1, cos2, cos3], axis=-1), -1.0, 1.0))
+
+
+def spoke_lengths(sigma: np.ndarray, finger: int) -> tuple[np.ndarray, np.ndarray]:
+    """Distances from ``finger`` to its next and its previous finger.
+
+    Parameters
+    ----------
+    sigma : (..., 3) float
+    finger : int
+        0, 1 or 2.
+
+    Returns
+    -------
+    to_next, to_prev : (...,) float
+    """
+    s = np.asarray(sigma, dtype=float)
+    # |f_c - f_{c+1}| is the side opposite finger c+2, and so on.
+    return s[..., (finger + 2) % 3], s[..., (finger + 1) % 3]
+
+
+def hand_points(sigma: np.ndarray, origin: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Finger positions for a shape placed with f1 at ``origin``, f1->f2 at angle ``theta``.
+
+    Parameters
+    ----------
+    sigma : (..., 3) float
+    origin : (..., 2) float
+    theta : (...,) float
+
+    Returns
+    -------
+    (..., 3, 2) float
+        ``f1, f2, f3``, counter-clockwise.
+    """
+    s = np.asarray(sigma, dtype=float)
+    o = np.asarray(origin, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    alpha1 = interior_angles(s)[..., 0]
+    e2 = np.stack([np.cos(th), np.sin(th)], axis=-1)
+    e3 = np.stack([np.cos(th + alpha1), np.sin(th + alpha1)], axis=-1)
+    f2 = o + s[..., 2, None] * e2
+    f3 = o + s[..., 1, None] * e3
+    return np.stack(np.broadcast_arrays(o, f2, f3), axis=-2)

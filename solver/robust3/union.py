@@ -1,0 +1,211 @@
+"""A union of triads and the classification of hand shapes against it (Section 4.3).
+
+Shape ``sigma`` is
+
+* ``invalid`` when it is not a triangle with positive sides;
+* ``escape`` when it lies in the escape region of some external transition
+  (or when some triad of the union is pruned: it escapes for every shape);
+* ``infeasible`` when no triad of the union admits a placement of it;
+* ``caging`` otherwise: it is in the caging region ``H`` of the union, and a
+  hand started in the union keeps the object caged while its shape varies
+  in ``H``.
+
+The classification of many shapes eliminates them progressively: each
+external transition is tested only on the shapes no earlier one has decided,
+which keeps the shape-space grid cheap (most shapes escape through the first
+transitions tried).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+import numpy as np
+
+from ..errors import GraspError
+from .escape import TransitionSystem, escapes, transition_system
+from .feasibility import TriadFeasibility, canonical_in_triad, relaxed_feasible, triad_feasibility
+from .geometry import ConvexGeometry
+from .hand import valid_shape
+from .triads import Transition, Triad, parse_triad, spans_plane, transitions, union_transitions
+
+__all__ = ["RobustUnion", "Classification", "INVALID", "ESCAPE", "INFEASIBLE", "CAGING", "VERDICTS"]
+
+INVALID, ESCAPE, INFEASIBLE, CAGING = 0, 1, 2, 3
+VERDICTS = ("invalid", "escape", "infeasible", "caging")
+
+
+@dataclass
+class Classification:
+    """Per-shape outcome of :meth:`RobustUnion.classify`.
+
+    Attributes
+    ----------
+    verdict : (m,) int
+        ``INVALID``, ``ESCAPE``, ``INFEASIBLE`` or ``CAGING``.
+    transition : (m,) int
+        For escapes, the index into :attr:`RobustUnion.external` of the
+        deciding transition; ``-1`` elsewhere (and for pruned unions).
+    phi : (m,) float
+        For escapes, the rotation of the escape placement (``nan`` elsewhere).
+    """
+
+    verdict: np.ndarray
+    transition: np.ndarray
+    phi: np.ndarray
+
+
+@dataclass
+class RobustUnion:
+    """A union of triads of one convex polygon, ready to classify shapes.
+
+    Parameters
+    ----------
+    geom : ConvexGeometry
+    triads : iterable of Triad
+
+    Attributes
+    ----------
+    triads : list of Triad
+        Sorted, without repeats.
+    pruned : list of Triad
+        Triads whose edge normals do not positively span the plane.
+    internal, external : list of Transition
+    """
+
+    geom: ConvexGeometry
+    triads: list[Triad]
+    pruned: list[Triad] = field(init=False)
+    internal: list[Transition] = field(init=False)
+    external: list[Transition] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if not list(self.triads):
+            raise GraspError("empty_union", "a union needs at least one triad")
+        self.triads = sorted({parse_triad(t, self.geom.n) for t in self.triads})
+        self.pruned = [t for t in self.triads if not spans_plane(self.geom, t)]
+        self.internal, self.external = union_transitions(self.triads, self.geom.n)
+        self._ext = [transition_system(self.geom, t) for t in self.external]
+        self._int = {t.key: transition_system(self.geom, t) for t in self.internal}
+        self._feas: dict[Triad, TriadFeasibility] = {
+            t: triad_feasibility(self.geom, t) for t in self.triads if t not in self.pruned
+        }
+
+    @classmethod
+    def of(cls, geom: ConvexGeometry, triads: Iterable[Iterable[int]]) -> "RobustUnion":
+        """Build from any iterable of index triples."""
+        return cls(geom, [tuple(int(x) for x in t) for t in triads])  # type: ignore[misc]
+
+    def system(self, t: Transition) -> TransitionSystem:
+        """The prepared test of an external or internal transition."""
+        if t.key in self._int:
+            return self._int[t.key]
+        return self._ext[self.external.index(t)]
+
+    def feasibility_data(self, triad: Triad) -> TriadFeasibility:
+        return self._feas[triad]
+
+    def classify(self, sigma: np.ndarray) -> Classification:
+        """Classify many shapes at once.
+
+        Parameters
+        ----------
+        sigma : (m, 3) float
+
+        Returns
+        -------
+        Classification
+        """
+        s = np.atleast_2d(np.asarray(sigma, dtype=float))
+        m = s.shape[0]
+        eps = self.geom.eps
+        verdict = np.full(m, INVALID, dtype=np.int8)
+        which = np.full(m, -1, dtype=np.int32)
+        phi = np.full(m, np.nan)
+        ok = valid_shape(s, eps)
+        if self.pruned:
+            verdict[ok] = ESCAPE
+            return Classification(verdict, which, phi)
+        open_ = np.flatnonzero(ok)
+        # The relaxed test is necessary for feasibility: shapes failing it for
+        # every triad are infeasible without any escape test.
+        relaxed = np.zeros(open_.size, dtype=bool)
+        for tf in self._feas.values():
+            relaxed |= relaxed_feasible(tf, s[open_], eps)[0]
+        verdict[open_[~relaxed]] = INFEASIBLE
+        open_ = open_[relaxed]
+        # Pass 1, cheap: a witness at the narrowest arc settles most escapes,
+        # an empty arc settles that transition as blocked.
+        pending = np.ones((m, len(self._ext)), dtype=bool)
+        for k in self._order(s[open_]):
+            ts = self._ext[k]
+            if open_.size == 0:
+                break
+            esc, ph, settled = escapes(ts, s[open_], eps, quick=True)
+            pending[open_[settled & ~esc], k] = False
+            hit = open_[esc]
+            verdict[hit], which[hit], phi[hit] = ESCAPE, k, ph[esc]
+            open_ = open_[~esc]
+        # Pass 2, exact, only where pass 1 left a transition open.
+        for k, ts in enumerate(self._ext):
+            todo = open_[pending[open_, k]]
+            if todo.size == 0:
+                continue
+            esc, ph, _ = escapes(ts, s[todo], eps)
+            hit = todo[esc]
+            verdict[hit], which[hit], phi[hit] = ESCAPE, k, ph[esc]
+            open_ = np.setdiff1d(open_, hit, assume_unique=True)
+        feasible = self._feasible(s[open_])
+        verdict[open_] = np.where(feasible, CAGING, INFEASIBLE)
+        return Classification(verdict, which, phi)
+
+    def _order(self, s: np.ndarray, sample: int = 2048) -> list[int]:
+        """External transitions ordered greedily by how many shapes they settle as escapes.
+
+        Only the order of work depends on the sample, never a verdict.
+        """
+        k = len(self._ext)
+        if s.shape[0] <= sample or k <= 1:
+            return list(range(k))
+        pick = np.linspace(0, s.shape[0] - 1, sample).astype(int)
+        esc = np.stack([escapes(ts, s[pick], self.geom.eps, quick=True)[0] for ts in self._ext])
+        order: list[int] = []
+        left = np.ones(sample, dtype=bool)
+        rest = list(range(k))
+        while rest:
+            best = max(rest, key=lambda j: int((esc[j] & left).sum()))
+            order.append(best)
+            rest.remove(best)
+            left &= ~esc[best]
+        return order
+
+    def _feasible(self, s: np.ndarray) -> np.ndarray:
+        """Feasible for at least one triad (the shapes escape no external transition).
+
+        The canonical placement of the relaxed test, when it lies in the
+        triad, is a placement; when it does not, the shape is feasible iff
+        some transition of the triad has it in its escape region (see
+        :mod:`.feasibility`), and only the internal ones can, the external
+        ones being blocked for these shapes.
+        """
+        eps = self.geom.eps
+        found = np.zeros(s.shape[0], dtype=bool)
+        undecided: dict[Triad, np.ndarray] = {}
+        for triad in self.triads:
+            todo = np.flatnonzero(~found)
+            tf = self._feas[triad]
+            relaxed, _, theta = relaxed_feasible(tf, s[todo], eps)
+            inside, _ = canonical_in_triad(self.geom, tf, s[todo], theta, eps)
+            found[todo[relaxed & inside]] = True
+            undecided[triad] = todo[relaxed & ~inside]
+        for triad, idx in undecided.items():
+            keys = [t.key for t in transitions(triad, self.geom.n) if t.key in self._int]
+            for quick in (True, False):
+                for key in keys:
+                    idx = idx[~found[idx]]
+                    if idx.size == 0:
+                        break
+                    esc, _, _ = escapes(self._int[key], s[idx], eps, quick=quick)
+                    found[idx[esc]] = True
+        return found
