@@ -22,6 +22,7 @@ from .contact import ContactSpace
 from .extent import caging_extent
 from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
+from .minima import MinimaTable, build_minima_table
 from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = ["CageResult", "cage2d", "caging_sets_from"]
@@ -130,6 +131,7 @@ def cage2d(
     trace: bool = True,
     report: NormalizationReport | None = None,
     space: ContactSpace | None = None,
+    table: MinimaTable | None = None,
 ) -> CageResult:
     """Caging sets of a polygon around a target grasp, by lazy best-first search.
 
@@ -149,6 +151,9 @@ def cage2d(
         Echoed in the result's ``polygon`` field.
     space : ContactSpace, optional
         Reuse a contact space (and its cached rectangle minima).
+    table : MinimaTable, optional
+        The polygon's local minima and tunnel edges (a per-object
+        precomputation, O(n^2) vectorised; built when not given).
 
     Returns
     -------
@@ -156,7 +161,8 @@ def cage2d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace(poly)
-    graph = CagingGraph2D(space, tunnels=tunnels)
+    table = table if table is not None else build_minima_table(poly, space)
+    graph = CagingGraph2D(space, table, tunnels=tunnels)
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)

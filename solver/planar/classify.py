@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..polygon import Polygon
-from .contact import EV, VE, ContactSpace
+from .contact import EV, VE, ContactSpace, node_geometry
 from .predicates import in_normal_cone
 
 __all__ = ["ray_slopes", "classify_nodes", "feasibility"]
@@ -74,15 +74,24 @@ def classify_nodes(poly: Polygon, slopes: np.ndarray) -> np.ndarray:
     return out
 
 
-def feasibility(space: ContactSpace, node: int) -> tuple[bool, bool]:
-    """``(feasible, squeezing)``: do the contact normals oppose, and do both push toward the other finger?"""
-    x1, y1, x2, y2 = space.points(node)
-    d = float(np.hypot(x2 - x1, y2 - y1))
-    if d <= space.eps:
-        return False, False
-    ux, uy = (x2 - x1) / d, (y2 - y1) / d
-    f1, f2 = space.finger_features(node)
+def feasibility(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Do the contact normals oppose (feasible), and does each finger push toward the other (squeezing)?
+
+    Parameters
+    ----------
+    nodes : (m,) int
+
+    Returns
+    -------
+    feasible, squeezing : (m,) bool
+    """
+    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    w = p2 - p1
+    d = np.linalg.norm(w, axis=1)
+    u = w / np.maximum(d, space.eps)[:, None]
     poly = space.polygon
-    squeezing = in_normal_cone(poly, f1, ux, uy) and in_normal_cone(poly, f2, -ux, -uy)
-    stretching = in_normal_cone(poly, f1, -ux, -uy) and in_normal_cone(poly, f2, ux, uy)
-    return squeezing or stretching, squeezing
+    v1, v2 = kind != EV, kind != VE
+    squeezing = in_normal_cone(poly, v1, i, u) & in_normal_cone(poly, v2, j, -u)
+    stretching = in_normal_cone(poly, v1, i, -u) & in_normal_cone(poly, v2, j, u)
+    apart = d > space.eps
+    return (squeezing | stretching) & apart, squeezing & apart

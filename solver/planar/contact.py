@@ -20,9 +20,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..polygon import Polygon
 
-__all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES"]
+__all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES", "node_geometry", "first_rectangle"]
 
 VV, VE, EV = 0, 1, 2
 KIND_NAMES = ("VV", "VE", "EV")
@@ -168,3 +170,42 @@ class ContactSpace:
         if kind == VE:
             return ("vertex", i), ("edge", j)
         return ("edge", i), ("vertex", j)
+
+
+def node_geometry(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Vectorised node geometry.
+
+    Parameters
+    ----------
+    space : ContactSpace
+    nodes : (m,) int
+
+    Returns
+    -------
+    kind, i, j : (m,) int
+    p1, p2 : (m, 2) float
+        Finger positions.
+    """
+    poly = space.polygon
+    nodes = np.asarray(nodes, dtype=np.int64)
+    kind, rest = np.divmod(nodes, space.nn)
+    i, j = np.divmod(rest, space.n)
+    v, t = poly.vertices, poly.tangents
+    p1 = v[i].copy()
+    p2 = v[j].copy()
+    ve, ev = kind == VE, kind == EV
+    along = np.einsum("ij,ij->i", v[i[ve]] - v[j[ve]], t[j[ve]])
+    p2[ve] = v[j[ve]] + along[:, None] * t[j[ve]]
+    along = np.einsum("ij,ij->i", v[j[ev]] - v[i[ev]], t[i[ev]])
+    p1[ev] = v[i[ev]] + along[:, None] * t[i[ev]]
+    return kind, i, j, p1, p2
+
+
+def first_rectangle(space: ContactSpace, nodes: np.ndarray) -> np.ndarray:
+    """Flat index ``a * n + b`` of the first rectangle of each node (as :meth:`ContactSpace.rectangles`)."""
+    nodes = np.asarray(nodes, dtype=np.int64)
+    kind, rest = np.divmod(nodes, space.nn)
+    i, j = np.divmod(rest, space.n)
+    a = np.where(kind == EV, i, (i - 1) % space.n)
+    b = np.where(kind == VE, j, (j - 1) % space.n)
+    return a * space.n + b

@@ -8,9 +8,9 @@ import numpy as np
 
 from ..polygon import Polygon
 from .classify import classify_nodes, feasibility, ray_slopes
+from .contact import EV, VE, node_geometry
 from .fields import distance_field
 from .mergetree import MergeTree, build_merge_tree
-from .minima import local_minima
 from .report import node_grasp
 
 __all__ = ["immobilizing_grasps", "critical_points"]
@@ -52,27 +52,24 @@ def critical_points(poly: Polygon, tree: MergeTree | None = None) -> list[dict[s
     ids = np.concatenate([
         np.arange(nn, dtype=np.int64),
         nn + np.flatnonzero(np.isfinite(field.ve).ravel()),
-        2 * nn + np.flatnonzero(np.isfinite(field.ve.T).ravel()),
+        2 * nn + np.flatnonzero(np.isfinite(field.ev).ravel()),
     ])
-    kind, rest = np.divmod(ids, nn)
-    i, j = np.divmod(rest, n)
-    pts = np.array([space.points(int(v)) for v in ids]).reshape(-1, 4)
-    s = np.array([space.params(int(v)) for v in ids]).reshape(-1, 2)
-    d = np.hypot(pts[:, 0] - pts[:, 2], pts[:, 1] - pts[:, 3])
-    keep = (d > poly.eps) & (s[:, 0] < s[:, 1])
-    ids, kind, i, j, pts = ids[keep], kind[keep], i[keep], j[keep], pts[keep]
-    labels = classify_nodes(poly, ray_slopes(poly, kind, i, j, pts[:, :2], pts[:, 2:]))
-    minima = set(local_minima(field, poly.eps).tolist())
-    strict = set(tree.immobilizing_nodes().tolist())
+    del field
+    kind, i, j, p1, p2 = node_geometry(space, ids)
+    s1 = poly.arc[i] + np.where(kind == EV, np.einsum("ij,ij->i", p1 - poly.vertices[i], poly.tangents[i]), 0.0)
+    s2 = poly.arc[j] + np.where(kind == VE, np.einsum("ij,ij->i", p2 - poly.vertices[j], poly.tangents[j]), 0.0)
+    keep = (np.linalg.norm(p1 - p2, axis=1) > poly.eps) & (s1 < s2)
+    ids, kind, i, j, p1, p2 = ids[keep], kind[keep], i[keep], j[keep], p1[keep], p2[keep]
+    labels = classify_nodes(poly, ray_slopes(poly, kind, i, j, p1, p2))
+    labels[np.isin(ids, tree.table.minima)] = "minimum"
+    crit = labels != "regular"
+    ids, labels = ids[crit], labels[crit]
+    feasible, squeezing = feasibility(space, ids)
+    strict = np.isin(ids, tree.immobilizing_nodes())
     out = []
-    for v, label in zip(ids.tolist(), labels.tolist()):
-        if v in minima:
-            label = "minimum"
-        if label == "regular":
-            continue
+    for v, label, fe, sq, im in zip(ids.tolist(), labels.tolist(), feasible.tolist(), squeezing.tolist(), strict.tolist()):
         g = node_grasp(space, v)
-        feasible, squeezing = feasibility(space, v)
-        g.update(critical=label, feasible=feasible, squeezing=squeezing, immobilizing=v in strict)
+        g.update(critical=label, feasible=fe, squeezing=sq, immobilizing=im)
         out.append(g)
     out.sort(key=lambda g: (g["opening"], g["finger1"]["s"], g["finger2"]["s"]))
     return out

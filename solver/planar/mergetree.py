@@ -28,11 +28,11 @@ from scipy.sparse.csgraph import connected_components
 from ..polygon import NormalizationReport, Polygon
 from .cage import CageResult, caging_sets_from
 from .classify import feasibility
-from .contact import ContactSpace
-from .fields import distance_field
-from .graph import CagingGraph2D, retraction_targets
+from .contact import ContactSpace, first_rectangle, node_geometry
+from .fields import field_rows
+from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
-from .minima import local_minima, split_minima
+from .minima import MinimaTable, build_minima_table
 from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = ["MergeTree", "build_merge_tree"]
@@ -75,7 +75,7 @@ def _basins(n: int, rect_arg: np.ndarray) -> np.ndarray:
     return labels.astype(np.int64)
 
 
-def _cross_edges(space: ContactSpace, field, labels: np.ndarray, tunnel_src: np.ndarray, tunnel_dst: list[tuple[int, ...]]):
+def _cross_edges(space: ContactSpace, field, labels: np.ndarray, table: MinimaTable):
     """Edges between different basins, reduced to the lightest per basin pair."""
     n = field.n
     k, b = np.divmod(np.arange(n * n, dtype=np.int64), n)
@@ -91,19 +91,15 @@ def _cross_edges(space: ContactSpace, field, labels: np.ndarray, tunnel_src: np.
         highs.append(np.maximum(l1[cut], l2[cut]))
         weights.append(side.ravel()[cut])
         saddles.append(node_of(k[cut], b[cut]))
-    src, dst = [], []
-    for s, targets in zip(tunnel_src.tolist(), tunnel_dst):
-        for t in targets:
-            src.append(s)
-            dst.append(t)
-    if src:
-        ls = np.array([labels[_rect_index(space, v)] for v in src], dtype=np.int64)
-        lt = np.array([labels[_rect_index(space, v)] for v in dst], dtype=np.int64)
+    if table.tunnel_src.size:
+        ls = labels[first_rectangle(space, table.tunnel_src)]
+        lt = labels[first_rectangle(space, table.tunnel_dst)]
+        _, _, _, p1, p2 = node_geometry(space, table.tunnel_src)
         keep = ls != lt
         lows.append(np.minimum(ls, lt)[keep])
         highs.append(np.maximum(ls, lt)[keep])
-        weights.append(np.array([space.value(v) for v in src])[keep])
-        saddles.append(np.array(src, dtype=np.int64)[keep])
+        weights.append(np.linalg.norm(p1 - p2, axis=1)[keep])
+        saddles.append(table.tunnel_src[keep])
     lo, hi = np.concatenate(lows), np.concatenate(highs)
     w, s = np.concatenate(weights), np.concatenate(saddles)
     order = np.lexsort((s, w, hi, lo))
@@ -113,11 +109,6 @@ def _cross_edges(space: ContactSpace, field, labels: np.ndarray, tunnel_src: np.
     lo, hi, w, s = lo[first], hi[first], w[first], s[first]
     order = np.lexsort((s, w))
     return lo[order], hi[order], w[order], s[order]
-
-
-def _rect_index(space: ContactSpace, node: int) -> int:
-    a, b = space.rectangles(node)[0]
-    return a * space.n + b
 
 
 def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
@@ -192,9 +183,10 @@ class MergeTree:
     :meth:`from_arrays` (plain arrays, for npz caches).
     """
 
-    def __init__(self, poly: Polygon, tree: _Tree, elapsed_s: float = 0.0):
+    def __init__(self, poly: Polygon, tree: _Tree, table: MinimaTable, elapsed_s: float = 0.0):
         self.poly = poly
         self.space = ContactSpace(poly)
+        self.table = table
         self._t = tree
         self.elapsed_s = elapsed_s
         self._sub_min = None
@@ -216,7 +208,7 @@ class MergeTree:
         self._set_immobilizing(t.immobilizing)
 
     def _leaf_of(self, node: int) -> int:
-        return int(self._t.labels[_rect_index(self.space, node)])
+        return int(self._t.labels[int(first_rectangle(self.space, [node])[0])])
 
     def _set_immobilizing(self, nodes: np.ndarray) -> None:
         """Store immobilizing nodes sorted by leaf position (contiguous per subtree)."""
@@ -247,6 +239,7 @@ class MergeTree:
         """Plain arrays for an npz cache entry (no pickle needed)."""
         out = {name: getattr(self._t, name) for name in _ARRAY_FIELDS if name != "vertices"}
         out["vertices"] = self.poly.vertices
+        out.update({f"table_{k}": v for k, v in self.table.to_arrays().items()})
         return out
 
     @classmethod
@@ -255,7 +248,8 @@ class MergeTree:
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")
         fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
-        return cls(poly, _Tree(**fields))
+        table = MinimaTable(*(np.asarray(arrays[f"table_{k}"]) for k in ("minima", "candidates", "tunnel_src", "tunnel_dst")))
+        return cls(poly, _Tree(**fields), table)
 
     # -- queries -------------------------------------------------------------
     def _walk(self, node: int) -> tuple[list[tuple[float, int, int]], float | None]:
@@ -302,7 +296,7 @@ class MergeTree:
         """Caging sets around a grasp, read from the tree (same shape as ``cage2d``)."""
         t0 = time.perf_counter()
         space = self.space
-        graph = CagingGraph2D(space)
+        graph = CagingGraph2D(space, self.table)
         placement = place_grasp(space, grasp)
         start = placement_grasp(space, placement)
         node, path = squeeze(graph, placement)
@@ -382,8 +376,8 @@ class MergeTree:
             head = members[0]
             sets, esc = self._walk(head)
             g = node_grasp(sp, head)
-            feasible, squeezing = feasibility(sp, head)
-            g.update(critical="minimum", feasible=feasible, squeezing=squeezing, immobilizing=True,
+            feasible, squeezing = feasibility(sp, np.array([head]))
+            g.update(critical="minimum", feasible=bool(feasible[0]), squeezing=bool(squeezing[0]), immobilizing=True,
                      escape_opening=esc, punctures=[s[0] for s in sets],
                      plateau=[node_grasp(sp, v) for v in members[1:]])
             out.append(g)
@@ -405,12 +399,12 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     t0 = time.perf_counter()
     n = poly.n
     space = ContactSpace(poly)
-    field = distance_field(poly)
+    ext = field_rows(poly, 0, n)
+    table = build_minima_table(poly, space, field=ext)
+    field = ext.core()
+    del ext
     labels = _basins(n, field.rect_arg)
-    minima = local_minima(field, poly.eps)
-    immobilizing, non_feasible = split_minima(space, minima)
-    tunnels = retraction_targets(space, non_feasible.tolist())
-    lo, hi, w, s = _cross_edges(space, field, labels, non_feasible, tunnels)
+    lo, hi, w, s = _cross_edges(space, field, labels, table)
     num_leaves = int(labels.max()) + 1
     rect = field.rect.ravel()
     leaf_min = np.full(num_leaves, np.inf)
@@ -421,8 +415,8 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
     nodes_total = np.array(n * n + 2 * int(np.isfinite(field.ve).sum()))
     tree = _Tree(labels, rect, leaf_min, leaf_escape, parent, level, saddle, left, right,
-                 leaf_lo, leaf_hi, leaf_pos, immobilizing, nodes_total)
-    merge_tree = MergeTree(poly, tree)
+                 leaf_lo, leaf_hi, leaf_pos, table.candidates.copy(), nodes_total)
+    merge_tree = MergeTree(poly, tree, table)
     merge_tree._keep_strict()
     merge_tree.elapsed_s = time.perf_counter() - t0
     return merge_tree

@@ -1,56 +1,185 @@
-"""Local minima of ``d`` over the whole contact space, and the immobilizing grasps.
+"""The local minima of ``d`` over contact space and their tunnel edges.
 
 A node is a local minimum exactly when it is the minimum (ties included) of
-every rectangle it lies on (``d`` is convex on each rectangle). An
-immobilizing grasp is a local minimum where neither finger can move toward
-the other; the other local minima are the starts of tunnel edges.
+every rectangle it lies on (``d`` is convex on each rectangle). A local
+minimum where neither finger can move toward the other is a candidate
+immobilizing grasp; at the others a finger retracts along the segment toward
+the other finger until it hits the boundary, which gives a tunnel edge
+(Algorithm 2.2). Tunnel edges are edges of the augmented caging graph like
+any other — a search may need to cross one from its low end — so the table
+is computed for the whole polygon, by row blocks of bounded memory, once
+per object.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
-from .contact import ContactSpace
-from .fields import DistanceField
-from .graph import free_fingers
+from ..polygon import Polygon
+from .contact import EV, VE, VV, ContactSpace, node_geometry
+from .fields import DistanceField, field_rows, rect_min_nodes
+from .predicates import cast_rays, direction_free
 
-__all__ = ["local_minima", "split_minima"]
+__all__ = ["MinimaTable", "block_minima", "build_minima_table"]
+
+_BLOCK_CELLS = 4_000_000
 
 
-def local_minima(field: DistanceField, eps: float) -> np.ndarray:
-    """Node ids of all local minima of ``d`` with ``d > eps``.
+def block_minima(f: DistanceField, eps: float) -> np.ndarray:
+    """Node ids of local minima (``d > eps``) in the core rows of a field block.
 
     Parameters
     ----------
-    field : DistanceField
+    f : DistanceField
+        From :func:`field_rows` (first row is the extra row ``start - 1``),
+        or :func:`distance_field` extended the same way.
     eps : float
-        Length tolerance.
 
     Returns
     -------
     (m,) int64
-        Sorted node ids.
     """
-    n = field.n
-    r = field.rect
-    r_up = np.roll(r, 1, axis=0)  # rectangle (i - 1, j)
-    r_left = np.roll(r, 1, axis=1)  # rectangle (i, j - 1)
-    r_diag = np.roll(r_up, 1, axis=1)  # rectangle (i - 1, j - 1)
-    vv_min = (field.vv <= np.minimum(np.minimum(r, r_up), np.minimum(r_left, r_diag)) + eps) & (field.vv > eps)
-    ve_min = np.isfinite(field.ve) & (field.ve <= np.minimum(r, r_up) + eps) & (field.ve > eps)
-    ev = field.ve.T
-    ev_min = np.isfinite(ev) & (ev <= np.minimum(r, r_left) + eps) & (ev > eps)
-    ids = [np.flatnonzero(m.ravel()) + kind * n * n for kind, m in enumerate((vv_min, ve_min, ev_min))]
-    return np.concatenate(ids).astype(np.int64)
+    n = f.n
+    rows = f.rows[1:]
+    r, r_up = f.rect[1:], f.rect[:-1]  # rectangles (i, j) and (i - 1, j)
+    r_left = np.roll(r, 1, axis=1)  # (i, j - 1)
+    r_diag = np.roll(r_up, 1, axis=1)  # (i - 1, j - 1)
+    vv, ve, ev = f.vv[1:], f.ve[1:], f.ev[1:]
+    masks = (
+        (vv <= np.minimum(np.minimum(r, r_up), np.minimum(r_left, r_diag)) + eps) & (vv > eps),
+        np.isfinite(ve) & (ve <= np.minimum(r, r_up) + eps) & (ve > eps),
+        np.isfinite(ev) & (ev <= np.minimum(r, r_left) + eps) & (ev > eps),
+    )
+    out = []
+    for kind, m in zip((VV, VE, EV), masks):
+        li, j = np.nonzero(m)
+        out.append(kind * n * n + rows[li] * n + j)
+    return np.concatenate(out).astype(np.int64)
 
 
-def split_minima(space: ContactSpace, minima: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Separate immobilizing grasps from non-feasible local minima.
+@dataclass
+class MinimaTable:
+    """Local minima of a polygon's contact space and its tunnel edges.
+
+    Attributes
+    ----------
+    minima : (m,) int64
+        Every local minimum off the diagonal.
+    candidates : (k,) int64
+        The local minima where neither finger is free (immobilizing unless a
+        tie plateau leads lower, see ``CagingGraph2D.is_immobilizing``).
+    tunnel_src, tunnel_dst : (t,) int64
+        Tunnel edges: start (a non-feasible local minimum) and end node.
+    """
+
+    minima: np.ndarray
+    candidates: np.ndarray
+    tunnel_src: np.ndarray
+    tunnel_dst: np.ndarray
+    _adjacent: dict[int, list[int]] = field(default_factory=dict, repr=False)
+    _candidate_set: frozenset = field(default_factory=frozenset, repr=False)
+
+    def __post_init__(self) -> None:
+        for s, d in zip(self.tunnel_src.tolist(), self.tunnel_dst.tolist()):
+            self._adjacent.setdefault(s, []).append(d)
+            self._adjacent.setdefault(d, []).append(s)
+        self._candidate_set = frozenset(self.candidates.tolist())
+
+    def tunnels_at(self, node: int) -> list[int]:
+        """Nodes joined to ``node`` by a tunnel edge, in either direction."""
+        return self._adjacent.get(node, [])
+
+    def is_candidate(self, node: int) -> bool:
+        """A local minimum with no free finger."""
+        return node in self._candidate_set
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        return {"minima": self.minima, "candidates": self.candidates,
+                "tunnel_src": self.tunnel_src, "tunnel_dst": self.tunnel_dst}
+
+
+def free_fingers(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Whether finger 1 / finger 2 of each node can move straight toward the other.
 
     Returns
     -------
-    immobilizing : (k,) int64
-    non_feasible : (m - k,) int64
+    free1, free2 : (m,) bool
     """
-    free = np.array([any(free_fingers(space, int(v))) for v in minima], dtype=bool)
-    return minima[~free], minima[free]
+    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    w = p2 - p1
+    d = np.linalg.norm(w, axis=1)
+    u = w / np.maximum(d, space.eps)[:, None]
+    poly = space.polygon
+    free1 = direction_free(poly, kind != EV, i, u)
+    free2 = direction_free(poly, kind != VE, j, -u)
+    apart = d > space.eps
+    return free1 & apart, free2 & apart
+
+
+def retraction_targets(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tunnel edges leaving the given local minima (Algorithm 2.2, batched).
+
+    Each free finger retracts along the segment toward the other finger until
+    it hits the boundary; the edge ends at the minimum node of the rectangle
+    holding the hit configuration, or at an escape node when the finger
+    reaches the other one. The opening only decreases along the way, so every
+    such edge is a real path in free space.
+
+    Returns
+    -------
+    src, dst : (t,) int64
+    """
+    nodes = np.asarray(nodes, dtype=np.int64)
+    free1, free2 = free_fingers(space, nodes)
+    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    srcs, dsts = [], []
+    for mover, free in ((0, free1), (1, free2)):
+        sel = np.flatnonzero(free)
+        if sel.size == 0:
+            continue
+        start, end = (p1[sel], p2[sel]) if mover == 0 else (p2[sel], p1[sel])
+        still = j[sel] if mover == 0 else i[sel]  # the fixed finger's vertex or edge index
+        t, hit = cast_rays(space.polygon, start, end)
+        d = np.linalg.norm(end - start, axis=1)
+        escape = (hit < 0) | (t >= 1.0 - space.eps / d)
+        a, b = (hit, still) if mover == 0 else (still, hit)
+        dst = np.where(escape, VV * space.nn + still * space.n + still,
+                       rect_min_nodes(space.polygon, np.where(escape, 0, a), np.where(escape, 0, b)))
+        keep = dst != nodes[sel]
+        srcs.append(nodes[sel][keep])
+        dsts.append(dst[keep])
+    if not srcs:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(srcs), np.concatenate(dsts)
+
+
+def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: DistanceField | None = None) -> MinimaTable:
+    """All local minima and tunnel edges of a polygon.
+
+    Parameters
+    ----------
+    poly : Polygon
+    space : ContactSpace, optional
+    field : DistanceField, optional
+        The whole field from :func:`field_rows(poly, 0, n)`, if already
+        computed; otherwise rows are evaluated in blocks of bounded memory.
+
+    Returns
+    -------
+    MinimaTable
+    """
+    space = space or ContactSpace(poly)
+    n = poly.n
+    if field is not None:
+        minima = block_minima(field, poly.eps)
+    else:
+        step = max(1, _BLOCK_CELLS // n)
+        minima = np.concatenate([block_minima(field_rows(poly, s, min(s + step, n)), poly.eps)
+                                 for s in range(0, n, step)])
+    minima.sort()
+    free1, free2 = free_fingers(space, minima)
+    nonfeasible = minima[free1 | free2]
+    src, dst = retraction_targets(space, nonfeasible)
+    return MinimaTable(minima, minima[~(free1 | free2)], src, dst)

@@ -10,8 +10,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import shapely
 
@@ -20,62 +18,66 @@ from ..polygon import Polygon
 __all__ = ["direction_free", "in_normal_cone", "cast_rays"]
 
 
-def _ccw_angle(ax: float, ay: float, bx: float, by: float) -> float:
-    """Counter-clockwise angle from direction a to direction b, in [0, 2 pi)."""
-    ang = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
-    return ang if ang >= 0.0 else ang + 2.0 * math.pi
+def _ccw_angle(ax, ay, bx, by):
+    """Counter-clockwise angle from direction a to direction b, in [0, 2 pi) (arrays)."""
+    ang = np.arctan2(ax * by - ay * bx, ax * bx + ay * by)
+    return np.where(ang >= 0.0, ang, ang + 2.0 * np.pi)
 
 
-def direction_free(poly: Polygon, feature: tuple[str, int], ux: float, uy: float) -> bool:
-    """Whether a finger on ``feature`` can leave the boundary along unit ``(ux, uy)``.
+def direction_free(poly: Polygon, at_vertex: np.ndarray, index: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Whether a finger can leave the boundary along each unit direction.
 
     Parameters
     ----------
     poly : Polygon
-    feature : ("vertex", i) or ("edge", j)
-        Where the finger is (an edge means its relative interior).
-    ux, uy : float
-        Unit direction.
+    at_vertex : (m,) bool
+        True where the finger is at vertex ``index``, False where it is in the
+        relative interior of edge ``index``.
+    index : (m,) int
+    u : (m, 2) float
+        Unit directions.
 
     Returns
     -------
-    bool
-        True only if the direction points strictly into the exterior, by
+    (m,) bool
+        True only where the direction points strictly into the exterior, by
         more than the angle tolerance (tangent directions are not free).
     """
     tol = poly.tol.angle
-    kind, k = feature
-    if kind == "edge":
-        nx, ny = poly.outward_normals[k]
-        return ux * nx + uy * ny > tol
-    ax, ay = poly.tangents[k - 1]
-    bx, by = poly.tangents[k]
-    # Around vertex k the exterior is the counter-clockwise sweep from the
+    index = np.asarray(index, dtype=np.int64)
+    normal = poly.outward_normals[index]
+    edge_free = np.einsum("ij,ij->i", u, normal) > tol
+    a = poly.tangents[(index - 1) % poly.n]
+    b = poly.tangents[index]
+    # Around a vertex the exterior is the counter-clockwise sweep from the
     # incoming edge (pointing back) to the outgoing edge.
-    wedge = _ccw_angle(-ax, -ay, bx, by)
-    ang = _ccw_angle(-ax, -ay, ux, uy)
-    return tol < ang < wedge - tol
+    wedge = _ccw_angle(-a[:, 0], -a[:, 1], b[:, 0], b[:, 1])
+    ang = _ccw_angle(-a[:, 0], -a[:, 1], u[:, 0], u[:, 1])
+    vertex_free = (ang > tol) & (ang < wedge - tol)
+    return np.where(at_vertex, vertex_free, edge_free)
 
 
-def in_normal_cone(poly: Polygon, feature: tuple[str, int], ux: float, uy: float) -> bool:
-    """Whether unit ``(ux, uy)`` lies in the cone of inward normals at ``feature``.
+def in_normal_cone(poly: Polygon, at_vertex: np.ndarray, index: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Whether each unit direction lies in the cone of inward normals at its feature.
 
     At an edge the cone is the single inward normal; at a vertex it is the
     convex cone spanned by the inward normals of the two edges meeting there
     (the generalised contact normal of the thesis, Lemma 2.4.1).
+
+    Parameters and returns as :func:`direction_free`.
     """
     tol = poly.tol.angle
-    kind, k = feature
-    if kind == "edge":
-        nx, ny = poly.outward_normals[k]
-        return ux * nx + uy * ny < -1.0 + tol
-    c1x, c1y = -poly.outward_normals[k - 1]
-    c2x, c2y = -poly.outward_normals[k]
-    if c1x * c2y - c1y * c2x < 0.0:
-        c1x, c1y, c2x, c2y = c2x, c2y, c1x, c1y
-    span = _ccw_angle(c1x, c1y, c2x, c2y)
-    ang = _ccw_angle(c1x, c1y, ux, uy)
-    return ang <= span + tol or ang >= 2.0 * math.pi - tol
+    index = np.asarray(index, dtype=np.int64)
+    edge_in = np.einsum("ij,ij->i", u, poly.outward_normals[index]) < -1.0 + tol
+    c1 = -poly.outward_normals[(index - 1) % poly.n]
+    c2 = -poly.outward_normals[index]
+    swap = (c1[:, 0] * c2[:, 1] - c1[:, 1] * c2[:, 0]) < 0.0
+    lo = np.where(swap[:, None], c2, c1)
+    hi = np.where(swap[:, None], c1, c2)
+    span = _ccw_angle(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    ang = _ccw_angle(lo[:, 0], lo[:, 1], u[:, 0], u[:, 1])
+    vertex_in = (ang <= span + tol) | (ang >= 2.0 * np.pi - tol)
+    return np.where(at_vertex, vertex_in, edge_in)
 
 
 def cast_rays(poly: Polygon, origins: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
