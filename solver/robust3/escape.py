@@ -215,11 +215,18 @@ def placement_slack(ts: TransitionSystem, sigma: np.ndarray, s: np.ndarray, phi:
     return ts.a[None, :] * np.asarray(s, dtype=float)[:, None] + X[:, :6] * np.cos(ph) + Y[:, :6] * np.sin(ph) - d[:6]
 
 
-def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float) -> np.ndarray:
-    """Finger positions of an escape placement at rotation ``phi``.
+def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float, s: float | None = None) -> np.ndarray:
+    """Finger positions of a placement with the crossing finger on the ray.
 
-    Takes the smallest admissible distance ``s`` along the ray, so the
-    placement is as close to the vertex as the regions allow.
+    Parameters
+    ----------
+    sigma : (3,) float
+    phi : float
+        Rotation: direction from the crossing finger to the next finger.
+    s : float, optional
+        Distance along the ray; by default the smallest one the other
+        fingers' lower bounds admit at this rotation (an escape placement
+        when ``phi`` came from :func:`escapes`).
 
     Returns
     -------
@@ -227,9 +234,9 @@ def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float) -> np.nd
         ``f1, f2, f3``.
     """
     sigma = np.asarray(sigma, dtype=float)
-    base = placement_slack(ts, sigma, np.zeros(1), np.array([phi]))[0]
-    lows = [-base[i] / ts.a[i] for i in ts.lower if i < 6]
-    s = max([0.0] + lows)
+    if s is None:
+        base = placement_slack(ts, sigma, np.zeros(1), np.array([phi]))[0]
+        s = max([0.0] + [-base[i] / ts.a[i] for i in ts.lower if i < 6])
     f = ts.pivot + s * ts.ray
     r_next, r_prev = spoke_lengths(sigma, ts.transition.finger)
     alpha = float(interior_angles(sigma)[ts.transition.finger])

@@ -1,0 +1,184 @@
+"""Request and result shapes of robust three-finger caging (thesis chapter 4).
+
+:class:`Robust3Request` is what ``solver.robust3.api.solve`` takes (the polygon
+inline); :class:`Robust3JobRequest` is the service's job kind ``robust3``
+(the polygon by object id or inline, as for every job). Both answer with a
+:class:`Robust3Result`.
+
+Shapes are ``(sigma1, sigma2, sigma3)`` with ``sigma1 = |f2 - f3|``,
+``sigma2 = |f3 - f1|``, ``sigma3 = |f1 - f2|``, fingers counter-clockwise.
+Region ``i`` lies beside edge ``i`` (from vertex ``i`` to ``i + 1`` of the
+normalised polygon); a triad ``(p, q, r)`` puts f1 in region ``p``, f2 in
+``q`` and f3 in ``r``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .cage2d import PolygonReport
+from .jobs import JobRequestBase
+
+__all__ = [
+    "GridSpec",
+    "PlacementSpec",
+    "GrowSpec",
+    "Robust3Options",
+    "Robust3Request",
+    "Robust3JobRequest",
+    "TransitionOut",
+    "UnionOut",
+    "ShapeQueryOut",
+    "BallOut",
+    "SurfaceOut",
+    "HRegionOut",
+    "FingerRegionOut",
+    "PlacementOut",
+    "UnionScoreOut",
+    "GrowOut",
+    "Robust3Result",
+]
+
+Triad = tuple[int, int, int]
+Shape = tuple[float, float, float]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class GridSpec(_Model):
+    """How to sample the caging region H."""
+
+    resolution: int = Field(default=32, ge=4, le=128, description="Samples per axis (the grid has resolution**3).")
+    bounds: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = Field(
+        default=None,
+        description="(lo, hi) of sigma1, sigma2, sigma3; by default a coarse pass finds H's bounding box.",
+    )
+    surface: bool = Field(default=False, description="Include the triangulated boundary of H.")
+
+
+class PlacementSpec(_Model):
+    """Physical placement regions of the fingers for one shape (Figs. 4.3, 4.5)."""
+
+    shape: Shape | None = Field(default=None, description="Default: the centre of H's inscribed ball.")
+    samples: int = Field(default=360, ge=8, le=4096, description="Hand rotations sampled.")
+
+
+class GrowSpec(_Model):
+    """Greedy union growth from the first triad (the thesis's future work)."""
+
+    resolution: int = Field(default=20, ge=8, le=64, description="Grid per axis for scoring each candidate union.")
+    max_triads: int = Field(default=8, ge=1, le=32)
+
+
+class Robust3Options(_Model):
+    """What to compute for a union of triads."""
+
+    triads: list[Triad] = Field(min_length=1, max_length=512, description="The union; f1, f2, f3 regions each.")
+    shapes: list[Shape] = Field(default_factory=list, max_length=10000, description="Hand shapes to classify.")
+    grid: GridSpec | None = Field(default_factory=GridSpec, description="Sample H; null to skip.")
+    placement: PlacementSpec | None = None
+    grow: GrowSpec | None = None
+
+
+class Robust3Request(Robust3Options):
+    """``solver.robust3.api.solve`` input: a convex polygon and the options."""
+
+    polygon: list[tuple[float, float]] = Field(min_length=3, description="Convex outer ring, either orientation.")
+
+
+class Robust3JobRequest(JobRequestBase, Robust3Options):
+    """Job kind ``robust3``: robust three-finger caging of a convex polygon."""
+
+    kind: Literal["robust3"] = "robust3"
+
+
+class TransitionOut(_Model):
+    finger: int = Field(ge=1, le=3, description="The finger crossing the bounding line.")
+    bounding_line: int = Field(ge=0, description="b_m starts at vertex m.")
+    from_triad: Triad
+    to_triad: Triad
+
+
+class UnionOut(_Model):
+    triads: list[Triad]
+    pruned: list[Triad] = Field(description="Triads whose edge normals do not span the plane (escape for any shape).")
+    internal: list[TransitionOut]
+    external: list[TransitionOut]
+
+
+class ShapeQueryOut(_Model):
+    """Verdict on one shape, and what decided it (see ``solver.robust3.query``)."""
+
+    shape: Shape
+    verdict: Literal["caging", "escape", "infeasible", "invalid"]
+    decided_by: dict[str, Any] | None
+    transitions: list[dict[str, Any]] | None = Field(
+        default=None, description="For caging: every external transition with its (negative) slack, closest first."
+    )
+    feasibility: list[dict[str, Any]] | None = Field(default=None, description="For infeasible: per-triad checks.")
+
+
+class BallOut(_Model):
+    centre: Shape | None = Field(description="The most robust hand shape (null if H is empty).")
+    radius: float = Field(ge=0, description="Ball: Euclidean radius; cube: half-width (each distance's tolerance).")
+    checked: int = Field(ge=0, description="Shapes classified exactly to confirm it.")
+
+
+class SurfaceOut(_Model):
+    vertices: list[tuple[float, float, float]]
+    faces: list[tuple[int, int, int]]
+    area: float
+
+
+class HRegionOut(_Model):
+    """The shape-space caging region H on a grid."""
+
+    resolution: int
+    bounds: list[tuple[float, float]]
+    samples_inside: int
+    volume: float
+    touches_bounds: bool = Field(description="H reaches a face of the grid: the grid may cut it.")
+    ball: BallOut = Field(description="Largest inscribed ball.")
+    cube: BallOut = Field(description="Largest inscribed cube: each distance may drift by its half-width.")
+    surface: SurfaceOut | None = None
+    elapsed_s: float
+
+
+class FingerRegionOut(_Model):
+    finger: int = Field(ge=1, le=3)
+    area: float
+    polygons: list[list[tuple[float, float]]] = Field(description="Exterior rings of the region's parts.")
+
+
+class PlacementOut(_Model):
+    shape: Shape
+    in_h: bool
+    fingers: list[FingerRegionOut]
+
+
+class UnionScoreOut(_Model):
+    triads: list[Triad]
+    volume: float
+    ball_radius: float
+    ball_centre: Shape | None
+
+
+class GrowOut(_Model):
+    best: UnionScoreOut
+    history: list[UnionScoreOut]
+
+
+class Robust3Result(_Model):
+    """Robust three-finger caging of a convex polygon by a union of triads."""
+
+    polygon: PolygonReport
+    union: UnionOut
+    queries: list[ShapeQueryOut] = Field(default_factory=list)
+    h: HRegionOut | None = None
+    placement: PlacementOut | None = None
+    grow: GrowOut | None = None
+    elapsed_s: float

@@ -1,0 +1,163 @@
+"""JSON in, JSON out: the entry point of the CLI and of the service job kind ``robust3``.
+
+``solve(request)`` validates the request with :class:`schemas.robust3.Robust3Request`
+and returns a dict that validates against :class:`schemas.robust3.Robust3Result`.
+Region and vertex indices refer to the normalised polygon returned in
+``result["polygon"]`` (counter-clockwise; ``index_map`` maps input vertices).
+
+Examples
+--------
+>>> out = solve({"polygon": [[0, 0], [4, 0], [2, 3]], "triads": [[0, 1, 2]], "shapes": [[3, 3, 3]], "grid": None})
+>>> out["queries"][0]["verdict"]
+'caging'
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from schemas.robust3 import Robust3Request, Robust3Result
+
+from ..errors import CagingError, GraspError
+from ..polygon import normalize_polygon
+from .geometry import convex_geometry
+from .placement import placement_regions
+from .query import query_shape
+from .search import grow_union
+from .shape_space import inscribed_ball, sample_h, surface
+from .union import CAGING, VERDICTS, RobustUnion
+
+__all__ = ["solve", "DETAIL_LIMIT"]
+
+DETAIL_LIMIT = 100
+"""Shapes beyond this many get the verdict and deciding transition only, not the
+per-transition slack diagnostics (which cost a numerical optimisation each)."""
+
+
+def _request(request: dict[str, Any]) -> Robust3Request:
+    try:
+        return Robust3Request.model_validate(request)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first.get("loc", ()))
+        raise CagingError("bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}) from None
+
+
+def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[str, Any]:
+    out: dict[str, Any] = {"shape": sigma.tolist(), "verdict": VERDICTS[verdict], "decided_by": None}
+    if k >= 0:
+        out["decided_by"] = {"reason": "external_transition", "transition": union.external[k].to_dict()}
+    return out
+
+
+def _h(union: RobustUnion, spec: Any) -> tuple[dict[str, Any], np.ndarray | None]:
+    t0 = time.perf_counter()
+    bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
+    grid = sample_h(union, spec.resolution, bounds)
+    ball = inscribed_ball(union, grid)
+    cube = inscribed_ball(union, grid, metric="chessboard")
+    out: dict[str, Any] = {
+        "resolution": spec.resolution,
+        "bounds": [[float(a[0]), float(a[-1])] for a in grid.axes],
+        "samples_inside": int(grid.inside.sum()),
+        "volume": grid.volume,
+        "touches_bounds": grid.touches_bounds,
+        "ball": _ball(ball),
+        "cube": _ball(cube),
+    }
+    if spec.surface:
+        from skimage.measure import mesh_surface_area
+
+        verts, faces = surface(grid)
+        area = float(mesh_surface_area(verts, faces)) if len(faces) else 0.0
+        out["surface"] = {"vertices": verts.tolist(), "faces": faces.tolist(), "area": area}
+    out["elapsed_s"] = time.perf_counter() - t0
+    centre = ball.centre if ball.radius > 0 or grid.inside.any() else None
+    return out, centre
+
+
+def _ball(b: Any) -> dict[str, Any]:
+    ok = bool(np.isfinite(b.centre).all())
+    return {"centre": b.centre.tolist() if ok else None, "radius": float(b.radius), "checked": int(b.checked)}
+
+
+def _placement(union: RobustUnion, shape: np.ndarray, samples: int) -> dict[str, Any]:
+    regions = placement_regions(union, shape, samples)
+    fingers = []
+    for c, geom in enumerate(regions):
+        parts = getattr(geom, "geoms", [geom])
+        rings = [[(float(x), float(y)) for x, y in p.exterior.coords] for p in parts if not p.is_empty]
+        fingers.append({"finger": c + 1, "area": float(geom.area), "polygons": rings})
+    in_h = bool(union.classify(shape[None, :]).verdict[0] == CAGING)
+    return {"shape": shape.tolist(), "in_h": in_h, "fingers": fingers}
+
+
+def solve(request: dict[str, Any]) -> dict[str, Any]:
+    """Answer a robust three-finger caging request.
+
+    Parameters
+    ----------
+    request : dict
+        See :class:`schemas.robust3.Robust3Request`.
+
+    Returns
+    -------
+    dict
+        JSON-ready, valid against :class:`schemas.robust3.Robust3Result`.
+
+    Raises
+    ------
+    CagingError
+        ``bad_request``, or the geometry and triad errors (``not_convex``
+        naming a reflex vertex, ``bad_triad``, ...).
+    """
+    t0 = time.perf_counter()
+    req = _request(request)
+    poly, report = normalize_polygon(req.polygon)
+    geom = convex_geometry(poly)
+    union = RobustUnion(geom, [tuple(t) for t in req.triads])
+    result: dict[str, Any] = {
+        "polygon": {
+            "vertices": poly.vertices.tolist(),
+            "perimeter": poly.perimeter,
+            **report.to_dict(),
+        },
+        "union": {
+            "triads": [list(t) for t in union.triads],
+            "pruned": [list(t) for t in union.pruned],
+            "internal": [t.to_dict() for t in union.internal],
+            "external": [t.to_dict() for t in union.external],
+        },
+    }
+    if req.shapes:
+        shapes = np.asarray(req.shapes, dtype=float)
+        cls = union.classify(shapes)
+        queries = []
+        for i, s in enumerate(shapes):
+            if i < DETAIL_LIMIT:
+                queries.append(query_shape(union, s))
+            else:
+                queries.append(_brief(union, s, int(cls.verdict[i]), int(cls.transition[i])))
+        result["queries"] = queries
+    centre = None
+    if req.grid is not None:
+        result["h"], centre = _h(union, req.grid)
+    if req.placement is not None:
+        shape = req.placement.shape
+        if shape is None:
+            if centre is None:
+                raise GraspError(
+                    "no_shape",
+                    "placement regions need a shape: give placement.shape, or a grid whose H is non-empty",
+                )
+            shape = centre
+        result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
+    if req.grow is not None:
+        best, history = grow_union(geom, union.triads[0], req.grow.resolution, req.grow.max_triads)
+        result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}
+    result["elapsed_s"] = time.perf_counter() - t0
+    return Robust3Result.model_validate(result).model_dump(mode="json")

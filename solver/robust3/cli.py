@@ -1,0 +1,101 @@
+"""``caging robust3 FILE --triad i,j,k [--shape s1,s2,s3] [--json]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ..errors import GraspError
+from ..readers2d import read_polygon
+from .api import solve
+
+__all__ = ["register"]
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise GraspError("bad_triad", f"--triad takes three comma-separated region indices, got {text!r}") from None
+    if len(vals) != 3:
+        raise GraspError("bad_triad", f"--triad takes three region indices, got {len(vals)}")
+    return vals
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise GraspError("bad_shape", f"--shape takes three comma-separated distances, got {text!r}") from None
+    if len(vals) != 3:
+        raise GraspError("bad_shape", f"--shape takes three distances sigma1,sigma2,sigma3, got {len(vals)}")
+    return vals
+
+
+def _print(res: dict[str, Any]) -> None:
+    u = res["union"]
+    print(f"polygon: {len(res['polygon']['vertices'])} vertices (normalised, counter-clockwise)")
+    print(f"union: {len(u['triads'])} triad(s) {u['triads']}; {len(u['external'])} external and "
+          f"{len(u['internal'])} internal transitions")
+    if u["pruned"]:
+        print(f"pruned (normals do not span the plane, escape for every shape): {u['pruned']}")
+    for q in res.get("queries", []):
+        d = q["decided_by"] or {}
+        line = f"shape {tuple(round(x, 6) for x in q['shape'])}: {q['verdict']}"
+        if q["verdict"] == "escape" and "transition" in d:
+            t = d["transition"]
+            line += f" (finger {t['finger']} crosses b_{t['bounding_line']} into {tuple(t['to_triad'])})"
+        if q["verdict"] == "caging" and d.get("closest"):
+            c = d["closest"]
+            t = c["transition"]
+            line += (f" (closest escape: finger {t['finger']} across b_{t['bounding_line']}, slack "
+                     f"{c['slack']:.4g}, {c['grasp']['kind']} grasp)")
+        print(line)
+    h = res.get("h")
+    if h:
+        print(f"H on {h['resolution']}^3: {h['samples_inside']} samples, volume {h['volume']:.6g}"
+              + (" (touches the grid bounds)" if h["touches_bounds"] else ""))
+        if h["ball"]["centre"] is not None:
+            c = tuple(round(x, 6) for x in h["ball"]["centre"])
+            print(f"most robust shape (ball centre): {c}, ball radius {h['ball']['radius']:.6g}; "
+                  f"each distance may drift by {h['cube']['radius']:.6g} (cube half-width)")
+        else:
+            print("H is empty on this grid")
+    print(f"{res['elapsed_s'] * 1e3:.1f} ms")
+
+
+def _cmd(args: argparse.Namespace) -> int:
+    poly, _ = read_polygon(args.file, part=args.part)
+    request: dict[str, Any] = {
+        "polygon": poly.vertices.tolist(),
+        "triads": [_ints(t) for t in args.triad],
+        "shapes": [_floats(s) for s in args.shape or []],
+        "grid": None if args.resolution == 0 else {"resolution": args.resolution},
+    }
+    res = solve(request)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        _print(res)
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Add ``caging robust3`` to the top-level subcommands."""
+    p = sub.add_parser(
+        "robust3",
+        help="robust three-finger caging of a convex polygon",
+        description=(
+            "Robust three-finger caging (thesis chapter 4): classify hand shapes against a union of "
+            "triads and sample its shape-space caging region H. Region i lies beside edge i of the "
+            "normalised polygon; a triad i,j,k puts fingers 1, 2, 3 in regions i, j, k."
+        ),
+    )
+    p.add_argument("file", help="polygon: DXF/SVG/JSON/WKT file, or WKT/GeoJSON/JSON vertex-list text")
+    p.add_argument("--triad", action="append", required=True, metavar="I,J,K", help="a triad of the union (repeatable)")
+    p.add_argument("--shape", action="append", metavar="S1,S2,S3", help="a hand shape to classify (repeatable)")
+    p.add_argument("--resolution", type=int, default=32, help="grid samples per axis for H (0: skip H)")
+    p.add_argument("--part", type=int, default=None, help="which outline of a multi-part drawing")
+    p.add_argument("--json", action="store_true", help="print the full JSON result")
+    p.set_defaults(handler=_cmd)

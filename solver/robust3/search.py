@@ -1,0 +1,116 @@
+"""Which triads to cage with: pruning, ranking and greedy unions (Section 4.7, future work).
+
+* :func:`spanning_triads` lists the ordered triads that survive pruning (edge
+  normals positively spanning the plane; the others escape for every shape).
+* :func:`rank_triads` samples ``H`` of every single surviving triad on a
+  coarse grid and ranks them by the inscribed radius, then the volume.
+* :func:`grow_union` starts from a triad and adds, one at a time, the
+  neighbouring triad (one transition away) that improves ``H`` most, while it
+  improves. ``H`` of a union is neither the union nor the intersection of its
+  triads' regions (Remark 4.3.2), so every candidate union is re-sampled.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import ConvexGeometry
+from .shape_space import inscribed_ball, sample_h
+from .triads import Triad, spans_plane, transitions
+from .union import RobustUnion
+
+__all__ = ["spanning_triads", "UnionScore", "score_union", "rank_triads", "grow_union"]
+
+
+def spanning_triads(geom: ConvexGeometry) -> list[Triad]:
+    """Ordered triads of distinct regions whose edge normals positively span the plane."""
+    return [t for t in itertools.permutations(range(geom.n), 3) if spans_plane(geom, t)]  # type: ignore[misc]
+
+
+@dataclass
+class UnionScore:
+    """How good a union's ``H`` is on a grid.
+
+    Attributes
+    ----------
+    triads : list of Triad
+    volume : float
+    radius : float
+        Inscribed-ball radius (checked, see :func:`.shape_space.inscribed_ball`).
+    centre : (3,) float
+    """
+
+    triads: list[Triad]
+    volume: float
+    radius: float
+    centre: np.ndarray
+
+    @property
+    def key(self) -> tuple[float, float]:
+        return (self.radius, self.volume)
+
+    def to_dict(self) -> dict:
+        return {
+            "triads": [list(t) for t in self.triads],
+            "volume": self.volume,
+            "ball_radius": self.radius,
+            "ball_centre": None if not np.isfinite(self.centre).all() else self.centre.tolist(),
+        }
+
+
+def score_union(geom: ConvexGeometry, triads: list[Triad], resolution: int = 24) -> UnionScore:
+    """Sample a union's ``H`` and score it."""
+    union = RobustUnion(geom, list(triads))
+    grid = sample_h(union, resolution, coarse=max(resolution // 2, 8))
+    ball = inscribed_ball(union, grid, checks=200)
+    return UnionScore(union.triads, grid.volume, ball.radius, ball.centre)
+
+
+def rank_triads(geom: ConvexGeometry, resolution: int = 16, limit: int | None = None) -> list[UnionScore]:
+    """Score every surviving single triad, best first.
+
+    Parameters
+    ----------
+    resolution : int
+        Grid samples per axis for each triad.
+    limit : int, optional
+        Keep only this many.
+    """
+    scores = [score_union(geom, [t], resolution) for t in spanning_triads(geom)]
+    scores.sort(key=lambda sc: sc.key, reverse=True)
+    return scores[:limit] if limit else scores
+
+
+def grow_union(
+    geom: ConvexGeometry, start: Triad, resolution: int = 24, max_triads: int = 8
+) -> tuple[UnionScore, list[UnionScore]]:
+    """Greedy union growth from ``start``.
+
+    Returns
+    -------
+    best : UnionScore
+    history : list of UnionScore
+        The accepted unions, in order.
+    """
+    current = score_union(geom, [start], resolution)
+    history = [current]
+    while len(current.triads) < max_triads:
+        members = set(current.triads)
+        frontier = {
+            t.target
+            for tri in current.triads
+            for t in transitions(tri, geom.n)
+            if t.target not in members and spans_plane(geom, t.target)
+        }
+        if not frontier:
+            break
+        cands = [score_union(geom, current.triads + [f], resolution) for f in sorted(frontier)]
+        best = max(cands, key=lambda sc: sc.key)
+        if best.key <= current.key:
+            break
+        current = best
+        history.append(current)
+    return current, history

@@ -1,0 +1,210 @@
+"""The shape-space caging region ``H`` of a union on a grid (Sections 4.2, 4.3, 4.7).
+
+``H`` is sampled on a regular grid of ``(sigma1, sigma2, sigma3)``, each sample
+decided exactly by :meth:`.union.RobustUnion.classify` (vectorised over the
+whole grid). From the samples: the volume, a triangulated boundary surface
+(marching cubes) and the largest inscribed ball and cube. The ball's centre is
+the most robust hand shape and its radius how far the shape may drift (in the
+Euclidean norm of the three distances); the cube's half-width is how far each
+inter-finger distance may drift independently of the others.
+
+The inscribed ball and cube come from distance transforms of the samples and
+are then checked: shapes on concentric spheres (cube shells) about the centre
+are classified exactly and the radius is shrunk until every one is caging.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from .union import CAGING, RobustUnion
+
+__all__ = ["ShapeGrid", "InscribedBall", "sample_h", "default_bounds", "surface", "inscribed_ball"]
+
+
+@dataclass
+class ShapeGrid:
+    """``H`` sampled on a grid.
+
+    Attributes
+    ----------
+    axes : (3, g) float
+        Sample values of ``sigma1``, ``sigma2``, ``sigma3``.
+    verdict : (g, g, g) int8
+        Per-sample verdict (see :mod:`.union`), indexed ``[i1, i2, i3]``.
+    """
+
+    axes: np.ndarray
+    verdict: np.ndarray
+
+    @property
+    def steps(self) -> np.ndarray:
+        """(3,) float: grid step of each axis."""
+        return self.axes[:, 1] - self.axes[:, 0]
+
+    @property
+    def inside(self) -> np.ndarray:
+        """(g, g, g) bool: the samples in ``H``."""
+        return self.verdict == CAGING
+
+    @property
+    def volume(self) -> float:
+        """Volume of ``H``: samples times cell volume."""
+        return float(self.inside.sum()) * float(np.prod(self.steps))
+
+    @property
+    def touches_bounds(self) -> bool:
+        """True if ``H`` reaches a face of the grid (the grid may cut it)."""
+        h = self.inside
+        faces = (h[0], h[-1], h[:, 0], h[:, -1], h[:, :, 0], h[:, :, -1])
+        return bool(any(f.any() for f in faces))
+
+    def shape_at(self, index: np.ndarray) -> np.ndarray:
+        """(3,) float: the shape at integer grid index ``(i1, i2, i3)``."""
+        i = np.asarray(index, dtype=int)
+        return np.array([self.axes[0, i[0]], self.axes[1, i[1]], self.axes[2, i[2]]])
+
+
+@dataclass
+class InscribedBall:
+    """A ball (or a cube) of shapes inside ``H``.
+
+    Attributes
+    ----------
+    centre : (3,) float
+    radius : float
+        Euclidean radius (ball) or half-width (cube); 0 when ``H`` is empty.
+    checked : int
+        Shapes classified exactly to confirm it.
+    """
+
+    centre: np.ndarray
+    radius: float
+    checked: int
+
+
+def default_bounds(union: RobustUnion) -> np.ndarray:
+    """(3, 2) float: search range of each distance, up to twice the polygon's diameter."""
+    diam = float(union.geom.polygon.scale)
+    return np.tile([diam / 200.0, 2.0 * diam], (3, 1))
+
+
+def _classify_grid(union: RobustUnion, axes: np.ndarray) -> ShapeGrid:
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    verdict = union.classify(grid).verdict.reshape(tuple(a.size for a in axes))
+    return ShapeGrid(axes=np.asarray(axes), verdict=verdict)
+
+
+def sample_h(
+    union: RobustUnion, resolution: int = 64, bounds: np.ndarray | None = None, coarse: int = 24
+) -> ShapeGrid:
+    """Classify every shape of a ``resolution**3`` grid.
+
+    Parameters
+    ----------
+    union : RobustUnion
+    resolution : int
+        Samples per axis.
+    bounds : (3, 2) float, optional
+        Range of each distance. By default a ``coarse**3`` grid over
+        :func:`default_bounds` locates ``H`` first and the fine grid spans
+        its bounding box grown by two coarse steps on every side (parts of
+        ``H`` thinner than a coarse step can be missed by that search).
+    coarse : int, optional
+
+    Returns
+    -------
+    ShapeGrid
+    """
+    if bounds is None:
+        wide = default_bounds(union)
+        first = _classify_grid(union, np.array([np.linspace(lo, hi, coarse) for lo, hi in wide]))
+        if not first.inside.any():
+            bounds = wide
+        else:
+            idx = np.argwhere(first.inside)
+            lo_i, hi_i = idx.min(axis=0) - 2, idx.max(axis=0) + 2
+            top = coarse - 1
+            bounds = np.array(
+                [
+                    [first.axes[k, max(lo_i[k], 0)], first.axes[k, min(hi_i[k], top)]]
+                    for k in range(3)
+                ]
+            )
+    b = np.asarray(bounds, dtype=float).reshape(3, 2)
+    return _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
+
+
+def surface(grid: ShapeGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Triangulated boundary of ``H`` (marching cubes on the samples).
+
+    Returns
+    -------
+    vertices : (v, 3) float
+        In shape coordinates ``(sigma1, sigma2, sigma3)``.
+    faces : (f, 3) int
+        Empty arrays when ``H`` has no sample.
+    """
+    from skimage import measure
+
+    h = grid.inside
+    if not h.any():
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=int)
+    padded = np.pad(h.astype(np.float32), 1)
+    verts, faces, _, _ = measure.marching_cubes(padded, level=0.5, spacing=tuple(grid.steps))
+    verts = verts + grid.axes[:, 0] - grid.steps
+    return verts, faces.astype(int)
+
+
+def _shell(metric: str, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Unit directions for a sphere (``euclidean``) or cube surface (``chessboard``)."""
+    d = rng.normal(size=(n, 3))
+    if metric == "euclidean":
+        return d / np.linalg.norm(d, axis=1, keepdims=True)
+    return d / np.abs(d).max(axis=1, keepdims=True)
+
+
+def inscribed_ball(
+    union: RobustUnion, grid: ShapeGrid, metric: str = "euclidean", checks: int = 2000, seed: int = 0
+) -> InscribedBall:
+    """Largest ball (``euclidean``) or cube (``chessboard``) of shapes in ``H``.
+
+    The distance transform of the samples gives the centre and a radius
+    one grid step short of the sampled clearance; the radius is then halved
+    until ``checks`` shapes on shells at 1/4, 1/2, 3/4 and all of it (and the
+    centre) are all caging by the exact test.
+
+    Returns
+    -------
+    InscribedBall
+    """
+    h = grid.inside
+    if not h.any():
+        return InscribedBall(centre=np.full(3, np.nan), radius=0.0, checked=0)
+    padded = np.pad(h, 1)
+    steps = grid.steps
+    if metric == "euclidean":
+        dist = ndimage.distance_transform_edt(padded, sampling=steps)[1:-1, 1:-1, 1:-1]
+    else:
+        # Chessboard distance counts cells; a non-cubic cell is measured by its longest side.
+        cells = ndimage.distance_transform_cdt(padded, metric="chessboard")[1:-1, 1:-1, 1:-1]
+        dist = cells.astype(float) * float(steps.max())
+    idx = np.unravel_index(int(np.argmax(dist)), dist.shape)
+    centre = grid.shape_at(np.array(idx))
+    radius = max(float(dist[idx]) - float(steps.max()), 0.0)
+    rng = np.random.default_rng(seed)
+    dirs = _shell(metric, checks, rng)
+    fractions = np.repeat([0.25, 0.5, 0.75, 1.0], int(np.ceil(checks / 4)))[:checks]
+    checked = 0
+    while radius > 0:
+        pts = np.vstack([centre, centre + (radius * fractions)[:, None] * dirs])
+        checked += pts.shape[0]
+        if (union.classify(pts).verdict == CAGING).all():
+            break
+        radius *= 0.5
+        if radius < float(steps.min()) / 8:
+            radius = 0.0
+    return InscribedBall(centre=centre, radius=radius, checked=checked)
