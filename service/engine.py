@@ -249,13 +249,14 @@ class JobEngine:
         """Return when ``job_id`` finishes or ``timeout_s`` passes (checks the store each second)."""
         deadline = time.monotonic() + timeout_s
         while True:
+            # Register before reading so that a finish in between still wakes us.
+            event = self._waiters.setdefault(job_id, asyncio.Event())
             job = await to_thread.run_sync(self.store.get_job, job_id)
             if job is None or job["status"] in FINISHED:
                 return
             left = deadline - time.monotonic()
             if left <= 0:
                 return
-            event = self._waiters.setdefault(job_id, asyncio.Event())
             try:
                 await asyncio.wait_for(event.wait(), timeout=min(left, 1.0))
             except asyncio.TimeoutError:

@@ -132,18 +132,20 @@ def test_kill_worker_mid_job_the_job_still_ends(server: Api, http: httpx.Client)
 
 def test_worker_killed_on_every_attempt_fails_after_bounded_attempts(server: Api, http: httpx.Client) -> None:
     loc = _long_job(http, seed=0.47)
-    for attempt in (1, 2):
-        deadline = time.monotonic() + 90
-        while True:
-            job = http.get(loc, headers=A).json()
-            if job["status"] == "running" and job["attempts"] == attempt:
-                break
-            assert time.monotonic() < deadline, job
-            time.sleep(0.05)
-        time.sleep(0.3)
-        _kill_workers(server)
-    job = wait_job(http, loc, A, timeout=120)
+    killed: set[int] = set()
+    deadline = time.monotonic() + 150
+    while True:
+        job = http.get(loc, headers=A).json()
+        if job["status"] in ("succeeded", "failed", "cancelled"):
+            break
+        if job["status"] == "running" and job["attempts"] not in killed:
+            time.sleep(0.3)
+            _kill_workers(server)
+            killed.add(job["attempts"])
+        assert time.monotonic() < deadline, job
+        time.sleep(0.05)
     assert job["status"] == "failed" and job["problem"]["code"] == "worker_lost" and job["attempts"] == 2, job
+    assert "died 2 times" in job["problem"]["detail"]
     # The cluster recovered: a new job runs.
     r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(30, seed=2.0)}, headers=A)
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
