@@ -203,6 +203,10 @@ class Proxy:
     def stop(self) -> None:
         """Close the listener and cut every open connection."""
         if self._server is not None:
+            try:
+                self._server.shutdown(socket.SHUT_RDWR)  # wakes the thread blocked in accept()
+            except OSError:
+                pass
             self._server.close()
             self._server = None
         with self._lock:
