@@ -1,0 +1,57 @@
+"""What the schema promises about input types and methods, checked on the running service.
+
+Two findings of the schemathesis run, each pinned by a direct request:
+
+* A field the schema types as boolean, number or integer must not accept a value of another
+  JSON type (``"tunnels": 0``, ``"vertices": [["0", "0"], ...]``, ``"vertex": "3"``): the
+  generated clients and the published schema say it is invalid, so the service must answer
+  422, not silently coerce it (pydantic's lax mode does). (``1.0`` for an integer is valid
+  JSON Schema, so it is not among the cases.)
+* A 405 must list in ``Allow`` every method the path supports (RFC 9110, section 15.5.6),
+  not only the methods of the first route that matched the path.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import httpx
+import pytest
+
+from bench.servers import IBEAM, IBEAM_GRASP, LiveService
+
+
+def _job(**changes: Any) -> dict[str, Any]:
+    body: dict[str, Any] = {"kind": "cage2d", "object": {"type": "polygon", "vertices": IBEAM}, "grasp": IBEAM_GRASP}
+    body.update(changes)
+    return body
+
+
+COERCIBLE = {
+    "boolean given as 0": _job(options={"tunnels": 0}),
+    "boolean given as a string": _job(options={"tunnels": "true"}),
+    "numbers given as strings": _job(object={"type": "polygon", "vertices": [[str(x), str(y)] for x, y in IBEAM]}),
+    "integer given as a string": _job(grasp={"finger1": {"vertex": "3"}, "finger2": {"vertex": 7}}),
+}
+
+
+@pytest.mark.parametrize("case", sorted(COERCIBLE))
+def test_values_of_the_wrong_json_type_are_rejected(live: LiveService, case: str) -> None:
+    resp = httpx.post(f"{live.base_url}/v1/jobs", json=COERCIBLE[case], headers=live.headers, timeout=30)
+    assert resp.status_code == 422, f"{case}: HTTP {resp.status_code} {resp.text[:200]}"
+    assert resp.headers["content-type"].startswith("application/problem+json")
+
+
+@pytest.mark.parametrize(
+    ("method", "path", "supported"),
+    [
+        ("OPTIONS", "/v1/jobs", {"GET", "POST"}),
+        ("PUT", "/v1/jobs", {"GET", "POST"}),
+        ("PATCH", "/v1/jobs/jb_0", {"GET", "DELETE"}),
+    ],
+)
+def test_405_allow_lists_every_method_of_the_path(live: LiveService, method: str, path: str, supported: set[str]) -> None:
+    resp = httpx.request(method, f"{live.base_url}{path}", headers=live.headers, timeout=30)
+    assert resp.status_code == 405
+    allowed = {m.strip() for m in resp.headers.get("allow", "").split(",") if m.strip()}
+    assert supported <= allowed, f"{method} {path}: Allow: {resp.headers.get('allow')!r}, the path supports {sorted(supported)}"

@@ -1,0 +1,73 @@
+"""Schemathesis against the running service: every operation, valid and invalid inputs.
+
+For generated requests (positive: valid by the schema; negative: violating it) the checks are:
+no 5xx; status codes, content types, headers and bodies conform to the schema; invalid input
+is rejected with a 4xx; valid input is not rejected for its shape (see ``ACCEPTED``); a
+request without the API key is refused (``ignored_auth``).
+
+The default run keeps the example count modest (``EXAMPLES``); the slow run generates many
+more: ``python -m pytest -m slow tests/contract/test_schemathesis.py``.
+"""
+
+from __future__ import annotations
+
+import pytest
+import schemathesis
+from schemathesis.config import SchemathesisConfig
+
+from bench.servers import LiveService
+
+EXAMPLES = 12
+SLOW_EXAMPLES = 150
+
+ACCEPTED = ["2xx", "401", "404", "409", "415", "422", "429"]
+"""What a schema-valid request may get. 422 and 415 are here on purpose: geometry can be valid
+JSON and still not a simple polygon or a closed mesh (a self-intersecting ring, a triangle
+soup), and an upload's bytes can be of no readable format whatever its declared name; no
+JSON Schema expresses either. Those answers are problem+json with a stable code, and the
+response-schema checks still apply to them. 5xx is never accepted (``not_a_server_error``)."""
+
+
+def _config(max_examples: int) -> SchemathesisConfig:
+    statuses = ", ".join(f'"{s}"' for s in ACCEPTED)
+    return SchemathesisConfig.from_str(
+        f"""
+[generation]
+max-examples = {max_examples}
+mode = "all"
+
+[checks.positive_data_acceptance]
+expected-statuses = [{statuses}]
+"""
+    )
+
+
+def _load(live: LiveService, max_examples: int) -> schemathesis.schemas.BaseSchema:
+    return schemathesis.openapi.from_url(
+        f"{live.base_url}/openapi.json", config=_config(max_examples), headers={"X-API-Key": live.api_key}
+    )
+
+
+@pytest.fixture(scope="module")
+def api_schema(live: LiveService) -> schemathesis.schemas.BaseSchema:
+    return _load(live, EXAMPLES)
+
+
+@pytest.fixture(scope="module")
+def api_schema_slow(live: LiveService) -> schemathesis.schemas.BaseSchema:
+    return _load(live, SLOW_EXAMPLES)
+
+
+schema = schemathesis.pytest.from_fixture("api_schema")
+schema_slow = schemathesis.pytest.from_fixture("api_schema_slow")
+
+
+@schema.parametrize()
+def test_api_conforms_to_its_schema(case: schemathesis.Case, live: LiveService) -> None:
+    case.call_and_validate(base_url=live.base_url, headers={"X-API-Key": live.api_key}, timeout=60)
+
+
+@pytest.mark.slow
+@schema_slow.parametrize()
+def test_api_conforms_to_its_schema_many_examples(case: schemathesis.Case, live: LiveService) -> None:
+    case.call_and_validate(base_url=live.base_url, headers={"X-API-Key": live.api_key}, timeout=60)
