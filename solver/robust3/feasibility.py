@@ -71,7 +71,9 @@ class TriadFeasibility:
 def triad_feasibility(geom: ConvexGeometry, triad: Triad) -> TriadFeasibility:
     """Multipliers of a spanning triad (see :func:`.triads.spans_plane`)."""
     n = geom.normals[list(triad)]
-    lam = np.array([np.cross(n[1], n[2]), np.cross(n[2], n[0]), np.cross(n[0], n[1])])
+    nxt, prv = np.roll(n, -1, axis=0), np.roll(n, 1, axis=0)
+    # lambda_c = cross(n_{c+1}, n_{c+2}): then sum_c lambda_c n_c = 0.
+    lam = nxt[:, 0] * prv[:, 1] - nxt[:, 1] * prv[:, 0]
     lam = lam / lam.sum()
     offsets = (n * geom.vertices[list(triad)]).sum(axis=1)
     p, q, r = triad

@@ -111,8 +111,9 @@ def sample_h(
     bounds : (3, 2) float, optional
         Range of each distance. By default a ``coarse**3`` grid over
         :func:`default_bounds` locates ``H`` first and the fine grid spans
-        its bounding box grown by two coarse steps on every side (parts of
-        ``H`` thinner than a coarse step can be missed by that search).
+        its bounding box grown by two coarse steps on every side, widened
+        again wherever ``H`` reaches a face (parts of ``H`` thinner than a
+        coarse step and away from the rest can still be missed).
     coarse : int, optional
 
     Returns
@@ -134,8 +135,29 @@ def sample_h(
                     for k in range(3)
                 ]
             )
+        return _grow_until_inside(union, bounds, wide, int(resolution))
     b = np.asarray(bounds, dtype=float).reshape(3, 2)
     return _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
+
+
+def _grow_until_inside(
+    union: RobustUnion, bounds: np.ndarray, wide: np.ndarray, resolution: int, tries: int = 4
+) -> ShapeGrid:
+    """Fine grid over ``bounds``, widened (within ``wide``) on every face ``H`` touches."""
+    b = np.asarray(bounds, dtype=float).copy()
+    for _ in range(tries):
+        grid = _classify_grid(union, np.array([np.linspace(lo, hi, resolution) for lo, hi in b]))
+        h = grid.inside
+        grown = False
+        for k in range(3):
+            pad = 0.25 * (b[k, 1] - b[k, 0])
+            if np.take(h, 0, axis=k).any() and b[k, 0] > wide[k, 0]:
+                b[k, 0], grown = max(b[k, 0] - pad, wide[k, 0]), True
+            if np.take(h, -1, axis=k).any() and b[k, 1] < wide[k, 1]:
+                b[k, 1], grown = min(b[k, 1] + pad, wide[k, 1]), True
+        if not grown:
+            break
+    return grid
 
 
 def surface(grid: ShapeGrid) -> tuple[np.ndarray, np.ndarray]:

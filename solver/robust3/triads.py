@@ -124,5 +124,6 @@ def spans_plane(geom: ConvexGeometry, triad: Triad) -> bool:
     if len(set(triad)) < 3:
         return False
     n = geom.normals[list(triad)]
-    cross = np.array([np.cross(n[0], n[1]), np.cross(n[1], n[2]), np.cross(n[2], n[0])])
+    m = np.roll(n, -1, axis=0)
+    cross = n[:, 0] * m[:, 1] - n[:, 1] * m[:, 0]
     return bool((cross > TOL.angle).all() or (cross < -TOL.angle).all())

@@ -160,6 +160,33 @@ class RobustUnion:
         verdict[open_] = np.where(feasible, CAGING, INFEASIBLE)
         return Classification(verdict, which, phi)
 
+    def feasible_for(self, triad: Triad, sigma: np.ndarray) -> np.ndarray:
+        """Feasibility of shapes for one triad of the union (Section 4.5.1).
+
+        Parameters
+        ----------
+        triad : Triad
+            A spanning triad of the union.
+        sigma : (m, 3) float
+            Valid shapes.
+
+        Returns
+        -------
+        (m,) bool
+        """
+        s = np.atleast_2d(np.asarray(sigma, dtype=float))
+        eps = self.geom.eps
+        tf = self._feas[triad]
+        relaxed, _, theta = relaxed_feasible(tf, s, eps)
+        inside, _ = canonical_in_triad(self.geom, tf, s, theta, eps)
+        found = relaxed & inside
+        for t in transitions(triad, self.geom.n):
+            idx = np.flatnonzero(relaxed & ~found)
+            if idx.size == 0:
+                break
+            found[idx] |= escapes(self.system(t), s[idx], eps)[0]
+        return found
+
     def _order(self, s: np.ndarray, sample: int = 2048) -> list[int]:
         """External transitions ordered greedily by how many shapes they settle as escapes.
 
