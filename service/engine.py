@@ -85,6 +85,7 @@ class JobEngine:
                     dashboard_address=":0",
                     asynchronous=True,
                     silence_logs=logging.WARNING,
+                    preload=["service.preload"],
                 )
             self.client = await Client(self.cluster, asynchronous=True)
         self.client.subscribe_topic(TOPIC, self._on_event)

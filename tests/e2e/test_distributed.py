@@ -49,7 +49,7 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
     sched_env = {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
     scheduler = Daemon([dask_bin, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], root / "scheduler.log", sched_env)
     worker = Daemon([dask_bin, "worker", f"tcp://127.0.0.1:{port}", "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
-                     "--memory-limit", "2GiB"], root / "worker.log")
+                     "--memory-limit", "2GiB", "--preload", "service.preload"], root / "worker.log")
     env = {
         "CAGING_DATABASE_URL": f"postgresql+psycopg://postgres@127.0.0.1:{pg.port}/test?options=-csearch_path%3D{schema}",
         "CAGING_CACHE_URL": f"redis://127.0.0.1:{redis.port}/0",
