@@ -16,6 +16,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+import numpy as np
+
 from ..polygon import NormalizationReport, Polygon
 from ..search import Interpretation, best_first, interpret
 from .contact import ContactSpace
@@ -123,6 +125,27 @@ def _trace(space: ContactSpace, closed, interp: Interpretation) -> list[dict[str
     return out
 
 
+def _rectangles_per_set(space: ContactSpace, closed, interp: Interpretation) -> list[set[tuple[int, int]]]:
+    """Rectangles met by each caging set.
+
+    A rectangle meets the set bounded by a puncture exactly when its minimum
+    node was closed before the puncture's descent, below the set's level.
+    """
+    idx, ab, val = [], [], []
+    for k, (node, d) in enumerate(zip(closed.nodes, closed.values)):
+        for a, b in space.rectangles(node):
+            if space.rectangle_min(a, b) == node:
+                idx.append(k)
+                ab.append((a, b))
+                val.append(d)
+    idx_arr, val_arr = np.array(idx, dtype=np.int64), np.array(val)
+    out = []
+    for p in interp.punctures:
+        sel = np.flatnonzero((idx_arr < p.descent) & (val_arr < p.level - space.eps))
+        out.append({ab[i] for i in sel.tolist()})
+    return out
+
+
 def cage2d(
     poly: Polygon,
     grasp: Mapping[str, Any],
@@ -195,11 +218,7 @@ def cage2d(
     levels = [p.level for p in interp.punctures]
     saddles = [closed.nodes[p.saddle] for p in interp.punctures]
     grasps = [[closed.nodes[i] for i in interp.grasps_before(p.descent)] for p in interp.punctures]
-    rects: list[set[tuple[int, int]]] = []
-    for p in interp.punctures:
-        members = (closed.nodes[i] for i in range(p.descent) if closed.values[i] < p.level - space.eps)
-        rects.append({r for v in members for r in space.rectangles(v)
-                      if graph.value(space.rectangle_min(*r)) < p.level - space.eps})
+    rects = _rectangles_per_set(space, closed, interp)
     sets = caging_sets_from(space, levels, saddles, grasps, rects)
     escaped = interp.escape_index is not None
     return CageResult(

@@ -50,8 +50,9 @@ class ContactSpace:
         self._ty = polygon.tangents[:, 1].tolist()
         self._len = polygon.edge_lengths.tolist()
         self._arc = polygon.arc.tolist()
-        self._rect_min: dict[tuple[int, int], int] = {}
-        self._foot: dict[tuple[int, int], float | None] = {}
+        self._rect: dict[int, tuple[int, list[int]]] = {}
+        self._foot: dict[int, float | None] = {}
+        self._value: dict[int, float] = {}
 
     # -- encoding -------------------------------------------------------
     def node(self, kind: int, i: int, j: int) -> int:
@@ -74,13 +75,19 @@ class ContactSpace:
             Distance from the edge's start, or None when the foot is not
             farther than the length tolerance from both end points.
         """
-        key = (vertex, edge)
-        if key in self._foot:
+        key = vertex * self.n + edge
+        try:
             return self._foot[key]
+        except KeyError:
+            pass
         t = (self._vx[vertex] - self._vx[edge]) * self._tx[edge] + (self._vy[vertex] - self._vy[edge]) * self._ty[edge]
         out = t if self.eps < t < self._len[edge] - self.eps else None
         self._foot[key] = out
         return out
+
+    def _foot_distance(self, vertex: int, edge: int) -> float:
+        """Perpendicular distance from a vertex to the line of an edge."""
+        return abs((self._vx[vertex] - self._vx[edge]) * self._ty[edge] - (self._vy[vertex] - self._vy[edge]) * self._tx[edge])
 
     # -- geometry of a node ---------------------------------------------------
     def points(self, node: int) -> tuple[float, float, float, float]:
@@ -105,18 +112,30 @@ class ContactSpace:
 
     def value(self, node: int) -> float:
         """Inter-finger distance ``d`` at a node."""
-        x1, y1, x2, y2 = self.points(node)
-        return math.hypot(x1 - x2, y1 - y2)
+        try:
+            return self._value[node]
+        except KeyError:
+            pass
+        kind, rest = divmod(node, self.nn)
+        i, j = divmod(rest, self.n)
+        if kind == VV:
+            d = math.hypot(self._vx[i] - self._vx[j], self._vy[i] - self._vy[j])
+        elif kind == VE:
+            d = self._foot_distance(i, j)
+        else:
+            d = self._foot_distance(j, i)
+        self._value[node] = d
+        return d
 
     def is_escape(self, node: int) -> bool:
         """Both fingers at the same vertex."""
-        kind, i, j = self.decode(node)
-        return kind == VV and i == j
+        return node < self.nn and node % (self.n + 1) == 0
 
     # -- rectangles -----------------------------------------------------------
     def rectangles(self, node: int) -> tuple[tuple[int, int], ...]:
         """Rectangles ``(a, b)`` (finger 1 on edge a, finger 2 on edge b) holding the node."""
-        kind, i, j = self.decode(node)
+        kind, rest = divmod(node, self.nn)
+        i, j = divmod(rest, self.n)
         n = self.n
         if kind == VV:
             ip, jp = (i - 1) % n, (j - 1) % n
@@ -127,18 +146,7 @@ class ContactSpace:
 
     def rectangle_nodes(self, a: int, b: int) -> list[int]:
         """All nodes on the boundary of rectangle ``R_ab``: 4 corners and up to 4 feet."""
-        n, nn = self.n, self.nn
-        a1, b1 = (a + 1) % n, (b + 1) % n
-        out = [a * n + b, a1 * n + b, a * n + b1, a1 * n + b1]
-        if self.foot(a, b) is not None:
-            out.append(nn + a * n + b)
-        if self.foot(a1, b) is not None:
-            out.append(nn + a1 * n + b)
-        if self.foot(b, a) is not None:
-            out.append(2 * nn + a * n + b)
-        if self.foot(b1, a) is not None:
-            out.append(2 * nn + a * n + b1)
-        return out
+        return self._rectangle(a, b)[1]
 
     def rectangle_min(self, a: int, b: int) -> int:
         """The node of smallest ``d`` on ``R_ab`` (ties broken by node id).
@@ -146,12 +154,36 @@ class ContactSpace:
         ``d`` is convex on a rectangle and its minimum (the distance between
         two segments) is attained at a corner or a foot, so it is a node.
         """
-        key = (a, b)
-        m = self._rect_min.get(key)
-        if m is None:
-            m = min(self.rectangle_nodes(a, b), key=lambda v: (self.value(v), v))
-            self._rect_min[key] = m
-        return m
+        return self._rectangle(a, b)[0]
+
+    def _rectangle(self, a: int, b: int) -> tuple[int, list[int]]:
+        """``(minimum node, nodes)`` of a rectangle, cached."""
+        key = a * self.n + b
+        try:
+            return self._rect[key]
+        except KeyError:
+            pass
+        n, nn = self.n, self.nn
+        a1, b1 = (a + 1) % n, (b + 1) % n
+        nodes = [a * n + b, a1 * n + b, a * n + b1, a1 * n + b1]
+        if self.foot(a, b) is not None:
+            nodes.append(nn + a * n + b)
+        if self.foot(a1, b) is not None:
+            nodes.append(nn + a1 * n + b)
+        if self.foot(b, a) is not None:
+            nodes.append(2 * nn + a * n + b)
+        if self.foot(b1, a) is not None:
+            nodes.append(2 * nn + a * n + b1)
+        value = self.value
+        best = nodes[0]
+        best_d = value(best)
+        for v in nodes[1:]:
+            d = value(v)
+            if d < best_d or (d == best_d and v < best):
+                best, best_d = v, d
+        out = (best, nodes)
+        self._rect[key] = out
+        return out
 
     def is_local_min(self, node: int) -> bool:
         """True when the node is the minimum (ties included) of every rectangle it lies on.

@@ -9,7 +9,6 @@ other finger (Algorithm 2.2).
 
 from __future__ import annotations
 
-from functools import lru_cache
 
 from .contact import ContactSpace
 from .minima import MinimaTable
@@ -35,7 +34,7 @@ class CagingGraph2D:
         self.poly = space.polygon
         self.tunnels = tunnels
         self.tunnel_edges = 0
-        self.value = lru_cache(maxsize=None)(space.value)
+        self.value = space.value
         self.is_escape = space.is_escape
         self._immobilizing: dict[int, bool] = {}
 
@@ -48,11 +47,12 @@ class CagingGraph2D:
             if m != node:
                 out.append(m)
             else:
-                out.extend(v for v in sp.rectangle_nodes(a, b) if v != node)
+                out.extend(sp.rectangle_nodes(a, b))
         if self.tunnels:
             tunnels = self.table.tunnels_at(node)
-            self.tunnel_edges += len(tunnels)
-            out.extend(tunnels)
+            if tunnels:
+                self.tunnel_edges += len(tunnels)
+                out.extend(tunnels)
         return out
 
     def is_immobilizing(self, node: int) -> bool:

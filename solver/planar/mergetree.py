@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
 from ..polygon import NormalizationReport, Polygon
 from .cage import CageResult, caging_sets_from
@@ -102,16 +102,32 @@ def _cross_edges(space: ContactSpace, field, labels: np.ndarray, table: MinimaTa
         saddles.append(table.tunnel_src[keep])
     lo, hi = np.concatenate(lows), np.concatenate(highs)
     w, s = np.concatenate(weights), np.concatenate(saddles)
-    order = np.lexsort((s, w, hi, lo))
-    lo, hi, w, s = lo[order], hi[order], w[order], s[order]
-    first = np.ones(lo.size, dtype=bool)
-    first[1:] = (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])
-    lo, hi, w, s = lo[first], hi[first], w[first], s[first]
-    order = np.lexsort((s, w))
+    # Lightest edge per basin pair: stable sorts by weight, then by pair.
+    by_weight = np.argsort(w, kind="stable")
+    key = lo[by_weight] * (int(labels.max()) + 1) + hi[by_weight]
+    order = by_weight[np.argsort(key, kind="stable")]
+    key = lo[order] * (int(labels.max()) + 1) + hi[order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = key[1:] != key[:-1]
+    order = order[first]
+    order = order[np.argsort(w[order], kind="stable")]
     return lo[order], hi[order], w[order], s[order]
 
 
+def _spanning_edges(num_leaves: int, lo, hi, w, s):
+    """Keep the edges of a minimum spanning forest (the only ones that join components)."""
+    if lo.size <= num_leaves:
+        return lo, hi, w, s
+    # Edges arrive sorted by weight; their positions serve as exact positive weights.
+    rank = np.arange(1, lo.size + 1, dtype=np.float64)
+    graph = coo_matrix((rank, (lo, hi)), shape=(num_leaves, num_leaves)).tocsr()
+    forest = minimum_spanning_tree(graph).tocoo()
+    keep = np.sort(forest.data).astype(np.int64) - 1
+    return lo[keep], hi[keep], w[keep], s[keep]
+
+
 def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
+    """Join tree from edges sorted by weight: one tree node per union."""
     parent_uf = list(range(num_leaves))
     top = list(range(num_leaves))
 
@@ -124,8 +140,6 @@ def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo,
         return root
 
     level = leaf_min.tolist()
-    sub_min = leaf_min.tolist()
-    escape = leaf_escape.tolist()
     saddle = [-1] * num_leaves
     left = [-1] * num_leaves
     right = [-1] * num_leaves
@@ -137,8 +151,6 @@ def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo,
         ta, tb = top[ra], top[rb]
         j = len(level)
         level.append(weight)
-        sub_min.append(min(sub_min[ta], sub_min[tb]))
-        escape.append(escape[ta] or escape[tb])
         saddle.append(node)
         left.append(ta)
         right.append(tb)
@@ -146,34 +158,32 @@ def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo,
         parent[ta] = parent[tb] = j
         parent_uf[rb] = ra
         top[ra] = j
-    return (np.array(parent), np.array(level), np.array(saddle), np.array(left), np.array(right),
-            np.array(sub_min), np.array(escape, dtype=bool))
+    return np.array(parent), np.array(level), np.array(saddle), np.array(left), np.array(right)
 
 
 def _leaf_order(num_leaves: int, parent, left, right) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Leaf positions such that every subtree's leaves are contiguous."""
-    total = parent.size
-    lo = np.zeros(total, dtype=np.int64)
-    hi = np.zeros(total, dtype=np.int64)
-    pos = np.zeros(num_leaves, dtype=np.int64)
-    counter = 0
-    roots = np.flatnonzero(parent < 0).tolist()
-    for root in roots:
-        stack = [(root, False)]
-        while stack:
-            node, done = stack.pop()
-            if node < num_leaves:
-                pos[node] = counter
-                lo[node], hi[node] = counter, counter + 1
-                counter += 1
-            elif done:
-                lo[node] = min(lo[left[node]], lo[right[node]])
-                hi[node] = max(hi[left[node]], hi[right[node]])
-            else:
-                stack.append((node, True))
-                stack.append((right[node], False))
-                stack.append((left[node], False))
-    return lo, hi, pos
+    """Leaf positions such that every subtree's leaves are contiguous.
+
+    Children always have smaller ids than their parent (joins are appended),
+    so sizes go up in id order and offsets come down in reverse order.
+    """
+    par, lf, rt = parent.tolist(), left.tolist(), right.tolist()
+    total = len(par)
+    size = [1] * num_leaves + [0] * (total - num_leaves)
+    for j in range(num_leaves, total):
+        size[j] = size[lf[j]] + size[rt[j]]
+    lo = [0] * total
+    offset = 0
+    for j in range(total - 1, -1, -1):
+        if par[j] < 0:
+            lo[j] = offset
+            offset += size[j]
+        if j >= num_leaves:
+            lo[lf[j]] = lo[j]
+            lo[rt[j]] = lo[j] + size[lf[j]]
+    lo_arr = np.array(lo, dtype=np.int64)
+    hi_arr = lo_arr + np.array(size, dtype=np.int64)
+    return lo_arr, hi_arr, lo_arr[:num_leaves].copy()
 
 
 class MergeTree:
@@ -194,16 +204,19 @@ class MergeTree:
         self._derive()
 
     def _derive(self) -> None:
+        """Per tree node: minimum and escape of its subtree; Python lists for fast walks."""
         t = self._t
         k = t.leaf_min.size
-        total = t.parent.size
-        sub_min = np.empty(total)
-        escape = np.zeros(total, dtype=bool)
-        sub_min[:k] = t.leaf_min
-        escape[:k] = t.leaf_escape
-        for j in range(k, total):
-            sub_min[j] = min(sub_min[t.left[j]], sub_min[t.right[j]])
-            escape[j] = escape[t.left[j]] or escape[t.right[j]]
+        self._parent = t.parent.tolist()
+        self._level = t.level.tolist()
+        self._left = t.left.tolist()
+        self._right = t.right.tolist()
+        self._saddle = t.saddle.tolist()
+        sub_min = t.leaf_min.tolist() + [0.0] * (t.parent.size - k)
+        escape = t.leaf_escape.tolist() + [False] * (t.parent.size - k)
+        for j in range(k, t.parent.size):
+            sub_min[j] = min(sub_min[self._left[j]], sub_min[self._right[j]])
+            escape[j] = escape[self._left[j]] or escape[self._right[j]]
         self._sub_min, self._escape = sub_min, escape
         self._set_immobilizing(t.immobilizing)
 
@@ -214,7 +227,7 @@ class MergeTree:
         """Store immobilizing nodes sorted by leaf position (contiguous per subtree)."""
         t = self._t
         nodes = np.asarray(nodes, dtype=np.int64)
-        pos = t.leaf_pos[[self._leaf_of(int(v)) for v in nodes]] if nodes.size else np.zeros(0, dtype=np.int64)
+        pos = t.leaf_pos[t.labels[first_rectangle(self.space, nodes)]]
         order = np.argsort(pos, kind="stable")
         t.immobilizing = nodes[order]
         self._imm_pos = pos[order]
@@ -222,10 +235,22 @@ class MergeTree:
     def _keep_strict(self) -> None:
         """Drop minima whose plateau reaches lower openings at their own level (see ``CagingGraph2D.is_immobilizing``)."""
         eps = self.space.eps
+        nodes = self._t.immobilizing
+        leaves = self._t.labels[first_rectangle(self.space, nodes)].tolist()
+        _, _, _, p1, p2 = node_geometry(self.space, nodes)
         keep = []
-        for v in self._t.immobilizing.tolist():
-            sets, _ = self._walk(v)
-            if not sets or sets[0][0] > self.space.value(v) + eps:
+        for v, leaf, d0 in zip(nodes.tolist(), leaves, np.linalg.norm(p1 - p2, axis=1).tolist()):
+            if self._sub_min[leaf] < d0 - eps:
+                continue
+            cur, low = leaf, False
+            while self._parent[cur] >= 0 and self._level[self._parent[cur]] <= d0 + eps:
+                j = self._parent[cur]
+                other = self._right[j] if self._left[j] == cur else self._left[j]
+                if self._sub_min[other] < self._level[j] - eps:
+                    low = True
+                    break
+                cur = j
+            if not low:
                 keep.append(v)
         self._set_immobilizing(np.array(keep, dtype=np.int64))
 
@@ -254,25 +279,27 @@ class MergeTree:
     # -- queries -------------------------------------------------------------
     def _walk(self, node: int) -> tuple[list[tuple[float, int, int]], float | None]:
         """Punctures ``(level, saddle node, subtree before the join)`` and the escape opening."""
-        t, eps = self._t, self.space.eps
+        eps = self.space.eps
         cur = self._leaf_of(node)
         d0 = self.space.value(node)
+        parent, level, left, right = self._parent, self._level, self._left, self._right
+        sub_min, escape = self._sub_min, self._escape
         sets: list[tuple[float, int, int]] = []
-        if self._sub_min[cur] < d0 - eps:
+        if sub_min[cur] < d0 - eps:
             # The node's own basin already goes lower: a puncture at its level.
             sets.append((d0, node, cur))
-            if self._escape[cur]:
+            if escape[cur]:
                 return sets, d0
         while True:
-            j = int(t.parent[cur])
+            j = parent[cur]
             if j < 0:
                 return sets, None
-            other = int(t.right[j]) if int(t.left[j]) == cur else int(t.left[j])
-            level = float(t.level[j])
-            if self._sub_min[other] < level - eps and not (sets and level <= sets[-1][0] + eps):
-                sets.append((level, int(t.saddle[j]), cur))
-            if self._escape[other]:
-                return sets, (sets[-1][0] if sets else level)
+            other = right[j] if left[j] == cur else left[j]
+            lv = level[j]
+            if sub_min[other] < lv - eps and not (sets and lv <= sets[-1][0] + eps):
+                sets.append((lv, self._saddle[j], cur))
+            if escape[other]:
+                return sets, (sets[-1][0] if sets else lv)
             cur = j
 
     def _grasps_in(self, subtree: int) -> list[int]:
@@ -343,10 +370,10 @@ class MergeTree:
 
     def _plateau_key(self, node: int) -> int:
         """The tree node holding ``node`` once every join at its own level is made."""
-        t, eps = self._t, self.space.eps
+        eps = self.space.eps
         cur, d0 = self._leaf_of(node), self.space.value(node)
-        while int(t.parent[cur]) >= 0 and float(t.level[t.parent[cur]]) <= d0 + eps:
-            cur = int(t.parent[cur])
+        while self._parent[cur] >= 0 and self._level[self._parent[cur]] <= d0 + eps:
+            cur = self._parent[cur]
         return cur
 
     def immobilizing_grasps(self) -> list[dict[str, Any]]:
@@ -362,22 +389,24 @@ class MergeTree:
         list of dict
             ``CriticalGrasp2D`` dicts sorted by opening.
         """
-        sp, eps = self.space, self.space.eps
-        groups: dict[tuple[int, int], list[int]] = {}
+        sp = self.space
+        groups: dict[int, list[int]] = {}
+        # Two strict minima joined at their own level have equal openings
+        # (otherwise the higher one would reach lower ground), so the plateau
+        # alone identifies the grasp.
         for v in self._t.immobilizing.tolist():
             s1, s2 = sp.params(v)
-            if s1 > s2:
-                continue
-            key = (self._plateau_key(v), int(round(sp.value(v) / max(eps, 1e-300))))
-            groups.setdefault(key, []).append(v)
+            if s1 <= s2:
+                groups.setdefault(self._plateau_key(v), []).append(v)
+        members_of = [sorted(m, key=sp.params) for m in groups.values()]
+        heads = np.array([m[0] for m in members_of], dtype=np.int64)
+        feasible, squeezing = feasibility(sp, heads)
         out = []
-        for members in groups.values():
-            members.sort(key=lambda v: sp.params(v))
+        for members, fe, sq in zip(members_of, feasible.tolist(), squeezing.tolist()):
             head = members[0]
             sets, esc = self._walk(head)
             g = node_grasp(sp, head)
-            feasible, squeezing = feasibility(sp, np.array([head]))
-            g.update(critical="minimum", feasible=bool(feasible[0]), squeezing=bool(squeezing[0]), immobilizing=True,
+            g.update(critical="minimum", feasible=fe, squeezing=sq, immobilizing=True,
                      escape_opening=esc, punctures=[s[0] for s in sets],
                      plateau=[node_grasp(sp, v) for v in members[1:]])
             out.append(g)
@@ -411,7 +440,8 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     np.minimum.at(leaf_min, labels, rect)
     leaf_escape = np.zeros(num_leaves, dtype=bool)
     leaf_escape[labels[rect <= poly.eps]] = True
-    parent, level, saddle, left, right, _, _ = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
+    lo, hi, w, s = _spanning_edges(num_leaves, lo, hi, w, s)
+    parent, level, saddle, left, right = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
     leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
     nodes_total = np.array(n * n + 2 * int(np.isfinite(field.ve).sum()))
     tree = _Tree(labels, rect, leaf_min, leaf_escape, parent, level, saddle, left, right,
