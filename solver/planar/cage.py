@@ -205,7 +205,7 @@ def cage2d(
             escape_point=node_grasp(space, node) if space.is_escape(node) else None,
             caging_sets=[],
             trace=[],
-            stats={"nodes_explored": len(path), "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
+            stats={"nodes_explored": len(path), "nodes_total": table.nodes_total, "tunnel_edges": graph.tunnel_edges,
                    "elapsed_s": time.perf_counter() - t0, "method": "search"},
             polygon=poly_out,
             notes=notes,
@@ -232,7 +232,7 @@ def cage2d(
         trace=_trace(space, closed, interp) if trace else [],
         stats={
             "nodes_explored": len(closed.nodes),
-            "nodes_total": None,
+            "nodes_total": table.nodes_total,
             "tunnel_edges": graph.tunnel_edges,
             "elapsed_s": time.perf_counter() - t0,
             "method": "search",

@@ -273,7 +273,8 @@ class MergeTree:
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")
         fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
-        table = MinimaTable(*(np.asarray(arrays[f"table_{k}"]) for k in ("minima", "candidates", "tunnel_src", "tunnel_dst")))
+        table = MinimaTable(*(np.asarray(arrays[f"table_{k}"]) for k in ("minima", "candidates", "tunnel_src", "tunnel_dst")),
+                            nodes_total=int(arrays["table_nodes_total"]))
         return cls(poly, _Tree(**fields), table)
 
     # -- queries -------------------------------------------------------------
@@ -443,7 +444,7 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     lo, hi, w, s = _spanning_edges(num_leaves, lo, hi, w, s)
     parent, level, saddle, left, right = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
     leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
-    nodes_total = np.array(n * n + 2 * int(np.isfinite(field.ve).sum()))
+    nodes_total = np.array(table.nodes_total)
     tree = _Tree(labels, rect, leaf_min, leaf_escape, parent, level, saddle, left, right,
                  leaf_lo, leaf_hi, leaf_pos, table.candidates.copy(), nodes_total)
     merge_tree = MergeTree(poly, tree, table)

@@ -27,6 +27,11 @@ __all__ = ["MinimaTable", "block_minima", "build_minima_table"]
 _BLOCK_CELLS = 4_000_000
 
 
+def block_nodes(f: DistanceField) -> int:
+    """Number of nodes (VV, VE, EV) in the core rows of a field block."""
+    return int(f.vv[1:].size + np.isfinite(f.ve[1:]).sum() + np.isfinite(f.ev[1:]).sum())
+
+
 def block_minima(f: DistanceField, eps: float) -> np.ndarray:
     """Node ids of local minima (``d > eps``) in the core rows of a field block.
 
@@ -72,12 +77,15 @@ class MinimaTable:
         tie plateau leads lower, see ``CagingGraph2D.is_immobilizing``).
     tunnel_src, tunnel_dst : (t,) int64
         Tunnel edges: start (a non-feasible local minimum) and end node.
+    nodes_total : int
+        Nodes of the whole caging graph.
     """
 
     minima: np.ndarray
     candidates: np.ndarray
     tunnel_src: np.ndarray
     tunnel_dst: np.ndarray
+    nodes_total: int
     _adjacent: dict[int, list[int]] = field(default_factory=dict, repr=False)
     _candidate_set: frozenset = field(default_factory=frozenset, repr=False)
 
@@ -96,8 +104,8 @@ class MinimaTable:
         return node in self._candidate_set
 
     def to_arrays(self) -> dict[str, np.ndarray]:
-        return {"minima": self.minima, "candidates": self.candidates,
-                "tunnel_src": self.tunnel_src, "tunnel_dst": self.tunnel_dst}
+        return {"minima": self.minima, "candidates": self.candidates, "tunnel_src": self.tunnel_src,
+                "tunnel_dst": self.tunnel_dst, "nodes_total": np.array(self.nodes_total)}
 
 
 def free_fingers(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,14 +180,15 @@ def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: 
     """
     space = space or ContactSpace(poly)
     n = poly.n
-    if field is not None:
-        minima = block_minima(field, poly.eps)
-    else:
-        step = max(1, _BLOCK_CELLS // n)
-        minima = np.concatenate([block_minima(field_rows(poly, s, min(s + step, n)), poly.eps)
-                                 for s in range(0, n, step)])
+    blocks = [field] if field is not None else (
+        field_rows(poly, s, min(s + max(1, _BLOCK_CELLS // n), n)) for s in range(0, n, max(1, _BLOCK_CELLS // n)))
+    found, nodes_total = [], 0
+    for f in blocks:
+        found.append(block_minima(f, poly.eps))
+        nodes_total += block_nodes(f)
+    minima = np.concatenate(found)
     minima.sort()
     free1, free2 = free_fingers(space, minima)
     nonfeasible = minima[free1 | free2]
     src, dst = retraction_targets(space, nonfeasible)
-    return MinimaTable(minima, minima[~(free1 | free2)], src, dst)
+    return MinimaTable(minima, minima[~(free1 | free2)], src, dst, nodes_total)
