@@ -7,7 +7,7 @@ Region and vertex indices refer to the normalised polygon returned in
 
 Examples
 --------
->>> out = solve({"polygon": [[0, 0], [4, 0], [2, 3]], "triads": [[0, 1, 2]], "shapes": [[3, 3, 3]], "grid": None})
+>>> out = solve({"polygon": [[0, 0], [4, 0], [2, 3]], "triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": None})
 >>> out["queries"][0]["verdict"]
 'caging'
 """

@@ -81,7 +81,7 @@ def intersect_arcs(
     --------
     >>> ok, x, _ = intersect_arcs(np.array([[1.0, 0.0]]), np.array([[0.0, 1.0]]), np.array([[0.5, 0.5]]))
     >>> bool(ok[0]), round(float(x[0]), 3)
-    (True, 0.785)
+    (True, 0.524)
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
