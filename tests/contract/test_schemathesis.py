@@ -28,13 +28,23 @@ JSON Schema expresses either. Those answers are problem+json with a stable code,
 response-schema checks still apply to them. 5xx is never accepted (``not_a_server_error``)."""
 
 
-def _config(max_examples: int) -> SchemathesisConfig:
+SEED = 20261213
+"""The default run is reproducible (same cases every run); the slow run draws new ones."""
+
+
+def _config(max_examples: int, seed: int | None) -> SchemathesisConfig:
     statuses = ", ".join(f'"{s}"' for s in ACCEPTED)
+    seed_line = f"seed = {seed}" if seed is not None else ""
+    # allow-extra-parameters = false: unknown query parameters and headers are ignored, as
+    # HTTP APIs commonly do; OpenAPI does not make them invalid, so they are not negative data.
     return SchemathesisConfig.from_str(
         f"""
+{seed_line}
+
 [generation]
 max-examples = {max_examples}
 mode = "all"
+allow-extra-parameters = false
 
 [checks.positive_data_acceptance]
 expected-statuses = [{statuses}]
@@ -42,20 +52,20 @@ expected-statuses = [{statuses}]
     )
 
 
-def _load(live: LiveService, max_examples: int) -> schemathesis.schemas.BaseSchema:
+def _load(live: LiveService, max_examples: int, seed: int | None) -> schemathesis.schemas.BaseSchema:
     return schemathesis.openapi.from_url(
-        f"{live.base_url}/openapi.json", config=_config(max_examples), headers={"X-API-Key": live.api_key}
+        f"{live.base_url}/openapi.json", config=_config(max_examples, seed), headers={"X-API-Key": live.api_key}
     )
 
 
 @pytest.fixture(scope="module")
 def api_schema(live: LiveService) -> schemathesis.schemas.BaseSchema:
-    return _load(live, EXAMPLES)
+    return _load(live, EXAMPLES, SEED)
 
 
 @pytest.fixture(scope="module")
 def api_schema_slow(live: LiveService) -> schemathesis.schemas.BaseSchema:
-    return _load(live, SLOW_EXAMPLES)
+    return _load(live, SLOW_EXAMPLES, None)
 
 
 schema = schemathesis.pytest.from_fixture("api_schema")
