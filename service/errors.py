@@ -15,7 +15,6 @@ class ServiceError(Exception):
     """Base class: an HTTP status, a stable code, a message and a location."""
 
     status = 422
-    title = "Unprocessable content"
 
     def __init__(
         self,
@@ -36,34 +35,27 @@ class ServiceError(Exception):
 
 class NotFound(ServiceError):
     status = 404
-    title = "Not found"
 
 
 class Conflict(ServiceError):
     status = 409
-    title = "Conflict"
 
 
 class LimitExceeded(ServiceError):
     """A size limit: 413 for the body, 422 for vertex/face counts."""
 
     status = 422
-    title = "Limit exceeded"
-
 
 
 class ServiceUnavailable(ServiceError):
     """A backing service (database, cache, scheduler) is down: 503."""
 
     status = 503
-    title = "Service unavailable"
 
 
 class Unauthorized(ServiceError):
     status = 401
-    title = "Unauthorized"
 
 
 class RateLimited(ServiceError):
     status = 429
-    title = "Too many requests"

@@ -37,19 +37,18 @@ class ObjectService:
 
     # limits ------------------------------------------------------------------
     def _check_vertices(self, n: int) -> None:
-        if n > self.settings.max_vertices:
-            raise LimitExceeded(
-                "vertex_limit",
-                f"the object has {n} vertices; the limit (CAGING_MAX_VERTICES) is {self.settings.max_vertices}",
-                {"limit": "max_vertices", "max": self.settings.max_vertices, "got": n},
-            )
+        self._check("vertex_limit", "vertices", "max_vertices", n)
 
     def _check_faces(self, m: int) -> None:
-        if m > self.settings.max_faces:
+        self._check("face_limit", "faces", "max_faces", m)
+
+    def _check(self, code: str, what: str, setting: str, n: int) -> None:
+        limit = getattr(self.settings, setting)
+        if n > limit:
             raise LimitExceeded(
-                "face_limit",
-                f"the mesh has {m} faces; the limit (CAGING_MAX_FACES) is {self.settings.max_faces}",
-                {"limit": "max_faces", "max": self.settings.max_faces, "got": m},
+                code,
+                f"the object has {n} {what}; the limit (CAGING_{setting.upper()}) is {limit}",
+                {"limit": setting, "max": limit, "got": n},
             )
 
     # parsing -----------------------------------------------------------------

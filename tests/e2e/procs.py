@@ -24,6 +24,21 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _kill_all(pids: list[psutil.Process]) -> None:
+    for p in pids:
+        try:
+            p.kill()
+        except psutil.Error:
+            pass
+
+
+def _descendants(pid: int) -> list[psutil.Process]:
+    try:
+        return psutil.Process(pid).children(recursive=True)
+    except psutil.Error:
+        return []
+
+
 def _env(extra: dict[str, str]) -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
@@ -81,38 +96,24 @@ class Api:
         """SIGKILL the API and every process it started (as a crash would leave nothing to clean up)."""
         if self.proc is None:
             return
-        try:
-            kids = psutil.Process(self.proc.pid).children(recursive=True)
-        except psutil.Error:
-            kids = []
+        kids = _descendants(self.proc.pid)
         self.proc.kill()
         self.proc.wait(10)
-        for k in kids:
-            try:
-                k.kill()
-            except psutil.Error:
-                pass
+        _kill_all(kids)
         self.proc = None
 
     def stop(self) -> None:
         """SIGTERM (graceful), then SIGKILL what is left."""
         if self.proc is None:
             return
-        try:
-            kids = psutil.Process(self.proc.pid).children(recursive=True)
-        except psutil.Error:
-            kids = []
+        kids = _descendants(self.proc.pid)
         self.proc.send_signal(signal.SIGTERM)
         try:
             self.proc.wait(20)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait(10)
-        for k in kids:
-            try:
-                k.kill()
-            except psutil.Error:
-                pass
+        _kill_all(kids)
         self.proc = None
 
 
@@ -131,20 +132,13 @@ class Daemon:
             return []
 
     def stop(self) -> None:
-        try:
-            kids = psutil.Process(self.proc.pid).children(recursive=True)
-        except psutil.Error:
-            kids = []
+        kids = _descendants(self.proc.pid)
         self.proc.terminate()
         try:
             self.proc.wait(15)
         except subprocess.TimeoutExpired:
             self.proc.kill()
-        for k in kids:
-            try:
-                k.kill()
-            except psutil.Error:
-                pass
+        _kill_all(kids)
 
 
 class Proxy:

@@ -157,7 +157,7 @@ def test_api_killed_with_jobs_queued_and_running_loses_none(tmp_path: Path) -> N
     api = Api(dict(env), tmp_path / "api1.log").start()
     try:
         with httpx.Client(base_url=api.url, timeout=60) as http:
-            locs = [_long_job(http, seed=1.0 + i, n=1100) for i in range(3)]
+            locs = [_long_job(http, seed=1.0 + i, n=900) for i in range(3)]
             wait_status(http, locs[0], A, "running")
             states = [http.get(loc, headers=A).json()["status"] for loc in locs]
             assert "queued" in states and "running" in states, states
