@@ -44,6 +44,9 @@ services:
     <<: *caging-image
     entrypoint: ["dask"]
     command: ["scheduler", "--host", "0.0.0.0", "--port", "8786", "--dashboard-address", ":8787"]
+    environment:
+      # The service counts worker crashes itself (CAGING_JOB_MAX_ATTEMPTS); Dask must not retry.
+      DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES: "0"
     healthcheck:
       test: ["CMD", "python3", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8787/health', timeout=4)"]
       interval: 10s
@@ -55,7 +58,7 @@ services:
     <<: *caging-image
     entrypoint: ["dask"]
     command: ["worker", "tcp://scheduler:8786", "--nworkers", "1", "--nthreads", "1",
-              "--memory-limit", "2GiB", "--dashboard-address", ":8789"]
+              "--memory-limit", "2GiB", "--preload", "service.preload", "--dashboard-address", ":8789"]
     environment:
       <<: *caging-env
     deploy:

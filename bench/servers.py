@@ -196,6 +196,8 @@ def dask_cluster(workdir: Path, n_workers: int = 2, env: Mapping[str, str] | Non
                 [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                  "--port", str(port), "--dashboard-address", f"127.0.0.1:{free_port()}"],
                 sched_log,
+                # The service counts worker crashes itself (CAGING_JOB_MAX_ATTEMPTS).
+                {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"},
             )
         )
         _wait_port(port, sched, sched_log)
@@ -203,7 +205,7 @@ def dask_cluster(workdir: Path, n_workers: int = 2, env: Mapping[str, str] | Non
             stack.enter_context(
                 running_process(
                     [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1",
-                     "--nthreads", "1", "--no-dashboard", "--name", f"bench-worker-{i}"],
+                     "--nthreads", "1", "--no-dashboard", "--preload", "service.preload", "--name", f"bench-worker-{i}"],
                     workdir / f"worker-{i}.log",
                     env,
                 )

@@ -127,3 +127,13 @@ def test_dockerignore_keeps_the_build_context_to_the_packages() -> None:
 def test_shell_scripts_parse(script: str) -> None:
     proc = subprocess.run(["bash", "-n", str(ROOT / script)], capture_output=True, text=True, timeout=30)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_compose_dask_follows_the_service_contract() -> None:
+    services = _compose()["services"]
+    assert services["scheduler"]["environment"]["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] == "0", (
+        "the service counts worker crashes itself; Dask must not retry on its own"
+    )
+    cmd = services["worker"]["command"]
+    assert "--preload" in cmd and cmd[cmd.index("--preload") + 1] == "service.preload"
+    assert cmd[cmd.index("--nthreads") + 1] == "1", "one job per worker process (sandboxed forks)"
