@@ -1,0 +1,274 @@
+"""Property tests of the planar solver on hypothesis-generated polygons.
+
+* Random simple polygons (star-shaped with concavities, orthogonal unions of
+  cells full of parallel edges and ties) and random point lists never crash
+  the solver: the only exceptions allowed are ``CagingError`` subclasses.
+* Openings are ordered: sigma_0 <= sigma_1 <= ... <= sigma_esc.
+* Every reported immobilizing grasp is, from the definitions, a squeezing
+  local minimum of d: sampled nearby boundary placements are never closer,
+  and each finger's straight move toward the other enters the object.
+* Merge-tree answers equal search answers, also after an npz-style round trip.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from shapely.ops import unary_union
+
+from schemas.cage2d import Cage2DResult, CriticalGrasp2D
+from solver.errors import CagingError
+from solver.planar import MergeTree, build_merge_tree, cage2d, immobilizing_grasps
+from solver.polygon import normalize_polygon
+
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+REL = 1e-9
+"""Relative slack (of the object's size) for comparisons of computed distances."""
+
+
+# -- polygons ---------------------------------------------------------------------------------
+
+
+@st.composite
+def star_polygons(draw) -> np.ndarray:
+    """Star-shaped polygons (always simple), with concavities wherever radii dip."""
+    n = draw(st.integers(3, 22))
+    gaps = np.array(draw(st.lists(st.floats(0.05, 1.0), min_size=n, max_size=n)))
+    angles = np.cumsum(gaps) / gaps.sum() * 2 * math.pi
+    radii = np.array(draw(st.lists(st.floats(0.15, 1.0), min_size=n, max_size=n)))
+    scale = 10.0 ** draw(st.integers(-2, 3))
+    centre = np.array(draw(st.tuples(st.floats(-100, 100), st.floats(-100, 100))))
+    return centre + scale * np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
+
+
+@st.composite
+def orthogonal_polygons(draw) -> np.ndarray:
+    """Outer rings of unions of unit cells: parallel edges, ties and slots everywhere."""
+    cells = draw(st.sets(st.tuples(st.integers(0, 5), st.integers(0, 5)), min_size=1, max_size=22))
+    union = unary_union([shapely.box(i, j, i + 1, j + 1) for i, j in cells])
+    assume(union.geom_type == "Polygon")
+    return np.asarray(union.exterior.coords)[:-1]
+
+
+point_lists = st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=0, max_size=12).map(np.asarray)
+any_polygon = st.one_of(star_polygons(), orthogonal_polygons())
+
+
+@st.composite
+def finger_specs(draw, n: int, perimeter: float, points: np.ndarray) -> dict:
+    kind = draw(st.sampled_from(["point", "s", "vertex", "edge", "far_point"]))
+    if kind == "point":
+        k = draw(st.integers(0, len(points) - 1))
+        return {"point": points[k].tolist()}
+    if kind == "far_point":
+        return {"point": [float(draw(st.floats(-1e4, 1e4))), float(draw(st.floats(-1e4, 1e4)))]}
+    if kind == "s":
+        return {"s": draw(st.floats(-2 * perimeter, 2 * perimeter))}
+    return {kind: draw(st.integers(0, n + 2))}
+
+
+def _boundary_points(v: np.ndarray, k: int = 16) -> np.ndarray:
+    """Vertices and interior points of the edges (where finger points may land)."""
+    t = np.linspace(0.0, 1.0, k, endpoint=False)[:, None, None]
+    return (v[None] + t * (np.roll(v, -1, axis=0) - v)[None]).reshape(-1, 2)
+
+
+def _point_at(v: np.ndarray, s: float) -> np.ndarray:
+    """Boundary point at arc length s from vertex 0 (counter-clockwise ring v)."""
+    e = np.roll(v, -1, axis=0) - v
+    lengths = np.hypot(e[:, 0], e[:, 1])
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+    s = float(np.mod(s, starts[-1]))
+    i = min(int(np.searchsorted(starts, s, side="right")) - 1, len(v) - 1)
+    return v[i] + (s - starts[i]) / lengths[i] * e[i]
+
+
+def _room(v: np.ndarray, s: float) -> float:
+    """How far a finger at s may slide either way and stay on the edges touching it.
+
+    A local minimum only promises a neighbourhood; a foot very close to an
+    edge's end may be beaten just beyond that end, which is no contradiction.
+    """
+    lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+    s = float(np.mod(s, starts[-1]))
+    gaps = np.abs(starts - s)
+    near = float(gaps.min())
+    if near <= REL * starts[-1]:
+        k = int(np.argmin(gaps)) % len(v)
+        return float(min(lengths[k], lengths[k - 1]))
+    return near
+
+
+def _solve_all(poly, grasp) -> None:
+    """Everything a client can ask about one polygon and grasp; only CagingError may escape."""
+    res = cage2d(poly, grasp)
+    Cage2DResult.model_validate(res.to_dict())
+    cage2d(poly, grasp, tunnels=False).to_dict()
+    tree = build_merge_tree(poly)
+    Cage2DResult.model_validate(tree.query(grasp).to_dict())
+
+
+# -- never crash ------------------------------------------------------------------------------
+
+
+@SETTINGS
+@given(st.data())
+def test_random_simple_polygons_never_crash(data):
+    v = data.draw(any_polygon)
+    try:
+        poly, _ = normalize_polygon(v)
+    except CagingError:
+        return
+    pts = _boundary_points(poly.vertices)
+    grasp = {
+        "finger1": data.draw(finger_specs(poly.n, poly.perimeter, pts)),
+        "finger2": data.draw(finger_specs(poly.n, poly.perimeter, pts)),
+    }
+    try:
+        _solve_all(poly, grasp)
+    except CagingError as exc:
+        assert exc.code and exc.message
+    for g in immobilizing_grasps(poly):
+        CriticalGrasp2D.model_validate(g)
+
+
+@SETTINGS
+@given(point_lists)
+def test_random_point_lists_are_solved_or_refused(points):
+    try:
+        poly, _ = normalize_polygon(points)
+    except CagingError as exc:
+        assert exc.code and exc.message
+        return
+    grasp = {"finger1": {"vertex": 0}, "finger2": {"s": poly.perimeter / 2}}
+    try:
+        _solve_all(poly, grasp)
+    except CagingError as exc:
+        assert exc.code and exc.message
+
+
+# -- ordering of openings -------------------------------------------------------------------
+
+
+def _assert_ordered(res: dict, slack: float) -> None:
+    if not res["caged"]:
+        assert res["caging_sets"] == [] and res["escape_opening"] is None
+        return
+    sigma0 = res["immobilizing_grasp"]["opening"]
+    limits = [c["max_opening"] for c in res["caging_sets"]]
+    assert limits, "a caged grasp has at least its maximal caging set"
+    chain = [sigma0, *limits]
+    assert all(b >= a - slack for a, b in zip(chain, chain[1:])), chain
+    assert limits[-1] == pytest.approx(res["escape_opening"], abs=slack)
+    assert res["caging_sets"][-1]["kind"] == "maximal"
+    assert res["caging_sets"][0]["kind"] in ("initial", "maximal")
+    assert res["escape_opening"] > sigma0 - slack
+    for c in res["caging_sets"]:
+        assert c["puncture"]["opening"] == pytest.approx(c["max_opening"], abs=slack)
+
+
+@SETTINGS
+@given(any_polygon)
+def test_openings_are_ordered_for_every_immobilizing_grasp(v):
+    poly, _ = normalize_polygon(v)
+    slack = REL * poly.scale
+    for g in immobilizing_grasps(poly)[:6]:
+        grasp = {"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}}
+        res = cage2d(poly, grasp).to_dict()
+        _assert_ordered(res, slack)
+        assert res["escape_opening"] == pytest.approx(g["escape_opening"], abs=slack)
+        punctures = g["punctures"]
+        assert all(b >= a - slack for a, b in zip(punctures, punctures[1:]))
+
+
+# -- immobilizing grasps are local minima, from the definition --------------------------------
+
+
+def _assert_local_minimum(v: np.ndarray, shape: shapely.Polygon, g: dict, scale: float) -> None:
+    s1, s2 = g["finger1"]["s"], g["finger2"]["s"]
+    p1, p2 = _point_at(v, s1), _point_at(v, s2)
+    assert np.allclose(p1, g["finger1"]["point"], atol=REL * scale * 10)
+    assert np.allclose(p2, g["finger2"]["point"], atol=REL * scale * 10)
+    d0 = float(np.hypot(*(p1 - p2)))
+    assert d0 == pytest.approx(g["opening"], abs=REL * scale * 10)
+    room1, room2 = _room(v, s1), _room(v, s2)
+    for frac in (1e-6, 1e-3, 0.3):
+        for a in (-1, 0, 1):
+            for b in (-1, 0, 1):
+                q1, q2 = _point_at(v, s1 + a * frac * room1), _point_at(v, s2 + b * frac * room2)
+                assert np.hypot(*(q1 - q2)) >= d0 - REL * scale, (g, a, b, frac)
+    # Squeezing: each finger, moved straight toward the other, enters the object.
+    u = (p2 - p1) / d0
+    step = min(1e-4 * scale, 1e-3 * d0)
+    assert shapely.contains_xy(shape, *(p1 + step * u)), "finger 1 could move toward finger 2"
+    assert shapely.contains_xy(shape, *(p2 - step * u)), "finger 2 could move toward finger 1"
+
+
+@SETTINGS
+@given(any_polygon)
+def test_every_immobilizing_grasp_is_a_squeezing_local_minimum(v):
+    poly, _ = normalize_polygon(v)
+    shape = shapely.Polygon(poly.vertices)
+    for g in immobilizing_grasps(poly):
+        assert g["immobilizing"] and g["critical"] == "minimum" and g["squeezing"]
+        _assert_local_minimum(poly.vertices, shape, g, poly.scale)
+        for other in g.get("plateau", []):
+            _assert_local_minimum(poly.vertices, shape, {**g, **other}, poly.scale)
+
+
+@pytest.mark.parametrize("name", ["comb_e", "c_lips", "bottle_handle", "dumbbell_parallel", "plus_ties", "u_chamfer", "s_zigzag", "star6"])
+def test_shape_grasps_are_local_minima(name):
+    from .shapes import by_name
+
+    poly, _ = normalize_polygon(by_name(name).vertices)
+    grasps = immobilizing_grasps(poly)
+    assert grasps, "every test shape with a cage has an immobilizing grasp"
+    shape = shapely.Polygon(poly.vertices)
+    for g in grasps:
+        _assert_local_minimum(poly.vertices, shape, g, poly.scale)
+
+
+# -- merge tree == search ---------------------------------------------------------------------
+
+
+def _same_answer(a: dict, b: dict, slack: float) -> None:
+    assert a["caged"] == b["caged"]
+    if a["escape_opening"] is None:
+        assert b["escape_opening"] is None
+    else:
+        assert b["escape_opening"] == pytest.approx(a["escape_opening"], abs=slack)
+    assert [c["max_opening"] for c in b["caging_sets"]] == pytest.approx(
+        [c["max_opening"] for c in a["caging_sets"]], abs=slack
+    )
+    if a["immobilizing_grasp"] is not None:
+        assert b["immobilizing_grasp"]["opening"] == pytest.approx(a["immobilizing_grasp"]["opening"], abs=slack)
+
+
+@SETTINGS
+@given(st.data())
+def test_merge_tree_answers_equal_search_answers(data):
+    poly, _ = normalize_polygon(data.draw(any_polygon))
+    slack = REL * poly.scale
+    tree = build_merge_tree(poly)
+    rebuilt = MergeTree.from_arrays(poly, {k: np.array(a) for k, a in tree.to_arrays().items()})
+    pts = _boundary_points(poly.vertices, 4)
+    grasps = [
+        {"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}}
+        for g in tree.immobilizing_grasps()[:4]
+    ]
+    for _ in range(3):
+        i, j = data.draw(st.integers(0, len(pts) - 1)), data.draw(st.integers(0, len(pts) - 1))
+        assume(i != j)
+        grasps.append({"finger1": {"point": pts[i].tolist()}, "finger2": {"point": pts[j].tolist()}})
+    for grasp in grasps:
+        search = cage2d(poly, grasp).to_dict()
+        _same_answer(search, tree.query(grasp).to_dict(), slack)
+        _same_answer(search, rebuilt.query(grasp).to_dict(), slack)
+        swapped = {"finger1": grasp["finger2"], "finger2": grasp["finger1"]}
+        _same_answer(search, cage2d(poly, swapped).to_dict(), slack)
