@@ -200,6 +200,11 @@ def surface_approaches(link: Link, w: np.ndarray) -> bool:
 def medial_class(link: Link, w: np.ndarray) -> str:
     """Topology of the medial region toward unit direction ``w``.
 
+    Chord end points are taken where each chord reaches a small height
+    above the rim rather than on the rim itself: links often touch the rim
+    exactly (an edge direction perpendicular to ``w``, always so at edge
+    nodes), and chords that meet there are then still ordered correctly.
+
     Returns
     -------
     {"empty", "connected", "disconnected"}
@@ -210,39 +215,35 @@ def medial_class(link: Link, w: np.ndarray) -> str:
         e1 = _cross(w, [0.0, 1.0, 0.0])
     e1 = _unit(e1)
     e2 = _cross(w, e1)
-    ends: list[tuple[float, int]] = []  # (angle on the rim, chord id)
+    heights = [U @ w for U, _ in link.loops]
+    plus_all = np.concatenate(heights) > tol
+    if not plus_all.any():
+        return "empty" if direction_state(link, w) == "inside" else "connected"
+    lowest = float(np.concatenate(heights)[plus_all].min())
+    lift = min(_RIM_LIFT, 0.5 * (lowest + tol))
+    ends: list[tuple[float, int, np.ndarray, np.ndarray]] = []  # (angle, chord id, point, face normal)
     chord = 0
-    any_plus = False
-    lowest = 1.0
-    for U, _ in link.loops:
-        s = U @ w
+    for (U, N), s in zip(link.loops, heights):
         plus = s > tol
-        any_plus |= bool(plus.any())
-        if plus.any():
-            lowest = min(lowest, float(s[plus].min()))
         if plus.all() or not plus.any():
             continue
         k = len(U)
-        start = int(np.flatnonzero(~plus & np.roll(plus, -1))[0])  # minus -> plus transition
-        order = [(start + 1 + i) % k for i in range(k)]
-        inside_chord = False
-        for idx in order:
+        start = int(np.flatnonzero(~plus & np.roll(plus, -1))[0])  # a minus -> plus transition
+        for idx in ((start + i) % k for i in range(k)):
             j = (idx + 1) % k
-            if plus[idx] != plus[j]:
-                c = abs(s[j]) * U[idx] + abs(s[idx]) * U[j]
-                ang = math.atan2(float(c @ e2), float(c @ e1))
-                ends.append((ang, chord))
-                if inside_chord:
-                    chord += 1
-                inside_chord = not inside_chord
+            if plus[idx] == plus[j]:
+                continue
+            lo, hi = (idx, j) if plus[j] else (j, idx)
+            c = (s[hi] - lift) * U[lo] + (lift - s[lo]) * U[hi]
+            ends.append((math.atan2(float(c @ e2), float(c @ e1)), chord, c, N[idx]))
+            if not plus[j]:  # the chord leaves the hemisphere: the next one is new
+                chord += 1
     if not ends:
-        if any_plus:
-            return "connected"
-        return "empty" if direction_state(link, w) == "inside" else "connected"
-    ends.sort()
+        return "connected"  # every loop lies wholly above the rim: the rim region is one piece
+    ends.sort(key=lambda e: e[0])
     n = len(ends)
     where: dict[int, list[int]] = {}
-    for pos, (_, cid) in enumerate(ends):
+    for pos, (_, cid, _, _) in enumerate(ends):
         where.setdefault(cid, []).append(pos)
     partner = [0] * n
     for a, b in where.values():
@@ -255,18 +256,20 @@ def medial_class(link: Link, w: np.ndarray) -> str:
             x = parent[x]
         return x
 
+    # Walking a region's boundary: rim arc m, then the chord at its far end,
+    # then the rim arc that starts at that chord's other end.
     for m in range(n):
         a, b = find(m), find(partner[(m + 1) % n])
         parent[a] = b
-    # Colour each rim arc by a direction just above its midpoint: on the rim
-    # itself a face perpendicular to w (parallel opposing faces) is tangent.
-    lift = min(_RIM_LIFT, 0.5 * lowest)
-    angles = np.array([a for a, _ in ends])
-    upper = np.roll(angles, -1)
-    upper[-1] += 2.0 * math.pi
-    mid = 0.5 * (angles + upper)
-    probes = _unit(np.cos(mid)[:, None] * e1 + np.sin(mid)[:, None] * e2 + lift * w)
-    free_roots = {find(m) for m, st in enumerate(direction_states(link, probes)) if st == "free"}
+    # Colour rim arc m from the faces of the chords at its ends: the free side
+    # of a chord is its face's outward side, and moving counter-clockwise
+    # (w x c) from a chord end enters arc m; the better conditioned end decides.
+    side = np.array([float(np.dot(_cross(w, c), nrm)) for _, _, c, nrm in ends])
+    free_roots = set()
+    for m in range(n):
+        here, there = side[m], -side[(m + 1) % n]
+        if (here if abs(here) >= abs(there) else there) > 0:
+            free_roots.add(find(m))
     if not free_roots:
         return "empty"
     return "connected" if len(free_roots) == 1 else "disconnected"
