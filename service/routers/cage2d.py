@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from anyio import to_thread
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
+from pydantic import TypeAdapter
 
 from schemas.cage2d import Cage2DResult
 from schemas.jobs import Cage2DJobRequest, Job
@@ -12,10 +13,12 @@ from ..deps import ServicesDep, Tenant
 from ..problems import PROBLEM_RESPONSES
 from .objects import finished_or_accepted
 from .responses import json_response
+from .strict import strict_body
 
 __all__ = ["router"]
 
 router = APIRouter(prefix="/v1", tags=["cage2d"], responses=PROBLEM_RESPONSES)
+_adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
 
 
 @router.post(
@@ -29,7 +32,8 @@ router = APIRouter(prefix="/v1", tags=["cage2d"], responses=PROBLEM_RESPONSES)
     response_model=Cage2DResult,
     responses={202: {"model": Job, "description": "Taking longer than the budget; poll the Location."}},
 )
-async def solve_cage2d(body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
+async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
+    body = await strict_body(request, _adapter)
     obj = await services.jobs.resolve_object(tenant, body)
     request = body.model_dump(mode="json", exclude={"object"})
     result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], request)

@@ -8,7 +8,8 @@ built at run time from the kind registry and must be a real object.
 from typing import Annotated, Any
 
 from anyio import to_thread
-from fastapi import APIRouter, Body, Query, Response
+from fastapi import APIRouter, Body, Query, Request, Response
+from pydantic import TypeAdapter
 
 from schemas.jobs import Job, JobList, JobStatus
 
@@ -18,6 +19,7 @@ from ..jobs import to_job
 from ..kinds import get_kind, request_union
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response
+from .strict import strict_body
 
 __all__ = ["make_router"]
 
@@ -28,6 +30,7 @@ def make_router() -> APIRouter:
     """The jobs router; its request body is the union of the registered job kinds."""
     router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=PROBLEM_RESPONSES)
     JobRequest = request_union()
+    adapter: TypeAdapter[Any] = TypeAdapter(JobRequest)
 
     @router.post(
         "",
@@ -41,7 +44,10 @@ def make_router() -> APIRouter:
         status_code=202,
         responses={200: {"model": Job, "description": "The same request was submitted before."}},
     )
-    async def create_job(body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant) -> Response:  # type: ignore[valid-type]
+    async def create_job(
+        request: Request, body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant  # type: ignore[valid-type]
+    ) -> Response:
+        body = await strict_body(request, adapter)
         row, created = await services.jobs.create(tenant, body)
         return accepted(to_job(row), 202 if created else 200)
 

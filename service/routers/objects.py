@@ -6,8 +6,7 @@ from typing import Any
 
 from anyio import to_thread
 from fastapi import APIRouter, Request, Response
-from fastapi.exceptions import RequestValidationError
-from pydantic import TypeAdapter, ValidationError
+from pydantic import TypeAdapter
 
 from schemas.cage2d import Grasps2DResult
 from schemas.jobs import Grasps2DJobRequest, Job
@@ -19,6 +18,7 @@ from ..jobs import to_job
 from ..objects import MESH_FORMATS, OUTLINE_FORMATS, to_out
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response
+from .strict import strict_body
 
 __all__ = ["router"]
 
@@ -69,11 +69,7 @@ async def create_object(request: Request, services: ServicesDep, tenant: Tenant)
     if ctype == "multipart/form-data":
         canon = await _from_upload(request, services)
     elif ctype in ("application/json", "") or ctype.endswith("+json"):
-        raw = await request.body()
-        try:
-            body = _create_adapter.validate_json(raw)
-        except ValidationError as exc:
-            raise RequestValidationError([{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]) from None
+        body = await strict_body(request, _create_adapter)
         canon = await to_thread.run_sync(services.objects.canonical_from_json, body)
     else:
         raise ServiceError("unsupported_media_type", f"send application/json or multipart/form-data, not {ctype!r}",

@@ -110,6 +110,32 @@ async def test_unknown_routes_and_methods_are_problems(api: Api) -> None:
     assert r.status_code == 422 and r.json()["code"] == "invalid_request" and r.json()["location"]["field"] == "query.wait"
 
 
+async def test_allow_header_lists_every_method_of_the_path(api: Api) -> None:
+    r = await api.client.request("PATCH", "/v1/jobs/jb_0", headers=A)
+    assert r.status_code == 405 and {"GET", "DELETE"} <= set(r.headers["allow"].split(", "))
+    r = await api.client.put("/v1/objects", headers=A)
+    assert r.status_code == 405 and "POST" in r.headers["allow"]
+
+
+@pytest.mark.parametrize("body", [
+    {"kind": "cage2d", "object_id": "ob_x", "grasp": {"finger1": {"vertex": "3"}, "finger2": {"vertex": 1}}},
+    {"kind": "cage2d", "object_id": "ob_x", "grasp": {"finger1": {"vertex": 3}, "finger2": {"vertex": 1}}, "options": {"tunnels": 0}},
+    {"kind": "grasps2d", "object": {"type": "polygon", "vertices": [["0", "0"], [1, 0], [0, 1]]}},
+])
+async def test_lax_coercions_are_refused(api: Api, body: dict) -> None:
+    r = await api.client.post("/v1/jobs", json=body, headers=A)
+    assert r.status_code == 422 and r.json()["code"] == "invalid_request"
+    if body["kind"] == "cage2d":
+        r = await api.client.post("/v1/cage2d", json=body, headers=A)
+        assert r.status_code == 422 and r.json()["code"] == "invalid_request"
+
+
+async def test_request_metrics_are_labelled_by_route(api: Api) -> None:
+    await api.client.get("/v1/objects/ob_none", headers=A)
+    text = (await api.client.get("/metrics")).text
+    assert 'route="/v1/objects/{object_id}"' in text
+
+
 async def test_request_id_echoed(api: Api) -> None:
     r = await api.client.get("/healthz", headers={"X-Request-ID": "abc-123"})
     assert r.headers["x-request-id"] == "abc-123"
