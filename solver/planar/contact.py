@@ -194,6 +194,11 @@ class ContactSpace:
         d = self.value(node)
         return all(self.value(self.rectangle_min(a, b)) >= d - self.eps for a, b in self.rectangles(node))
 
+    def swapped(self, node: int) -> int:
+        """The same placement with the fingers' roles exchanged."""
+        kind, i, j = self.decode(node)
+        return self.node((VV, EV, VE)[kind], j, i)
+
     def finger_features(self, node: int) -> tuple[tuple[str, int], tuple[str, int]]:
         """``(("vertex"|"edge", index), ...)`` for finger 1 and finger 2."""
         kind, i, j = self.decode(node)

@@ -380,8 +380,8 @@ class MergeTree:
     def immobilizing_grasps(self) -> list[dict[str, Any]]:
         """Every immobilizing grasp, once, with its puncture levels and escape opening.
 
-        A grasp and its finger-swapped twin are one grasp (the one with
-        ``s1 < s2`` is kept); tied minima joined at their own level (fingers
+        A grasp and its finger-swapped twin are one grasp (the one whose
+        first node has the smaller ``(s1, s2)`` is kept); tied minima joined at their own level (fingers
         on parallel edges) are one degenerate grasp, reported with the other
         end points in ``plateau``.
 
@@ -396,10 +396,15 @@ class MergeTree:
         # (otherwise the higher one would reach lower ground), so the plateau
         # alone identifies the grasp.
         for v in self._t.immobilizing.tolist():
-            s1, s2 = sp.params(v)
-            if s1 <= s2:
-                groups.setdefault(self._plateau_key(v), []).append(v)
-        members_of = [sorted(m, key=sp.params) for m in groups.values()]
+            groups.setdefault(self._plateau_key(v), []).append(v)
+        # A plateau and its finger-swapped twin are one grasp: keep one of them.
+        chosen: dict[int, list[int]] = {}
+        for members in groups.values():
+            members.sort(key=sp.params)
+            key = min(min(v, sp.swapped(v)) for v in members)
+            if key not in chosen or sp.params(members[0]) < sp.params(chosen[key][0]):
+                chosen[key] = members
+        members_of = list(chosen.values())
         heads = np.array([m[0] for m in members_of], dtype=np.int64)
         feasible, squeezing = feasibility(sp, heads)
         out = []
