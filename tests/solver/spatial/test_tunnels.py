@@ -1,0 +1,87 @@
+"""Tunnel edges at false immobilizing grasps (Section 3.9.5).
+
+A C-clamp: two plates joined by a back wall, with a cone on each plate's
+inner face pointing into the gap, tip to tip. Fingers on the two tips are a
+local minimum of d in contact space (the cones fall away from the other
+finger), but nothing lies between them: they can close straight through the
+gap and meet. Only the tunnel (retraction) edge knows that; without it the
+search climbs the cones and reports a much larger escape opening.
+"""
+
+import numpy as np
+import pytest
+import trimesh
+
+from solver.search import best_first, interpret
+from solver.spatial.cage import cage3d
+from solver.spatial.contact import ContactSpace3D
+from solver.spatial.graph import CagingGraph3D
+from solver.spatial.mesh import load_mesh
+
+GAP_TIPS = ((2.5, 2.0, 1.8), (2.5, 2.0, 2.2))
+
+
+def _box(lo, hi):
+    b = trimesh.creation.box(np.subtract(hi, lo))
+    b.apply_translation(np.add(lo, hi) / 2)
+    return b
+
+
+@pytest.fixture(scope="module")
+def clamp():
+    parts = [_box((0, 0, 0), (4, 4, 1)), _box((0, 0, 3), (4, 4, 4)), _box((0, 0, 0), (1, 4, 4))]
+    low = trimesh.creation.cone(0.5, 0.8, sections=8)
+    low.apply_translation((2.5, 2, 1.0))
+    high = trimesh.creation.cone(0.5, 0.8, sections=8)
+    high.apply_transform(trimesh.transformations.rotation_matrix(np.pi, (1, 0, 0)))
+    high.apply_translation((2.5, 2, 3.0))
+    mesh, _ = load_mesh(trimesh.boolean.union(parts + [low, high], engine="manifold"))
+    return mesh
+
+
+def _tip_node(sp):
+    X = sp.feat.vertices
+    a, b = (int(np.argmin(np.linalg.norm(X - p, axis=1))) for p in GAP_TIPS)
+    return sp.key(a, b)
+
+
+def test_tips_are_a_false_immobilizing_grasp(clamp):
+    sp = ContactSpace3D(clamp)
+    g = CagingGraph3D(sp)
+    c = g.classify(_tip_node(sp))
+    assert c["type"] == "false_immobilizing"
+    assert not c["m1_surface"] and not c["m2_surface"] and c["free1"] and c["free2"]
+    assert g.is_local_min(_tip_node(sp)) and not g.is_immobilizing(_tip_node(sp))
+
+
+def test_tunnel_edges_are_needed(clamp):
+    sp = ContactSpace3D(clamp)
+    node = _tip_node(sp)
+    d0 = sp.value(node)
+    with_t = CagingGraph3D(sp)
+    closed = best_first(with_t, node)
+    assert closed.escaped and interpret(closed, with_t, sp.eps).escape_opening == pytest.approx(d0)
+    assert with_t.tunnel_edges >= 2
+    without = CagingGraph3D(sp, tunnels=False)
+    closed = best_first(without, node)
+    assert interpret(closed, without, sp.eps).escape_opening > 4 * d0
+
+
+def test_squeezing_from_the_tips_lets_the_fingers_meet(clamp):
+    res = cage3d(clamp, {"finger1": {"point": GAP_TIPS[0]}, "finger2": {"point": GAP_TIPS[1]}})
+    assert not res.caged and res.escape_point is not None and res.escape_point["opening"] == 0.0
+
+
+def test_retraction_edges_never_raise_the_opening(clamp):
+    sp = ContactSpace3D(clamp)
+    g = CagingGraph3D(sp)
+    rng = np.random.default_rng(0)
+    F = sp.feat.n_faces
+    keys, vals = sp.candidates(rng.integers(0, F, 200), rng.integers(0, F, 200))
+    nodes = np.unique(keys[np.isfinite(vals) & (vals > sp.eps)]).tolist()
+    built = 0
+    for node in nodes:
+        for target in g.tunnel_targets(node):
+            assert sp.value(target) <= sp.value(node) + sp.eps
+            built += 1
+    assert built > 20
