@@ -13,23 +13,13 @@ from .api import solve
 __all__ = ["register"]
 
 
-def _ints(text: str) -> list[int]:
+def _triple(text: str, conv: type, code: str, what: str) -> list:
     try:
-        vals = [int(x) for x in text.split(",")]
+        vals = [conv(x) for x in text.split(",")]
     except ValueError:
-        raise GraspError("bad_triad", f"--triad takes three comma-separated region indices, got {text!r}") from None
+        raise GraspError(code, f"{what} takes three comma-separated numbers, got {text!r}") from None
     if len(vals) != 3:
-        raise GraspError("bad_triad", f"--triad takes three region indices, got {len(vals)}")
-    return vals
-
-
-def _floats(text: str) -> list[float]:
-    try:
-        vals = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise GraspError("bad_shape", f"--shape takes three comma-separated distances, got {text!r}") from None
-    if len(vals) != 3:
-        raise GraspError("bad_shape", f"--shape takes three distances sigma1,sigma2,sigma3, got {len(vals)}")
+        raise GraspError(code, f"{what} takes three comma-separated numbers, got {len(vals)}")
     return vals
 
 
@@ -69,8 +59,8 @@ def _cmd(args: argparse.Namespace) -> int:
     poly, _ = read_polygon(args.file, part=args.part)
     request: dict[str, Any] = {
         "polygon": poly.vertices.tolist(),
-        "triads": [_ints(t) for t in args.triad],
-        "shapes": [_floats(s) for s in args.shape or []],
+        "triads": [_triple(t, int, "bad_triad", "--triad") for t in args.triad],
+        "shapes": [_triple(s, float, "bad_shape", "--shape") for s in args.shape or []],
         "grid": None if args.resolution == 0 else {"resolution": args.resolution},
     }
     res = solve(request)

@@ -41,7 +41,16 @@ from .geometry import ConvexGeometry
 from .hand import interior_angles, spoke_lengths
 from .triads import Transition
 
-__all__ = ["TransitionSystem", "transition_system", "escapes", "placement_slack", "escape_witness"]
+__all__ = [
+    "TransitionSystem",
+    "transition_system",
+    "escapes",
+    "escapes_z",
+    "hand_basis",
+    "placement_slack",
+    "escape_witness",
+    "StackedSystems",
+]
 
 
 @dataclass(frozen=True)
@@ -188,11 +197,27 @@ def escapes(
         False where ``quick`` left the answer open.
     """
     sigma = np.atleast_2d(np.asarray(sigma, dtype=float))
-    r_next, r_prev = spoke_lengths(sigma, ts.transition.finger)
-    alpha = interior_angles(sigma)[:, ts.transition.finger]
-    z = np.stack([r_next, r_prev * np.cos(alpha), r_prev * np.sin(alpha)], axis=1)
-    A = z @ ts.PA
-    B = z @ ts.PB
+    return escapes_z(ts, hand_basis(sigma, ts.transition.finger), eps, quick)
+
+
+def hand_basis(sigma: np.ndarray, finger: int) -> np.ndarray:
+    """(m, 3) float: ``z = (r_n, r_p cos(alpha), r_p sin(alpha))`` about ``finger``.
+
+    Every eliminated constraint of a transition of ``finger`` is linear in
+    ``z``; computing it once per shape serves all of that finger's transitions.
+    """
+    r_next, r_prev = spoke_lengths(sigma, finger)
+    alpha = interior_angles(sigma)[:, finger]
+    return np.stack([r_next, r_prev * np.cos(alpha), r_prev * np.sin(alpha)], axis=1)
+
+
+def escapes_z(
+    ts: TransitionSystem, z: np.ndarray, eps: float, quick: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`escapes` for shapes given by their :func:`hand_basis` about the crossing finger."""
+    z0, z1, z2 = z[:, 0:1], z[:, 1:2], z[:, 2:3]
+    A = z0 * ts.PA[0] + z1 * ts.PA[1] + z2 * ts.PA[2]
+    B = z0 * ts.PB[0] + z1 * ts.PB[1] + z2 * ts.PB[2]
     D = np.broadcast_to(ts.D0 - eps * ts.D1, A.shape)
     return intersect_arcs(A, B, D, quick=quick)
 
@@ -246,3 +271,58 @@ def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float, s: float
     pts[(c + 1) % 3] = f + r_next * np.array([np.cos(phi), np.sin(phi)])
     pts[(c + 2) % 3] = f + r_prev * np.array([np.cos(phi + alpha), np.sin(phi + alpha)])
     return pts
+
+
+@dataclass(frozen=True)
+class StackedSystems:
+    """Several transitions' tests stacked, to decide a few shapes in one pass.
+
+    Constraint lists are padded to a common length with ``0 >= -1``, which
+    always holds and never becomes the narrowest arc.
+
+    Attributes
+    ----------
+    fingers : (t,) int
+    PA, PB : (t, 3, K) float
+    D0, D1 : (t, K) float
+    """
+
+    fingers: np.ndarray
+    PA: np.ndarray
+    PB: np.ndarray
+    D0: np.ndarray
+    D1: np.ndarray
+
+    @classmethod
+    def of(cls, systems: list[TransitionSystem]) -> "StackedSystems":
+        k = max((ts.PA.shape[1] for ts in systems), default=1)
+        t = len(systems)
+        PA, PB = np.zeros((t, 3, k)), np.zeros((t, 3, k))
+        D0, D1 = np.full((t, k), -1.0), np.zeros((t, k))
+        for i, ts in enumerate(systems):
+            w = ts.PA.shape[1]
+            PA[i, :, :w], PB[i, :, :w], D0[i, :w], D1[i, :w] = ts.PA, ts.PB, ts.D0, ts.D1
+        fingers = np.array([ts.transition.finger for ts in systems], dtype=int)
+        return cls(fingers, PA, PB, D0, D1)
+
+    def escapes(self, sigma: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Escape of every shape through every stacked transition.
+
+        Parameters
+        ----------
+        sigma : (m, 3) float
+            Valid shapes.
+
+        Returns
+        -------
+        escape, phi : (m, t)
+        """
+        m, t = sigma.shape[0], self.fingers.size
+        if t == 0:
+            return np.zeros((m, 0), dtype=bool), np.zeros((m, 0))
+        z = np.stack([hand_basis(sigma, c) for c in range(3)], axis=1)[:, self.fingers]  # (m, t, 3)
+        A = np.einsum("mtj,tjk->mtk", z, self.PA).reshape(m * t, -1)
+        B = np.einsum("mtj,tjk->mtk", z, self.PB).reshape(m * t, -1)
+        D = np.broadcast_to(self.D0 - eps * self.D1, (m, t, self.D0.shape[1])).reshape(m * t, -1)
+        ok, phi, _ = intersect_arcs(A, B, D)
+        return ok.reshape(m, t), phi.reshape(m, t)

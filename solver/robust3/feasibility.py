@@ -34,7 +34,7 @@ from .geometry import ConvexGeometry
 from .hand import interior_angles
 from .triads import Triad
 
-__all__ = ["TriadFeasibility", "triad_feasibility", "relaxed_feasible", "canonical_in_triad"]
+__all__ = ["TriadFeasibility", "StackedFeasibility", "triad_feasibility", "relaxed_feasible", "canonical_in_triad"]
 
 
 @dataclass(frozen=True)
@@ -151,3 +151,64 @@ def canonical_in_triad(
     regions = np.broadcast_to(np.array(tf.triad), (m, 3))
     inside = geom.in_region(regions, fingers).all(axis=1)
     return inside, fingers
+
+
+@dataclass(frozen=True)
+class StackedFeasibility:
+    """The feasibility data of several triads, to test a few shapes against all at once.
+
+    Attributes
+    ----------
+    triads : (t, 3) int
+    normals : (t, 3, 2) float
+    psi, lam, offsets, gaps : (t, 3) float
+    K : (t,) float
+    """
+
+    triads: np.ndarray
+    normals: np.ndarray
+    psi: np.ndarray
+    lam: np.ndarray
+    offsets: np.ndarray
+    gaps: np.ndarray
+    K: np.ndarray
+
+    @classmethod
+    def of(cls, data: list[TriadFeasibility]) -> "StackedFeasibility":
+        return cls(
+            triads=np.array([d.triad for d in data], dtype=int).reshape(-1, 3),
+            normals=np.array([d.normals for d in data]).reshape(-1, 3, 2),
+            psi=np.array([d.psi for d in data]).reshape(-1, 3),
+            lam=np.array([d.lam for d in data]).reshape(-1, 3),
+            offsets=np.array([d.offsets for d in data]).reshape(-1, 3),
+            gaps=np.array([d.gaps for d in data]).reshape(-1, 3),
+            K=np.array([d.K for d in data]),
+        )
+
+    def evaluate(self, geom: ConvexGeometry, sigma: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`relaxed_feasible` and :func:`canonical_in_triad` for every shape and triad.
+
+        Returns
+        -------
+        relaxed, inside : (m, t) bool
+        """
+        s = np.atleast_2d(np.asarray(sigma, dtype=float))
+        m, t = s.shape[0], self.K.size
+        alpha1 = interior_angles(s)[:, 0][:, None]  # (m, 1)
+        c2 = self.lam[None, :, 1] * s[:, 2:3]
+        c3 = self.lam[None, :, 2] * s[:, 1:2]
+        a = c2 * np.cos(self.psi[None, :, 1]) + c3 * np.cos(self.psi[None, :, 2] - alpha1)
+        b = c2 * np.sin(self.psi[None, :, 1]) + c3 * np.sin(self.psi[None, :, 2] - alpha1)
+        slack = np.hypot(a, b) - (self.K[None, :] - eps)
+        relaxed = (slack >= 0) & (s[:, None, :] >= self.gaps[None] - eps).all(axis=2)
+        theta = np.arctan2(b, a)  # (m, t)
+        w = np.zeros((m, t, 3, 2))
+        w[:, :, 1] = s[:, 2, None, None] * np.stack([np.cos(theta), np.sin(theta)], -1)
+        w[:, :, 2] = s[:, 1, None, None] * np.stack([np.cos(theta + alpha1), np.sin(theta + alpha1)], -1)
+        rhs = self.offsets[None] - np.einsum("tcj,mtcj->mtc", self.normals, w)
+        M = np.concatenate([np.broadcast_to(self.normals, (m, t, 3, 2)), -np.ones((m, t, 3, 1))], axis=3)
+        sol = np.linalg.solve(M, rhs[..., None])[..., 0]
+        fingers = sol[:, :, None, :2] + w
+        regions = np.broadcast_to(self.triads, (m, t, 3))
+        inside = geom.in_region(regions, fingers).all(axis=2)
+        return relaxed, inside

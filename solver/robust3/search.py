@@ -12,11 +12,11 @@
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..tolerance import TOL
 from .geometry import ConvexGeometry
 from .shape_space import inscribed_ball, sample_h
 from .triads import Triad, spans_plane, transitions
@@ -26,8 +26,20 @@ __all__ = ["spanning_triads", "UnionScore", "score_union", "rank_triads", "grow_
 
 
 def spanning_triads(geom: ConvexGeometry) -> list[Triad]:
-    """Ordered triads of distinct regions whose edge normals positively span the plane."""
-    return [t for t in itertools.permutations(range(geom.n), 3) if spans_plane(geom, t)]  # type: ignore[misc]
+    """Ordered triads of distinct regions whose edge normals positively span the plane.
+
+    Vectorised form of :func:`.triads.spans_plane` over all ``n**3`` triads:
+    the three cyclic cross products of the normals share a strict sign.
+    """
+    n = geom.normals
+    cross = n[:, None, 0] * n[None, :, 1] - n[:, None, 1] * n[None, :, 0]  # cross[i, j] = n_i x n_j
+    c1 = cross[:, :, None]
+    c2 = cross[None, :, :]
+    c3 = cross.T[:, None, :]  # c3[i, j, k] = n_k x n_i
+    tol = TOL.angle
+    pos = (c1 > tol) & (c2 > tol) & (c3 > tol)
+    neg = (c1 < -tol) & (c2 < -tol) & (c3 < -tol)
+    return [tuple(int(x) for x in t) for t in np.argwhere(pos | neg)]  # type: ignore[misc]
 
 
 @dataclass

@@ -24,8 +24,8 @@ from typing import Iterable
 import numpy as np
 
 from ..errors import GraspError
-from .escape import TransitionSystem, escapes, transition_system
-from .feasibility import TriadFeasibility, canonical_in_triad, relaxed_feasible, triad_feasibility
+from .escape import StackedSystems, TransitionSystem, escapes, escapes_z, hand_basis, transition_system
+from .feasibility import StackedFeasibility, TriadFeasibility, canonical_in_triad, relaxed_feasible, triad_feasibility
 from .geometry import ConvexGeometry
 from .hand import valid_shape
 from .triads import Transition, Triad, parse_triad, spans_plane, transitions, union_transitions
@@ -34,6 +34,8 @@ __all__ = ["RobustUnion", "Classification", "INVALID", "ESCAPE", "INFEASIBLE", "
 
 INVALID, ESCAPE, INFEASIBLE, CAGING = 0, 1, 2, 3
 VERDICTS = ("invalid", "escape", "infeasible", "caging")
+SMALL = 64
+"""Up to this many shapes, :meth:`RobustUnion.classify` tests every transition at once."""
 
 
 @dataclass
@@ -88,9 +90,20 @@ class RobustUnion:
         self.internal, self.external = union_transitions(self.triads, self.geom.n)
         self._ext = [transition_system(self.geom, t) for t in self.external]
         self._int = {t.key: transition_system(self.geom, t) for t in self.internal}
+        self._ext_stack = StackedSystems.of(self._ext)
+        self._int_keys = list(self._int)
+        self._int_stack = StackedSystems.of([self._int[k] for k in self._int_keys])
         self._feas: dict[Triad, TriadFeasibility] = {
             t: triad_feasibility(self.geom, t) for t in self.triads if t not in self.pruned
         }
+        self._feas_stack = StackedFeasibility.of(list(self._feas.values()))
+        col = {k: i for i, k in enumerate(self._int_keys)}
+        # via[c, j]: internal transition c leaves (or enters) triad j.
+        self._via = np.zeros((len(self._int_keys), len(self._feas)), dtype=bool)
+        for j, triad in enumerate(self._feas):
+            for t in transitions(triad, self.geom.n):
+                if t.key in col:
+                    self._via[col[t.key], j] = True
 
     @classmethod
     def of(cls, geom: ConvexGeometry, triads: Iterable[Iterable[int]]) -> "RobustUnion":
@@ -128,6 +141,9 @@ class RobustUnion:
             verdict[ok] = ESCAPE
             return Classification(verdict, which, phi)
         open_ = np.flatnonzero(ok)
+        if open_.size <= SMALL:
+            self._classify_small(s, open_, verdict, which, phi)
+            return Classification(verdict, which, phi)
         # The relaxed test is necessary for feasibility: shapes failing it for
         # every triad are infeasible without any escape test.
         relaxed = np.zeros(open_.size, dtype=bool)
@@ -135,6 +151,9 @@ class RobustUnion:
             relaxed |= relaxed_feasible(tf, s[open_], eps)[0]
         verdict[open_[~relaxed]] = INFEASIBLE
         open_ = open_[relaxed]
+        basis = [hand_basis(s[open_], c) for c in range(3)]
+        zmap = np.full(m, -1)
+        zmap[open_] = np.arange(open_.size)
         # Pass 1, cheap: a witness at the narrowest arc settles most escapes,
         # an empty arc settles that transition as blocked.
         pending = np.ones((m, len(self._ext)), dtype=bool)
@@ -142,7 +161,8 @@ class RobustUnion:
             ts = self._ext[k]
             if open_.size == 0:
                 break
-            esc, ph, settled = escapes(ts, s[open_], eps, quick=True)
+            z = basis[ts.transition.finger][zmap[open_]]
+            esc, ph, settled = escapes_z(ts, z, eps, quick=True)
             pending[open_[settled & ~esc], k] = False
             hit = open_[esc]
             verdict[hit], which[hit], phi[hit] = ESCAPE, k, ph[esc]
@@ -152,13 +172,35 @@ class RobustUnion:
             todo = open_[pending[open_, k]]
             if todo.size == 0:
                 continue
-            esc, ph, _ = escapes(ts, s[todo], eps)
+            esc, ph, _ = escapes_z(ts, basis[ts.transition.finger][zmap[todo]], eps)
             hit = todo[esc]
             verdict[hit], which[hit], phi[hit] = ESCAPE, k, ph[esc]
             open_ = np.setdiff1d(open_, hit, assume_unique=True)
         feasible = self._feasible(s[open_])
         verdict[open_] = np.where(feasible, CAGING, INFEASIBLE)
         return Classification(verdict, which, phi)
+
+    def _classify_small(self, s: np.ndarray, idx: np.ndarray, verdict: np.ndarray, which: np.ndarray, phi: np.ndarray) -> None:
+        """A few shapes: every transition at once (stacked), no elimination order needed."""
+        if idx.size == 0:
+            return
+        sub = s[idx]
+        esc, ph = self._ext_stack.escapes(sub, self.geom.eps)
+        any_esc = esc.any(axis=1)
+        first = np.argmax(esc, axis=1)
+        rows = np.flatnonzero(any_esc)
+        verdict[idx[rows]] = ESCAPE
+        which[idx[rows]] = first[rows]
+        phi[idx[rows]] = ph[rows, first[rows]]
+        rest = np.flatnonzero(~any_esc)
+        if rest.size == 0:
+            return
+        shapes = sub[rest]
+        internal, _ = self._int_stack.escapes(shapes, self.geom.eps)
+        relaxed, inside = self._feas_stack.evaluate(self.geom, shapes, self.geom.eps)
+        via = (internal.astype(np.int32) @ self._via.astype(np.int32)) > 0
+        feasible = (relaxed & (inside | via)).any(axis=1)
+        verdict[idx[rest]] = np.where(feasible, CAGING, INFEASIBLE)
 
     def feasible_for(self, triad: Triad, sigma: np.ndarray) -> np.ndarray:
         """Feasibility of shapes for one triad of the union (Section 4.5.1).

@@ -92,22 +92,17 @@ def _agreement(name, count, seed):
     return stats
 
 
+RUNS = [pytest.param(600, 1, 0.03, id="600"), pytest.param(10000, 2, 0.02, id="10k", marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize("count, seed, allowed", RUNS)
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_escape_closed_form_matches_reference(name):
-    stats = _agreement(name, 600, seed=1)
+def test_escape_closed_form_matches_reference(name, count, seed, allowed):
+    stats = _agreement(name, count, seed=seed)
     print(name, stats)
     assert stats["disagree"] == 0, stats
-    assert stats["uncertain"] <= 0.03 * stats["shapes"], stats
+    assert stats["uncertain"] <= allowed * stats["shapes"], stats
     assert 0 < stats["escape"] < stats["shapes"], stats
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_escape_closed_form_matches_reference_10k(name):
-    stats = _agreement(name, 10000, seed=2)
-    print(name, stats)
-    assert stats["disagree"] == 0, stats
-    assert stats["uncertain"] <= 0.02 * stats["shapes"], stats
 
 
 def _feasibility(name, count, seed):
@@ -130,18 +125,14 @@ def _feasibility(name, count, seed):
     return stats
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_feasibility_matches_reference(name):
-    stats = _feasibility(name, 120, seed=3)
-    print(name, stats)
-    assert stats["disagree"] == 0, stats
-    assert 0 < stats["feasible"] < stats["shapes"], stats
+FEAS_RUNS = [pytest.param(120, 3, id="120"), pytest.param(1500, 4, id="1500", marks=pytest.mark.slow)]
 
 
-@pytest.mark.slow
+@pytest.mark.parametrize("count, seed", FEAS_RUNS)
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_feasibility_matches_reference_fine(name):
-    stats = _feasibility(name, 1500, seed=4)
+def test_feasibility_matches_reference(name, count, seed):
+    stats = _feasibility(name, count, seed=seed)
     print(name, stats)
     assert stats["disagree"] == 0, stats
     assert stats["uncertain"] <= 0.03 * stats["shapes"], stats
+    assert 0 < stats["feasible"] < stats["shapes"], stats

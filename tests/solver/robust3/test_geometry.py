@@ -100,3 +100,25 @@ def test_region_distance_matches_shapely():
     for a in range(g.n):
         for b in range(g.n):
             assert g.region_distance(a, b) == pytest.approx(polys[a].distance(polys[b]), abs=1e-9)
+
+
+def test_vectorised_pruning_equals_the_per_triad_test():
+    import itertools
+
+    from solver.robust3.search import spanning_triads
+
+    rng = np.random.default_rng(11)
+    for n in (3, 5, 8, 13):
+        g = geom(random_convex(rng, n))
+        slow = [t for t in itertools.permutations(range(g.n), 3) if spans_plane(g, t)]
+        assert spanning_triads(g) == slow
+
+
+def test_small_and_large_batches_classify_alike():
+    u = RobustUnion.of(geom(NONAGON), EIGHT_TRIADS)
+    rng = np.random.default_rng(12)
+    shapes = rng.uniform(0.3, 2.8, (3000, 3))
+    big = u.classify(shapes).verdict
+    small = np.concatenate([u.classify(shapes[i : i + 40]).verdict for i in range(0, 3000, 40)])
+    assert (big == small).all()
+    assert len(set(big.tolist())) == 4
