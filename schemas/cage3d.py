@@ -1,0 +1,184 @@
+"""Result and request shapes of two-finger caging of closed triangle meshes.
+
+These models are the contract shared by the CLI's ``--json`` output, the
+library's ``to_dict()`` results and the HTTP API, shaped like
+:mod:`schemas.cage2d` with 3D points and mesh features.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from .jobs import JobRequestBase
+
+__all__ = [
+    "FeatureRef3D",
+    "FingerContact3D",
+    "Criticality",
+    "Grasp3D",
+    "CagingSet3D",
+    "TraceEntry3D",
+    "SolveStats3D",
+    "MeshReport",
+    "Cage3DResult",
+    "Grasps3DResult",
+    "FingerSpec3D",
+    "GraspSpec3D",
+    "Cage3DOptions",
+    "Cage3DJobRequest",
+]
+
+NodeType3D = Literal["VV", "VE", "EV", "VF", "FV", "EE"]
+Region = Literal["empty", "connected", "disconnected"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class FeatureRef3D(_Model):
+    """A feature of the validated mesh (indices after vertex merging)."""
+
+    kind: Literal["vertex", "edge", "face"]
+    index: int = Field(ge=0, description="Vertex, unique edge (sorted endpoints) or face index.")
+
+
+class FingerContact3D(_Model):
+    """Where one finger touches the surface (the feature's relative interior)."""
+
+    point: tuple[float, float, float]
+    feature: FeatureRef3D
+
+
+class Criticality(_Model):
+    """Theorem 3.7.7 at a double contact, from the medial regions M1 and M2."""
+
+    type: Literal["immobilizing", "puncture", "false_immobilizing", "neither", "escape"]
+    m1: Region = Field(description="Free space near finger 1 toward finger 2.")
+    m2: Region = Field(description="Free space near finger 2 toward finger 1.")
+
+
+class Grasp3D(_Model):
+    """A two-finger placement on the surface (a point of the 4D contact space)."""
+
+    finger1: FingerContact3D
+    finger2: FingerContact3D
+    opening: float = Field(ge=0, description="Inter-finger distance.")
+    node_type: NodeType3D | None = Field(default=None, description="Feature kinds of the two fingers (V, E, F).")
+    critical: Criticality | None = None
+    plateau_size: int | None = Field(
+        default=None, ge=1, description="Listing only: tied nodes (parallel features) reported as this one grasp."
+    )
+
+
+class CagingSet3D(_Model):
+    """One squeezing caging set around the target grasp."""
+
+    kind: Literal["initial", "intermediate", "maximal"]
+    max_opening: float = Field(description="The set holds for openings strictly below this value.")
+    puncture: Grasp3D
+    grasps: list[Grasp3D] = Field(description="Immobilizing grasps the fingers may close onto from this set.")
+
+
+class TraceEntry3D(_Model):
+    """One node of the closed list, in the order the search closed it."""
+
+    finger1: tuple[float, float, float]
+    finger2: tuple[float, float, float]
+    opening: float
+    role: Literal["start", "immobilizing", "puncture", "escape", "explored"]
+    node_type: NodeType3D
+
+
+class SolveStats3D(_Model):
+    nodes_explored: int
+    nodes_total: int | None = None
+    tunnel_edges: int = 0
+    polychora_evaluated: int = Field(default=0, description="Face-pair polychora whose nodes were computed.")
+    elapsed_s: float
+    method: Literal["search", "full_graph"] = "search"
+
+
+class MeshReport(_Model):
+    """What loading the mesh changed (merging, repairs) and found."""
+
+    changes: list[dict] = Field(default_factory=list)
+    bodies: int = 1
+    source_vertices: int = 0
+    source_faces: int = 0
+
+
+class Cage3DResult(_Model):
+    """Caging sets around one immobilizing grasp of a mesh."""
+
+    caged: bool
+    start: Grasp3D = Field(description="The placement as given, snapped onto the surface.")
+    squeezed: bool
+    immobilizing_grasp: Grasp3D | None
+    escape_opening: float | None
+    escape_point: Grasp3D | None
+    caging_sets: list[CagingSet3D]
+    trace: list[TraceEntry3D] = Field(default_factory=list)
+    stats: SolveStats3D
+    mesh: MeshReport | None = None
+    notes: list[str] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "Cage3DResult":
+        openings = [c.max_opening for c in self.caging_sets]
+        if any(b < a for a, b in zip(openings, openings[1:])):
+            raise ValueError("caging sets must be ordered by increasing max_opening")
+        return self
+
+
+class ListingStats(_Model):
+    candidates_kept: int
+    elapsed_s: float
+
+
+class Grasps3DResult(_Model):
+    """Immobilizing grasps of a mesh (all, or near a point), one per plateau."""
+
+    grasps: list[Grasp3D]
+    stats: ListingStats
+    mesh: MeshReport | None = None
+
+
+class FingerSpec3D(_Model):
+    """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``)."""
+
+    point: tuple[float, float, float] | None = None
+    vertex: int | None = Field(default=None, ge=0)
+    edge: int | None = Field(default=None, ge=0)
+    face: int | None = Field(default=None, ge=0)
+    t: float | None = Field(default=None, gt=0, lt=1, description="Position along the edge.")
+    barycentric: tuple[float, float, float] | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> "FingerSpec3D":
+        given = [k for k in ("point", "vertex", "edge", "face") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of point, vertex, edge, face (got {given or 'none'})")
+        return self
+
+
+class GraspSpec3D(_Model):
+    finger1: FingerSpec3D
+    finger2: FingerSpec3D
+    snap_tolerance: float | None = Field(default=None, gt=0, description="Largest snapping distance (object units).")
+
+
+class Cage3DOptions(_Model):
+    tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
+    trace: bool = Field(default=True, description="Include the closed list.")
+    max_nodes: int | None = Field(default=None, gt=0, description="Stop the search after this many nodes.")
+
+
+class Cage3DJobRequest(JobRequestBase):
+    """Caging sets, punctures and escape opening around one two-finger grasp of a mesh."""
+
+    kind: Literal["cage3d"] = "cage3d"
+    grasp: GraspSpec3D
+    options: Cage3DOptions = Field(default_factory=Cage3DOptions)
