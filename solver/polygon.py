@@ -223,6 +223,9 @@ def normalize_polygon(
             {"distinct_vertices": len(idx)},
         )
 
+    pts = arr[idx] - arr[idx].mean(axis=0)
+    if np.linalg.svd(pts, compute_uv=False)[-1] <= eps:
+        raise GeometryError("zero_area", "the polygon has zero area: all its vertices are on one line")
     ring = shapely.Polygon(arr[idx])
     if not ring.is_valid:
         reason = explain_validity(ring)
