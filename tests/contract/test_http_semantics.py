@@ -1,6 +1,6 @@
-"""What the schema promises about input types and methods, checked on the running service.
+"""What the schema promises about input types, methods and errors, on the running service.
 
-Two findings of the schemathesis run, each pinned by a direct request:
+Findings of the schemathesis runs, each pinned by a direct request:
 
 * A field the schema types as boolean, number or integer must not accept a value of another
   JSON type (``"tunnels": 0``, ``"vertices": [["0", "0"], ...]``, ``"vertex": "3"``): the
@@ -9,6 +9,9 @@ Two findings of the schemathesis run, each pinned by a direct request:
   JSON Schema, so it is not among the cases.)
 * A 405 must list in ``Allow`` every method the path supports (RFC 9110, section 15.5.6),
   not only the methods of the first route that matched the path.
+* Finite but huge coordinates (their span overflows to infinity) are bad input: a 422
+  problem, never a 500 (found by the slow run: the error's location held ``inf``, which the
+  problem body could not encode).
 """
 
 from __future__ import annotations
@@ -55,3 +58,21 @@ def test_405_allow_lists_every_method_of_the_path(live: LiveService, method: str
     assert resp.status_code == 405
     allowed = {m.strip() for m in resp.headers.get("allow", "").split(",") if m.strip()}
     assert supported <= allowed, f"{method} {path}: Allow: {resp.headers.get('allow')!r}, the path supports {sorted(supported)}"
+
+
+@pytest.mark.parametrize(
+    "vertices",
+    [
+        [[0, 0], [1e308, 0], [1e308, 1e308], [0, 1e308]],
+        [[-1.7976931348623157e308, 0], [1.7976931348623157e308, 0], [0, 1]],
+    ],
+    ids=["span-overflows", "opposite-extremes"],
+)
+def test_huge_finite_coordinates_get_a_problem_not_a_500(live: LiveService, vertices: list[list[float]]) -> None:
+    resp = httpx.post(f"{live.base_url}/v1/objects", json={"type": "polygon", "vertices": vertices},
+                      headers=live.headers, timeout=30)
+    assert resp.status_code < 500, f"HTTP {resp.status_code} {resp.text[:200]}"
+    assert resp.status_code in (200, 201, 422), resp.text[:200]
+    if resp.status_code == 422:
+        assert resp.headers["content-type"].startswith("application/problem+json")
+        assert resp.json()["code"]
