@@ -300,28 +300,23 @@ def _arc(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return starts, lengths, float(lengths.sum())
 
 
-def _boundary_samples(v: np.ndarray, ds: float) -> tuple[np.ndarray, np.ndarray]:
-    """Arc-length samples containing every vertex, spacing at most ds."""
+def _boundary_samples(v: np.ndarray, ds: float, extra: Sequence[np.ndarray] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Arc-length samples containing every vertex and the ``extra`` boundary
+    points, spacing at most ds."""
     starts, lengths, _ = _arc(v)
     s, pts = [], []
     for i, (s0, ln) in enumerate(zip(starts, lengths)):
         k = max(1, int(np.ceil(ln / ds)))
         t = np.arange(k) / k
         a, b = v[i], v[(i + 1) % len(v)]
+        for p in extra:
+            # The extra point's own parameter on this edge, if it lies inside it.
+            tp = float(np.dot(p - a, b - a) / ln**2)
+            if 0.0 < tp < 1.0 and np.hypot(*(a + tp * (b - a) - p)) <= _EXACT * ln:
+                t = np.unique(np.append(t, tp))
         s.append(s0 + t * ln)
         pts.append(a[None, :] + t[:, None] * (b - a)[None, :])
     return np.concatenate(s), np.concatenate(pts)
-
-
-def _arc_param(v: np.ndarray, p: np.ndarray) -> float:
-    """Arc length of the boundary point nearest to p."""
-    starts, lengths, _ = _arc(v)
-    a = v
-    b = np.roll(v, -1, axis=0)
-    t = np.clip(np.einsum("ij,ij->i", p[None, :] - a, b - a) / lengths**2, 0.0, 1.0)
-    foot = a + t[:, None] * (b - a)
-    k = int(np.argmin(np.hypot(*(foot - p[None, :]).T)))
-    return float(starts[k] + t[k] * lengths[k])
 
 
 def contact_space_escape(
@@ -333,8 +328,9 @@ def contact_space_escape(
     """Bottleneck from (p1, p2) to the diagonal within contact space only.
 
     Both fingers stay on the boundary (no tunnel curves). The torus U is
-    sampled with spacing at most ``ds`` (every vertex is a sample, so each grid
-    step stays inside one contact-space rectangle, where d is convex); the
+    sampled with spacing at most ``ds`` (every vertex and both grasp points are
+    samples, so each grid step stays inside one contact-space rectangle, where
+    d is convex); the
     value is an upper bound of the contact-space bottleneck and exceeds it by
     at most ``2 ds`` (d is 1-Lipschitz in each finger's arc length).
 
@@ -353,14 +349,16 @@ def contact_space_escape(
     v = _ring(vertices)
     if shapely.Polygon(v).exterior.is_ccw is False:
         v = v[::-1]
-    s, pts = _boundary_samples(v, ds)
+    q1, q2 = np.asarray(p1, float), np.asarray(p2, float)
+    s, pts = _boundary_samples(v, ds, (q1, q2))
     n = len(s)
     d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
-    i0 = int(np.argmin(np.abs(s - _arc_param(v, np.asarray(p1, float)))))
-    j0 = int(np.argmin(np.abs(s - _arc_param(v, np.asarray(p2, float)))))
+    i0 = int(np.argmin(np.hypot(*(pts - q1).T)))
+    j0 = int(np.argmin(np.hypot(*(pts - q2).T)))
+    scale = float(np.ptp(v, axis=0).max())
     # The sampled start must be exactly the grasp, or the bound is void.
-    if not (np.allclose(pts[i0], p1, atol=1e-9 * n) and np.allclose(pts[j0], p2, atol=1e-9 * n)):
-        raise ValueError("grasp points must be boundary samples: put them at vertices or on the ds lattice")
+    if max(np.hypot(*(pts[i0] - q1)), np.hypot(*(pts[j0] - q2))) > _EXACT * scale:
+        raise ValueError("grasp points must lie on the boundary")
     idx = np.arange(n * n).reshape(n, n)
     seam_a = np.concatenate([idx[-1, :], idx[:, -1]])
     seam_b = np.concatenate([idx[0, :], idx[:, 0]])

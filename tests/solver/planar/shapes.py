@@ -18,7 +18,11 @@ from dataclasses import dataclass
 from math import hypot, sqrt
 from typing import Any
 
-__all__ = ["Shape", "SHAPES", "by_name"]
+import numpy as np
+import shapely
+from shapely.ops import unary_union
+
+__all__ = ["Shape", "SHAPES", "by_name", "random_polyomino", "random_star"]
 
 
 @dataclass(frozen=True)
@@ -229,3 +233,42 @@ def by_name(name: str) -> Shape:
         if shape.name == name:
             return shape
     raise KeyError(name)
+
+
+def random_polyomino(seed: int, size: int = 7, cells: int = 26) -> np.ndarray | None:
+    """Outer ring of a random union of unit cells grown from the centre (seeded).
+
+    Unit cells are 4 grid steps of the CI reference, and all vertices and
+    vertex-edge feet are integer points, so the tight bound applies. Returns
+    None when two cells touch only at a corner (not a simple polygon).
+
+    Returns
+    -------
+    (n, 2) float or None
+    """
+    rng = np.random.default_rng(seed)
+    occupied = [(size // 2, size // 2)]
+    while len(occupied) < cells:
+        i, j = occupied[int(rng.integers(len(occupied)))]
+        di, dj = ((1, 0), (-1, 0), (0, 1), (0, -1))[int(rng.integers(4))]
+        if 0 <= i + di < size and 0 <= j + dj < size and (i + di, j + dj) not in occupied:
+            occupied.append((i + di, j + dj))
+    union = unary_union([shapely.box(i, j, i + 1, j + 1) for i, j in occupied])
+    if union.geom_type != "Polygon":
+        return None
+    return np.asarray(union.exterior.coords)[:-1]
+
+
+def random_star(seed: int) -> np.ndarray:
+    """A random star-shaped polygon with 5 to 9 vertices and deep concavities (seeded).
+
+    Returns
+    -------
+    (n, 2) float
+    """
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 10))
+    angles = np.cumsum(rng.uniform(0.6, 1.0, n))
+    angles = angles / angles[-1] * 2 * np.pi
+    radii = rng.uniform(1.5, 5.0, n)
+    return np.column_stack([5 + radii * np.cos(angles), 5 + radii * np.sin(angles)])

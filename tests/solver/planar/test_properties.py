@@ -39,6 +39,8 @@ def star_polygons(draw) -> np.ndarray:
     """Star-shaped polygons (always simple), with concavities wherever radii dip."""
     n = draw(st.integers(3, 22))
     gaps = np.array(draw(st.lists(st.floats(0.05, 1.0), min_size=n, max_size=n)))
+    # Sorted by angle round the centre, the ring is simple iff every angular gap is below pi.
+    assume(gaps.max() < 0.45 * gaps.sum())
     angles = np.cumsum(gaps) / gaps.sum() * 2 * math.pi
     radii = np.array(draw(st.lists(st.floats(0.15, 1.0), min_size=n, max_size=n)))
     scale = 10.0 ** draw(st.integers(-2, 3))

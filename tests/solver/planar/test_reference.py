@@ -27,7 +27,7 @@ from .reference import (
     free_space_escape,
     memoised,
 )
-from .shapes import SHAPES, Shape, by_name
+from .shapes import SHAPES, Shape, by_name, random_polyomino, random_star
 
 H_CI = 0.25
 H_SLOW = 0.125
@@ -195,6 +195,49 @@ def test_merge_tree_equals_search_on_reference_shapes(shape):
     assert [c["max_opening"] for c in tree["caging_sets"]] == pytest.approx(
         [c["max_opening"] for c in search["caging_sets"]], abs=SLACK
     )
+
+
+def _most_caged(poly, k: int = 2) -> list[dict]:
+    """The k immobilizing grasps whose escape opening exceeds their opening the most."""
+    grasps = build_merge_tree(poly).immobilizing_grasps()
+    assert grasps, "the seeds are chosen so that the shape has a cage to check"
+    return sorted(grasps, key=lambda g: g["opening"] - g["escape_opening"])[:k]
+
+
+def _point_grasp(g: dict) -> tuple[tuple, tuple, dict]:
+    p1, p2 = tuple(g["finger1"]["point"]), tuple(g["finger2"]["point"])
+    return p1, p2, {"finger1": {"point": list(p1)}, "finger2": {"point": list(p2)}}
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_polyominoes_match_the_references(seed):
+    """Shapes nobody designed: the solver's most caged grasps against both references."""
+    v = random_polyomino(seed)
+    if v is None:
+        pytest.skip("cells touching at a corner only")
+    poly, _ = normalize_polygon(v)
+    for g in _most_caged(poly):
+        p1, p2, grasp = _point_grasp(g)
+        r = free_space_escape(poly.vertices, p1, p2, H_CI)
+        assert r.aligned
+        sigma = cage2d(poly, grasp).to_dict()["escape_opening"]
+        assert r.value - r.bound - SLACK <= sigma <= r.value + SLACK
+        u = contact_space_escape(poly.vertices, p1, p2, DS_CI)
+        assert u - 2 * DS_CI - SLACK <= cage2d(poly, grasp, tunnels=False).to_dict()["escape_opening"] <= u + SLACK
+
+
+@pytest.mark.parametrize("seed", [0, 3, 9, 10, 12])
+def test_random_stars_never_exceed_the_references(seed):
+    """Off the grid only the upper bounds are rigorous: sigma_esc <= both references.
+    The contact-space comparison without tunnels is two-sided."""
+    poly, _ = normalize_polygon(random_star(seed))
+    for g in _most_caged(poly):
+        p1, p2, grasp = _point_grasp(g)
+        sigma = cage2d(poly, grasp).to_dict()["escape_opening"]
+        r = free_space_escape(poly.vertices, p1, p2, H_CI)
+        u = contact_space_escape(poly.vertices, p1, p2, DS_CI)
+        assert sigma <= min(r.value, u) + SLACK
+        assert u - 2 * DS_CI - SLACK <= cage2d(poly, grasp, tunnels=False).to_dict()["escape_opening"] <= u + SLACK
 
 
 # -- finer resolution -----------------------------------------------------------------------
