@@ -1,0 +1,72 @@
+"""``solve(request) -> dict``: the JSON-in, JSON-out entry point of the 3D solver.
+
+Used by the CLI and the service's ``cage3d`` job kind. Requests:
+
+``{"mesh": ..., "grasp": {...}}``
+    Caging sets around one grasp (a ``Cage3DResult`` dict). ``mesh`` is a
+    file path or ``{"vertices": (n, 3), "faces": (m, 3)}``; ``grasp`` as in
+    :func:`solver.spatial.cage.cage3d`.
+``{"mesh": ..., "operation": "grasps", "near": [x, y, z], "radius": r}``
+    Immobilizing grasps (a ``Grasps3DResult`` dict); without ``near``, all
+    of them (meshes up to :data:`solver.spatial.grasps.MAX_FACES_ALL` faces).
+
+Optional keys: ``repair`` (bool), ``file_type``, ``options`` (``tunnels``,
+``trace``, ``max_nodes``). Bad input raises :class:`solver.errors.CagingError`.
+
+Examples
+--------
+>>> from solver.spatial.synthetic import dimpled_slab
+>>> slab = dimpled_slab(6.0, 1.0, 0.3, 1.0)
+>>> out = solve({"mesh": {"vertices": slab.vertices.tolist(), "faces": slab.faces.tolist()},
+...              "grasp": {"finger1": {"point": [0, 0, 0.2]}, "finger2": {"point": [0, 0, -0.2]}}})
+>>> out["caged"], round(out["immobilizing_grasp"]["opening"], 9), round(out["escape_opening"], 9)
+(True, 0.4, 1.0)
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from ..errors import CagingError
+from .cage import cage3d
+from .contact import ContactSpace3D
+from .grasps import immobilizing_grasps
+from .mesh import load_mesh
+
+__all__ = ["solve"]
+
+
+def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None) -> dict[str, Any]:
+    """Answer one request (see the module docstring).
+
+    Parameters
+    ----------
+    request : mapping
+    space : ContactSpace3D, optional
+        A contact space of the same mesh to reuse.
+
+    Returns
+    -------
+    dict
+        JSON-able; validates against ``schemas.cage3d.Cage3DResult`` or
+        ``schemas.cage3d.Grasps3DResult``.
+    """
+    if not isinstance(request, Mapping) or "mesh" not in request:
+        raise CagingError("bad_request", "a request needs 'mesh'")
+    mesh, report = load_mesh(request["mesh"], file_type=request.get("file_type"),
+                             repair=bool(request.get("repair", False)))
+    space = space if space is not None else ContactSpace3D(mesh)
+    operation = request.get("operation", "cage")
+    if operation == "grasps":
+        out = immobilizing_grasps(space, near=request.get("near"), radius=request.get("radius"))
+        out["mesh"] = report.to_dict()
+        return out
+    if operation != "cage":
+        raise CagingError("bad_request", f"unknown operation {operation!r} (use 'cage' or 'grasps')")
+    if "grasp" not in request:
+        raise CagingError("bad_request", "a cage request needs 'grasp'")
+    options = dict(request.get("options") or {})
+    res = cage3d(mesh, request["grasp"], tunnels=bool(options.get("tunnels", True)),
+                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), space=space,
+                 mesh_report=report.to_dict())
+    return res.to_dict()

@@ -1,0 +1,99 @@
+"""``caging cage3d`` and ``caging grasps3d``: two fingers around a mesh."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ..errors import GraspError
+
+__all__ = ["register"]
+
+
+def _floats(text: str, count: int, what: str) -> list[float]:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {text!r}") from None
+    if len(vals) != count:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
+    return vals
+
+
+def _p(p: Any) -> str:
+    return f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g})"
+
+
+def _print_cage(res: dict[str, Any]) -> None:
+    for note in res["notes"]:
+        print(f"note: {note}")
+    g = res["immobilizing_grasp"]
+    if g is None:
+        print("not caged: squeezing from this placement lets the fingers meet")
+        return
+    print(f"immobilizing grasp ({g['node_type']}): finger 1 {_p(g['finger1']['point'])}, "
+          f"finger 2 {_p(g['finger2']['point'])}, opening {g['opening']:.6g}")
+    for c in res["caging_sets"]:
+        p = c["puncture"]
+        print(f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
+              f"{_p(p['finger1']['point'])} / {_p(p['finger2']['point'])} ({p['critical']['type']}), "
+              f"{len(c['grasps'])} immobilizing grasp(s)")
+    if res["escape_opening"] is not None:
+        print(f"escape opening: {res['escape_opening']:.6g}" + ("" if res["caged"] else " (not caged)"))
+    st = res["stats"]
+    print(f"nodes explored: {st['nodes_explored']}, polychora: {st['polychora_evaluated']}, "
+          f"tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.1f} ms")
+
+
+def _cmd_cage3d(args: argparse.Namespace) -> int:
+    from .api import solve
+
+    x1, y1, z1, x2, y2, z2 = _floats(args.grasp, 6, "--grasp")
+    grasp: dict[str, Any] = {"finger1": {"point": (x1, y1, z1)}, "finger2": {"point": (x2, y2, z2)}}
+    if args.snap is not None:
+        grasp["snap_tolerance"] = args.snap
+    res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
+                 "options": {"tunnels": not args.no_tunnels, "trace": args.json}})
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        _print_cage(res)
+    return 0
+
+
+def _cmd_grasps3d(args: argparse.Namespace) -> int:
+    from .api import solve
+
+    request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair}
+    if args.near is not None:
+        request["near"] = _floats(args.near, 3, "--near")
+        request["radius"] = args.radius
+    res = solve(request)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    for g in res["grasps"]:
+        print(f"{g['opening']:.6g}  {g['node_type']}  {_p(g['finger1']['point'])}  {_p(g['finger2']['point'])}"
+              + (f"  (plateau of {g['plateau_size']})" if g["plateau_size"] > 1 else ""))
+    print(f"{len(res['grasps'])} immobilizing grasp(s), {res['stats']['elapsed_s']:.2f} s")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``cage3d`` and ``grasps3d`` subcommands."""
+    p = sub.add_parser("cage3d", help="two-finger caging sets of a closed triangle mesh around a grasp")
+    p.add_argument("mesh", help="STL, OBJ, PLY or OFF file")
+    p.add_argument("--grasp", required=True, help="x1,y1,z1,x2,y2,z2: the two finger points (snapped to the surface)")
+    p.add_argument("--snap", type=float, default=None, help="largest snapping distance (default 0.1%% of the size)")
+    p.add_argument("--repair", action="store_true", help="merge vertices, fix winding and inversion, and report it")
+    p.add_argument("--no-tunnels", action="store_true", help="ignore tunnel edges (to show they matter)")
+    p.add_argument("--json", action="store_true", help="print the Cage3DResult JSON (with the closed-list trace)")
+    p.set_defaults(handler=_cmd_cage3d)
+    q = sub.add_parser("grasps3d", help="immobilizing two-finger grasps of a mesh (all, or near a point)")
+    q.add_argument("mesh")
+    q.add_argument("--near", default=None, help="x,y,z: only grasps with a finger near this point")
+    q.add_argument("--radius", type=float, default=None, help="with --near (default 5%% of the size)")
+    q.add_argument("--repair", action="store_true")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(handler=_cmd_grasps3d)
