@@ -11,8 +11,8 @@ cached
 grasps
     ``GET /v1/objects/{id}/grasps`` of the wrench (merge tree cached).
 new-jobs
-    ``POST /v1/jobs`` of a polygon never seen before (a small notched shape, scaled by a
-    fresh factor), then a long poll until it finishes. Latency is submit-to-finished.
+    ``POST /v1/jobs`` of a polygon never seen before (the 12-vertex I-beam scaled by a fresh
+    factor), then a long poll until it finishes. Latency is submit-to-finished.
 mixed
     90 % cached queries, 10 % new-job submissions, interleaved; the new jobs are then
     awaited (their completion counts in the error rate, not in the latency).
@@ -49,7 +49,7 @@ import numpy as np
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.servers import LiveService, distributed_service, embedded_service  # noqa: E402
+from bench.servers import IBEAM, IBEAM_GRASP, LiveService, distributed_service, embedded_service  # noqa: E402
 
 __all__ = ["ScenarioResult", "run_benchmark", "main"]
 
@@ -58,9 +58,6 @@ TARGETS = {"p50_ms": 10.0, "p99_ms": 50.0, "rps": 300.0, "errors": 0}
 
 RAISED_RATE_LIMIT = {"CAGING_RATE_LIMIT_PER_S": "1000000", "CAGING_RATE_BURST": "1000000"}
 
-NOTCHED = np.array([[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]], dtype=float)
-"""A small non-convex outline (the API's own example) with a cage around the grasp below."""
-NOTCHED_GRASP = np.array([[1.0, 2.0], [3.0, 2.0]])
 
 
 @dataclass
@@ -183,11 +180,11 @@ async def _wait_job(client: httpx.AsyncClient, location: str, result: ScenarioRe
 def _new_job_request(k: int, salt: float) -> dict[str, Any]:
     """A cage2d job of a polygon no earlier request used (scale 1 + salt + k / 1000)."""
     scale = 1.0 + salt + k * 1e-3
-    verts, grasp = NOTCHED * scale, NOTCHED_GRASP * scale
+    fingers = [IBEAM_GRASP[f]["point"] for f in ("finger1", "finger2")]
     return {
         "kind": "cage2d",
-        "object": {"type": "polygon", "vertices": verts.tolist()},
-        "grasp": {"finger1": {"point": grasp[0].tolist()}, "finger2": {"point": grasp[1].tolist()}},
+        "object": {"type": "polygon", "vertices": (np.asarray(IBEAM, dtype=float) * scale).tolist()},
+        "grasp": {f: {"point": (np.asarray(p) * scale).tolist()} for f, p in zip(("finger1", "finger2"), fingers)},
     }
 
 
