@@ -47,7 +47,7 @@ if TYPE_CHECKING:
 
 __all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds"]
 
-KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3")
+KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
 """Modules that register job kinds when imported. Add yours here."""
 
 
