@@ -1,0 +1,84 @@
+"""Job kind ``cage3d``: two-finger caging of a closed triangle mesh (thesis chapter 3).
+
+The object is the canonical mesh of :func:`service.hashing.canonical_mesh`.
+What the solver derives from the object alone — the validated, merged mesh
+it works on — is cached under the object's hash (``.npz`` arrays, no
+pickle), so the second question about the same mesh skips validation. The
+lazy search itself is per grasp and is not cached.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from schemas.cage3d import Cage3DJobRequest, Cage3DResult
+from solver import SOLVER_VERSION
+
+from .cache import dumps_arrays, key, loads_arrays
+from .kinds import JobKind, RunContext, register
+
+__all__ = ["mesh_key", "mesh_for", "run_cage3d"]
+
+
+def mesh_key(object_id: str) -> str:
+    """Cache key of an object's validated mesh."""
+    return key("mesh3d", SOLVER_VERSION, object_id)
+
+
+def mesh_for(ctx: RunContext, geometry: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    """The validated mesh and its load report: from the cache, or loaded and cached."""
+    import trimesh
+
+    from solver.spatial.mesh import load_mesh
+
+    data = ctx.cache.get(mesh_key(ctx.object_id))
+    if data is not None:
+        ctx.hit("mesh3d")
+        arrays = loads_arrays(data)
+        mesh = trimesh.Trimesh(arrays["vertices"], arrays["faces"], process=False)
+        return mesh, {"changes": [], "bodies": int(arrays["bodies"]), "source_vertices": len(mesh.vertices),
+                      "source_faces": len(mesh.faces)}
+    ctx.miss("mesh3d")
+    mesh, report = load_mesh({"vertices": geometry["vertices"], "faces": geometry["faces"]})
+    ctx.cache.put(mesh_key(ctx.object_id), dumps_arrays({
+        "vertices": np.asarray(mesh.vertices, dtype=np.float64),
+        "faces": np.asarray(mesh.faces, dtype=np.int64),
+        "bodies": np.array(report.bodies),
+    }))
+    return mesh, report.to_dict()
+
+
+def _grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for finger in ("finger1", "finger2"):
+        out[finger] = {k: v for k, v in grasp[finger].items() if v is not None}
+    if grasp.get("snap_tolerance") is not None:
+        out["snap_tolerance"] = grasp["snap_tolerance"]
+    return out
+
+
+def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Caging sets around one grasp (see :class:`schemas.cage3d.Cage3DJobRequest`)."""
+    from solver.spatial.cage import cage3d
+
+    mesh, report = mesh_for(ctx, geometry)
+    ctx.progress(0.1)
+    options = request.get("options") or {}
+    res = cage3d(mesh, _grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
+                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report)
+    ctx.progress(1.0)
+    return res.to_dict()
+
+
+register(
+    JobKind(
+        name="cage3d",
+        request_model=Cage3DJobRequest,
+        result_model=Cage3DResult,
+        object_kind="mesh",
+        run=run_cage3d,
+        summary="Two-finger caging sets, punctures and escape opening of a closed triangle mesh around a grasp",
+    )
+)

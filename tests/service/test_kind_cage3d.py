@@ -1,0 +1,51 @@
+"""The ``cage3d`` job kind, called without Dask: canonical mesh in, Cage3DResult out, mesh cached."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pydantic import TypeAdapter
+
+from schemas.cage3d import Cage3DJobRequest, Cage3DResult
+from service.cache import LocalCache
+from service.hashing import canonical_mesh
+from service.kinds import RunContext, get_kind, kinds, load_kinds, request_union
+from service.kinds_spatial import mesh_key
+from solver.spatial.synthetic import dimpled_slab
+
+
+@pytest.fixture(autouse=True)
+def _all_kinds() -> None:
+    load_kinds()
+
+
+def test_cage3d_is_registered_and_discriminated() -> None:
+    assert "cage3d" in {k.name for k in kinds()}
+    ta = TypeAdapter(request_union())
+    req = ta.validate_python({"kind": "cage3d", "object_id": "ob_1",
+                              "grasp": {"finger1": {"point": [0, 0, 1]}, "finger2": {"vertex": 3}}})
+    assert isinstance(req, Cage3DJobRequest)
+    assert get_kind("cage3d").object_kind == "mesh"
+
+
+def test_cage3d_runner_answers_and_caches_the_mesh(tmp_path: Path) -> None:
+    slab = dimpled_slab(6.0, 1.0, 0.3, 1.0)
+    canon = canonical_mesh(slab.vertices, slab.faces)
+    geometry = {"vertices": canon.vertices.tolist(), "faces": canon.faces.tolist()}
+    cache = LocalCache(tmp_path)
+    req = Cage3DJobRequest(object_id=canon.id, grasp={"finger1": {"point": (0, 0, 0.2)},
+                                                      "finger2": {"point": (0, 0, -0.2)}}).model_dump(mode="json")
+    first = RunContext(canon.id, cache, lambda f: None, {})
+    res = get_kind("cage3d").run(first, geometry, req)
+    Cage3DResult.model_validate(res)
+    assert res["caged"]
+    # The hashing grid moves vertices by at most half a quantum.
+    assert res["immobilizing_grasp"]["opening"] == pytest.approx(0.4, abs=4 * canon.quantum)
+    assert res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
+    assert first.events == {"cache_miss": ["mesh3d"]}
+    assert cache.get(mesh_key(canon.id)) is not None
+    second = RunContext(canon.id, cache, lambda f: None, {})
+    again = get_kind("cage3d").run(second, geometry, req)
+    assert second.events == {"cache_hit": ["mesh3d"]}
+    assert again["escape_opening"] == res["escape_opening"]
