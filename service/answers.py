@@ -4,10 +4,13 @@ A merge tree already in the cache answers a ``cage2d`` query or the grasp
 listing in milliseconds, so the synchronous endpoints use it directly instead
 of a job round trip. Trees are kept in a small in-process LRU on top of the
 shared cache; each lookup counts as a cache hit or miss (``where="api"``).
+Answers themselves are deterministic functions of the object id and the
+canonical request, so the last few thousand are kept too (``what="cage2d"``).
 """
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from collections import OrderedDict
@@ -31,12 +34,29 @@ class TreeAnswers:
         Trees kept in memory.
     """
 
-    def __init__(self, cache: Any, metrics: Metrics, capacity: int):
+    def __init__(self, cache: Any, metrics: Metrics, capacity: int, results: int = 4096):
         self.cache = cache
         self.metrics = metrics
         self.capacity = max(1, capacity)
+        self.results_capacity = max(1, results)
         self._trees: OrderedDict[str, Any] = OrderedDict()
+        self._results: OrderedDict[str, dict[str, Any]] = OrderedDict()
         self._lock = threading.Lock()
+
+    @staticmethod
+    def _result_key(object_id: str, request: dict[str, Any]) -> str:
+        return object_id + "\n" + json.dumps(request, sort_keys=True, separators=(",", ":"))
+
+    def cached_cage2d(self, object_id: str, request: dict[str, Any]) -> dict[str, Any] | None:
+        """A cage2d answer computed before in this process (no I/O), or None."""
+        key = self._result_key(object_id, request)
+        with self._lock:
+            result = self._results.get(key)
+            if result is not None:
+                self._results.move_to_end(key)
+        if result is not None:
+            self.metrics.cache.labels(what="cage2d", result="hit", where="api").inc()
+        return result
 
     def tree(self, object_id: str, geometry: dict[str, Any]) -> Any | None:
         """The object's merge tree if cached (memory, then the shared cache), else None."""
@@ -69,7 +89,13 @@ class TreeAnswers:
         tree = self.tree(object_id, geometry)
         if tree is None:
             return None
-        return tree.query(grasp_spec(request["grasp"])).to_dict()
+        result = tree.query(grasp_spec(request["grasp"])).to_dict()
+        key = self._result_key(object_id, request)
+        with self._lock:
+            self._results[key] = result
+            while len(self._results) > self.results_capacity:
+                self._results.popitem(last=False)
+        return result
 
     def grasps(self, object_id: str, geometry: dict[str, Any]) -> dict[str, Any] | None:
         """The grasp listing from the cached tree, or None."""

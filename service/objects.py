@@ -9,6 +9,8 @@ costs almost nothing to refuse.
 from __future__ import annotations
 
 import io
+import threading
+from collections import OrderedDict
 from pathlib import PurePath
 from typing import Any
 
@@ -31,9 +33,14 @@ OUTLINE_FORMATS = ("dxf", "svg")
 class ObjectService:
     """Register and read objects of a tenant."""
 
-    def __init__(self, settings: Settings, store: Store):
+    def __init__(self, settings: Settings, store: Store, memory_items: int = 256):
         self.settings = settings
         self.store = store
+        # Records never change once stored (content-addressed, never deleted), so a
+        # process-local LRU of (tenant, id) -> record is always valid.
+        self._memory: OrderedDict[tuple[str, str], dict[str, Any]] = OrderedDict()
+        self._memory_items = memory_items
+        self._lock = threading.Lock()
 
     # limits ------------------------------------------------------------------
     def _check_vertices(self, n: int) -> None:
@@ -142,12 +149,28 @@ class ObjectService:
         row["report"] = record["report"]
         return to_out(row), created
 
+    def peek(self, tenant: str, object_id: str) -> dict[str, Any] | None:
+        """The record if this process has it in memory (no I/O; for the hot path), else None."""
+        with self._lock:
+            row = self._memory.get((tenant, object_id))
+        return None if row is None else dict(row)
+
     def get(self, tenant: str, object_id: str) -> dict[str, Any]:
         """The stored record; 404 ``not_found`` for another tenant's or an unknown id."""
+        key = (tenant, object_id)
+        with self._lock:
+            row = self._memory.get(key)
+            if row is not None:
+                self._memory.move_to_end(key)
+                return dict(row)
         row = self.store.get_object(tenant, object_id)
         if row is None:
             raise NotFound("not_found", f"no object {object_id!r}", {"object_id": object_id})
-        return row
+        with self._lock:
+            self._memory[key] = row
+            while len(self._memory) > self._memory_items:
+                self._memory.popitem(last=False)
+        return dict(row)
 
 
 def to_out(row: dict[str, Any]) -> ObjectOut:

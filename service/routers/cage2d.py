@@ -34,9 +34,14 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
 )
 async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
     body = await strict_body(request, _adapter)
-    obj = await services.jobs.resolve_object(tenant, body)
-    request = body.model_dump(mode="json", exclude={"object"})
-    result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], request)
+    # Hot path: a known object and an answer already computed cost no I/O and no thread hop.
+    obj = services.objects.peek(tenant, body.object_id) if body.object_id is not None else None
+    if obj is None or obj["kind"] != "polygon":
+        obj = await services.jobs.resolve_object(tenant, body)
+    query = body.model_dump(mode="json", exclude={"object", "object_id"})
+    result = services.answers.cached_cage2d(obj["id"], query)
+    if result is None:
+        result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], query)
     if result is not None:
         return json_response(result)
     row, _ = await services.jobs.create(tenant, body.model_copy(update={"object": None, "object_id": obj["id"]}))
