@@ -135,7 +135,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         return out
     if verdict == ESCAPE:
         k = int(c.transition[0])
-        ts = union._ext[k]
+        ts = union.external_system(k)
         phi = float(c.phi[0])
         s_ray = _first_s(ts, s, phi)
         slack = float(placement_slack(ts, s, np.array([s_ray]), np.array([phi]))[0].min())
@@ -144,7 +144,8 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         return out
     if verdict == CAGING:
         rows = []
-        for ts in union._ext:
+        for k in range(len(union.external)):
+            ts = union.external_system(k)
             slack, s_ray, phi = best_slack(ts, s)
             rows.append(
                 {

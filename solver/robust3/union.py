@@ -116,7 +116,12 @@ class RobustUnion:
             return self._int[t.key]
         return self._ext[self.external.index(t)]
 
+    def external_system(self, k: int) -> TransitionSystem:
+        """The prepared test of external transition ``k`` (as in :attr:`Classification.transition`)."""
+        return self._ext[k]
+
     def feasibility_data(self, triad: Triad) -> TriadFeasibility:
+        """The prepared feasibility test of a spanning triad of the union."""
         return self._feas[triad]
 
     def classify(self, sigma: np.ndarray) -> Classification:

@@ -56,7 +56,15 @@ def test_shapes_in_h_cage(vertices, triads):
         assert caged, sigma
 
 
-def test_shapes_across_an_external_puncture_escape():
+@pytest.mark.parametrize(
+    "beyond, inner, n_xy, n_theta",
+    [
+        pytest.param(0.08, 0.5, 110, 120, id="coarse"),
+        pytest.param(0.03, 0.8, 170, 200, id="fine", marks=pytest.mark.slow),
+    ],
+)
+def test_shapes_across_an_external_puncture_escape(beyond, inner, n_xy, n_theta):
+    """``beyond``: distance past the puncture manifold, ``inner``: fraction of the way to it (x diameter)."""
     # Every transition of the triangle's triad leads to a triad whose normals do not span
     # the plane, so leaving the union is escaping.
     poly, union = _union(TRIANGLE, [(0, 1, 2)])
@@ -73,16 +81,16 @@ def test_shapes_across_an_external_puncture_escape():
             mid = 0.5 * (lo + hi)
             v = union.classify((ball.centre + mid * d)[None, :]).verdict[0]
             lo, hi = (mid, hi) if v == CAGING else (lo, mid)
-        inside = ball.centre + 0.5 * lo * d  # well inside: the grid cannot resolve a thin wall
-        across = ball.centre + (hi + 0.08 * poly.scale) * d
+        inside = ball.centre + inner * lo * d  # inside, by more than the grid resolves
+        across = ball.centre + (hi + beyond * poly.scale) * d
         if union.classify(across[None, :]).verdict[0] != ESCAPE:
             continue
         try:
             start = _start(union, across)
         except AssertionError:
             continue
-        caged_in, _ = fixed_shape_cage(poly.vertices, inside, _start(union, inside), n_xy=110, n_theta=120)
-        caged_out, _ = fixed_shape_cage(poly.vertices, across, start, n_xy=110, n_theta=120)
+        caged_in, _ = fixed_shape_cage(poly.vertices, inside, _start(union, inside), n_xy=n_xy, n_theta=n_theta)
+        caged_out, _ = fixed_shape_cage(poly.vertices, across, start, n_xy=n_xy, n_theta=n_theta)
         assert caged_in
         assert not caged_out, across
         found += 1
