@@ -28,7 +28,14 @@ from .features import Features
 from .graph import CagingGraph3D
 from .report import node_grasp
 
-__all__ = ["surface_directions", "immobilizing_nodes", "immobilizing_grasps", "MAX_FACES_ALL"]
+__all__ = [
+    "surface_directions",
+    "scan_pairs",
+    "count_nodes",
+    "immobilizing_nodes",
+    "immobilizing_grasps",
+    "MAX_FACES_ALL",
+]
 
 MAX_FACES_ALL = 12000
 """Largest mesh (faces) for which :func:`immobilizing_grasps` lists all grasps."""
@@ -77,7 +84,7 @@ def surface_directions(feat: Features) -> np.ndarray:
     return out
 
 
-def _scan(space: ContactSpace3D, A: np.ndarray, kind: str, after: bool) -> tuple[np.ndarray, ...]:
+def scan_pairs(space: ContactSpace3D, A: np.ndarray, kind: str, after: bool) -> tuple[np.ndarray, ...]:
     """Nodes with finger 1 on features ``A`` (one kind) and finger 2 on every feature of ``kind``.
 
     Parameters
@@ -179,7 +186,7 @@ def _passing(space: ContactSpace3D, S: np.ndarray, A: np.ndarray, kind: str, aft
     out: list[int] = []
     tol = TOL.mesh_angle
     for i in range(0, len(A), step):
-        fa, fb, p1, p2 = _scan(space, A[i:i + step], kind, after)
+        fa, fb, p1, p2 = scan_pairs(space, A[i:i + step], kind, after)
         d = p2 - p1
         norm = np.linalg.norm(d, axis=1)
         big = norm > space.eps
@@ -189,6 +196,23 @@ def _passing(space: ContactSpace3D, S: np.ndarray, A: np.ndarray, kind: str, aft
             np.einsum("mkj,mj->mk", S[fb], -w).max(axis=1) <= tol)
         out.extend((fa[keep] * space.nf + fb[keep]).tolist())
     return out
+
+
+def count_nodes(space: ContactSpace3D) -> int:
+    """Nodes of the whole caging graph (ordered pairs), counted without building it.
+
+    ``V**2`` vertex-vertex nodes (escape nodes included) plus twice the
+    unordered vertex-edge, vertex-face and edge-edge nodes.
+    """
+    feat = space.feat
+    V, E = feat.n_vertices, feat.n_edges
+    total = 0
+    for A, kind in ((np.arange(V), "E"), (np.arange(V), "F"), (V + np.arange(E), "E")):
+        m = {"E": E, "F": feat.n_faces}[kind]
+        step = max(1, _CHUNK // max(m, 1))
+        for i in range(0, len(A), step):
+            total += len(scan_pairs(space, A[i:i + step], kind, after=True)[0])
+    return V * V + 2 * total
 
 
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}

@@ -6,6 +6,7 @@ import pytest
 from solver.search import best_first, interpret
 from solver.spatial.contact import ContactSpace3D
 from solver.spatial.full import FullGraph3D
+from solver.spatial.grasps import count_nodes
 from solver.spatial.graph import CagingGraph3D
 from solver.spatial.grasp import place_grasp, squeeze
 from solver.spatial.mesh import load_mesh
@@ -27,6 +28,7 @@ def test_lazy_and_full_graph_agree(name):
     lazy = CagingGraph3D(ContactSpace3D(mesh))
     full = FullGraph3D(ContactSpace3D(mesh))
     assert full.n_nodes > 1000
+    assert count_nodes(lazy.space) == full.n_nodes
     if grasp is None:
         # Every immobilizing node of the full graph with d > 0 that is a local minimum.
         starts = [int(k) for k in full.keys[full.local_min & (full.values > 1e-6)].tolist()
