@@ -38,7 +38,7 @@ from .tasks import TOPIC, cancel_key, run_job
 
 __all__ = ["JobEngine", "HEARTBEAT_S"]
 
-HEARTBEAT_S = 5.0
+HEARTBEAT_S = 2.0
 log = logging.getLogger("caging.engine")
 
 
@@ -64,6 +64,7 @@ class JobEngine:
         self._futures: dict[str, Any] = {}
         self._attempt: dict[str, int] = {}
         self._waiters: dict[str, asyncio.Event] = {}
+        self._running_since: dict[str, float] = {}
         self._tasks: set[asyncio.Task[Any]] = set()
         self._watchdog: asyncio.Task[Any] | None = None
 
@@ -140,13 +141,25 @@ class JobEngine:
             return
         attempt = await to_thread.run_sync(self.store.bump, job["id"], "attempts")
         payload = self.payload(job, obj["geometry"], attempt)
-        future = self.client.submit(run_job, payload, key=f"caging-{job['id']}-{attempt}", pure=False, retries=0)
+        try:
+            future = self.client.submit(run_job, payload, key=f"caging-{job['id']}-{attempt}", pure=False, retries=0)
+        except Exception as exc:  # scheduler gone: the job stays queued in the store; the watchdog resubmits it
+            log.warning("submission failed; job left queued", extra={"job_id": job["id"], "error": repr(exc)})
+            return
         self._futures[job["id"]] = future
         self._attempt[job["id"]] = attempt
+        self._running_since.pop(job["id"], None)
         self.metrics.jobs_submitted.labels(kind=job["kind"]).inc()
-        task = asyncio.create_task(self._track(job["id"], job["kind"], future))
+        task = asyncio.create_task(self._track_logged(job["id"], job["kind"], future))
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
+
+    async def _track_logged(self, job_id: str, kind: str, future: Any) -> None:
+        try:
+            await self._track(job_id, kind, future)
+        except ServiceUnavailable as exc:
+            # The outcome could not be written; the job stays unfinished and the watchdog reruns it.
+            log.warning("could not record a job outcome", extra={"job_id": job_id, "error": exc.message})
 
     async def _track(self, job_id: str, kind: str, future: Any) -> None:
         try:
@@ -163,6 +176,7 @@ class JobEngine:
             return
         if self._futures.get(job_id) is future:
             self._futures.pop(job_id, None)
+            self._running_since.pop(job_id, None)
         status = out.get("status")
         for what in out.get("events", {}).get("cache_hit", []):
             self.metrics.cache.labels(what=what, result="hit", where="worker").inc()
@@ -217,6 +231,8 @@ class JobEngine:
         values: dict[str, Any] = {"status": "running", "progress": min(max(float(msg.get("progress", 0.0)), 0.0), 0.99)}
         if "started_at" in msg:
             values["started_at"] = float(msg["started_at"])
+            if job_id in self._futures:
+                self._running_since[job_id] = time.monotonic()
         task = asyncio.ensure_future(to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, **values)))
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
@@ -273,7 +289,18 @@ class JobEngine:
                 log.warning("watchdog pass failed", extra={"error": repr(exc)})
 
     async def _heartbeat(self) -> None:
+        overdue = self.settings.job_timeout_s + self.settings.job_overdue_grace_s
         for job_id in list(self._futures):
+            since = self._running_since.get(job_id)
+            if since is not None and time.monotonic() - since > overdue:
+                # The sandbox kills an attempt at its limit; a worker that cannot even do that is hung.
+                future = self._futures.pop(job_id)
+                self._running_since.pop(job_id, None)
+                await future.cancel()
+                kind = (await to_thread.run_sync(self.store.get_job, job_id) or {}).get("kind", "unknown")
+                await self._finish(job_id, kind, "failed", problem={
+                    "code": "time_limit", "detail": f"no answer from the worker {overdue:g} s after the job started"})
+                continue
             await to_thread.run_sync(lambda j=job_id: self.store.update_job(j, only_if=UNFINISHED))
         stale = time.time() - 3 * HEARTBEAT_S
         for job in await to_thread.run_sync(self.store.unfinished_jobs):

@@ -46,6 +46,9 @@ class Settings(BaseSettings):
     rate_burst: int = Field(default=400, description="Burst size of the per-tenant token bucket.")
     job_timeout_s: float = Field(default=120.0, description="Wall-clock limit of one job attempt.")
     job_memory_mb: int = Field(default=1536, description="Address-space limit of one job attempt (MiB).")
+    job_overdue_grace_s: float = Field(
+        default=30.0, description="A running attempt this long past its wall-clock limit is failed by the API (hung worker)."
+    )
     job_max_attempts: int = Field(default=3, ge=1, description="Attempts before a job whose worker dies fails.")
     sync_budget_s: float = Field(default=2.0, description="POST /v1/cage2d answers 202 when the job takes longer.")
     max_wait_s: float = Field(default=30.0, description="Largest ?wait= of a job long poll.")
