@@ -124,8 +124,9 @@ def _row(name, mesh, grasp, baseline: bool, count: bool):
             secs, mb, esc, n = pool.submit(_baseline_job, np.asarray(mesh.vertices), np.asarray(mesh.faces),
                                            grasp).result()
         row.update(base_s=secs, base_mb=mb, total=n)
-        row["agree"] = (esc is None and res.escape_opening is None) or (
-            esc is not None and res.escape_opening is not None and abs(esc - res.escape_opening) <= 1e-12 * max(1, esc))
+        mine = res.escape_opening
+        row["agree"] = (esc is None and mine is None) or (
+            esc is not None and mine is not None and abs(esc - mine) <= 1e-12 * max(1.0, esc))
     return row
 
 
@@ -169,8 +170,8 @@ def main() -> None:
         tot = f"{r['explored']} / {_fmt(r['total'], 'd')}"
         if r["total"]:
             tot += f" ({100 * r['explored'] / r['total']:.3f} %)"
-        print(f"| {name} | {F} | {r['prep_s']:.2f} | {r['caged']} | {r['sigma0']:.6g} | {_fmt(r['esc'], '.6g')} | {r['lazy_s']:.3f} "
-              f"| {tot} | {r['poly']} / {F * F} | {r['lazy_mb']:.1f} | {_fmt(r['base_s'], '.2f')} "
+        print(f"| {name} | {F} | {r['prep_s']:.2f} | {r['caged']} | {r['sigma0']:.6g} | {_fmt(r['esc'], '.6g')} "
+              f"| {r['lazy_s']:.3f} | {tot} | {r['poly']} / {F * F} | {r['lazy_mb']:.1f} | {_fmt(r['base_s'], '.2f')} "
               f"| {_fmt(r['base_mb'], '.0f')} | {_fmt(r['agree'], '')} |", flush=True)
 
 

@@ -6,16 +6,16 @@ closed list into the ``Cage3DResult`` shape.
 
 Examples
 --------
-A cube with a slot through it: two fingers on the slot's walls are caged
-until the opening lets one of them around the slot's end.
+A slab with a conical dimple in each face: fingers in the two dimples are
+caged until the opening reaches the slab's thickness.
 
->>> import trimesh
 >>> from solver.spatial.mesh import load_mesh
->>> body = trimesh.creation.box((4.0, 2.0, 2.0)).difference(trimesh.creation.box((3.0, 0.5, 3.0)))
->>> mesh, _ = load_mesh(body)
->>> res = cage3d(mesh, {"finger1": {"point": (0, 0.25, 0)}, "finger2": {"point": (0, -0.25, 0)}})
->>> res.caged, round(res.immobilizing_grasp["opening"], 6)
-(False, 0.5)
+>>> from solver.spatial.synthetic import dimpled_slab
+>>> mesh, _ = load_mesh(dimpled_slab(6.0, 1.0, 0.3, 1.0))
+>>> res = cage3d(mesh, {"finger1": {"point": (0.1, 0, 0.23)}, "finger2": {"point": (0, 0.1, -0.23)}},
+...              trace=False)
+>>> res.caged, res.squeezed, round(res.immobilizing_grasp["opening"], 9), round(res.escape_opening, 9)
+(True, True, 0.4, 1.0)
 """
 
 from __future__ import annotations

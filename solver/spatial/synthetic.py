@@ -79,14 +79,15 @@ def dimpled_slab(size: float, thickness: float, depth: float, radius: float, seg
     depth : float
         Depth of each cone (apex at ``z = +- (thickness / 2 - depth)``).
     radius : float
-        Radius of the cones' rims (a regular ``segments``-gon).
+        Radius of the dimples' rims on the faces (regular ``segments``-gons).
 
     Returns
     -------
     trimesh.Trimesh
     """
     slab = trimesh.creation.box((size, size, thickness))
-    cone = trimesh.creation.cone(radius, depth * 2.0, sections=segments)
+    # A cone twice as deep as the dimple, half sunk: its section at the face has the rim radius.
+    cone = trimesh.creation.cone(2.0 * radius, depth * 2.0, sections=segments)
     top = cone.copy()
     top.apply_transform(trimesh.transformations.rotation_matrix(np.pi, (1, 0, 0)))
     top.apply_translation((0, 0, thickness / 2 + depth))

@@ -124,7 +124,8 @@ def _section_class(mesh, p, w, e, step, n=3600):
     return {0: "empty", 1: "connected"}.get(runs, "disconnected")
 
 
-@pytest.mark.parametrize("count", [pytest.param(30, id="default"), pytest.param(200, id="fine", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("count", [pytest.param(30, id="default"),
+                                   pytest.param(200, id="fine", marks=pytest.mark.slow)])
 def test_medial_class_matches_sampled_references(body, count):
     """Edges: the exact 2D cross-section, sampled in 1D. Vertices: the hemisphere, sampled in 2D,
     where no link direction lies near the rim (there regions may pinch at a rim point, which a

@@ -30,7 +30,8 @@ def _samples(feat, fid, n=40):
 
 
 def _mesh(seed):
-    body = trimesh.creation.box((3, 2, 1.5)).difference(trimesh.creation.icosphere(1, radius=0.9).apply_translation((1.4, 0.6, 0.7)))
+    ball = trimesh.creation.icosphere(1, radius=0.9).apply_translation((1.4, 0.6, 0.7))
+    body = trimesh.creation.box((3, 2, 1.5)).difference(ball)
     body.apply_transform(random_rigid(seed))
     mesh, _ = load_mesh(body)
     return mesh
