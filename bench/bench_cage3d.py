@@ -16,6 +16,7 @@ Run::
 
     python -m bench.bench_cage3d            # everything (several minutes on 2 cores)
     python -m bench.bench_cage3d --quick    # data meshes up to 1,600 faces and two spools
+    python -m bench.bench_cage3d --spools   # the spool comparison: 2D vs 3D escape openings
 """
 
 from __future__ import annotations
@@ -130,6 +131,32 @@ def _row(name, mesh, grasp, baseline: bool, count: bool):
     return row
 
 
+def spool_table() -> None:
+    """The spool comparison: 2D escape openings of the test polygons against their spools' 3D ones."""
+    from solver.planar import cage2d
+    from solver.planar import immobilizing_grasps as grasps2d
+    from solver.polygon import normalize_polygon
+    from tests.solver.spatial.shapes import SPOOL_POLYGONS
+
+    print("| polygon | vertices | spool faces | grasp opening | 2D σ_esc | 3D σ_esc | abs. difference "
+          "| 3D nodes | 3D s |")
+    print("|" + "---|" * 9)
+    for name, ring in SPOOL_POLYGONS.items():
+        poly, _ = normalize_polygon(ring)
+        mesh, _ = load_mesh(spool(np.asarray(ring, dtype=float)))
+        space = ContactSpace3D(mesh)
+        for g in grasps2d(poly):
+            p1, p2 = g["finger1"]["point"], g["finger2"]["point"]
+            r2 = cage2d(poly, {"finger1": {"point": p1}, "finger2": {"point": p2}})
+            t0 = time.perf_counter()
+            r3 = cage3d(mesh, {"finger1": {"point": (*p1, 0.5)}, "finger2": {"point": (*p2, 0.5)}},
+                        space=ContactSpace3D(mesh, space.feat), trace=False)
+            dt = time.perf_counter() - t0
+            diff = abs(r3.escape_opening - r2.escape_opening)
+            print(f"| {name} | {len(ring)} | {len(mesh.faces)} | {g['opening']:.6g} | {r2.escape_opening:.15g} "
+                  f"| {r3.escape_opening:.15g} | {diff:.1e} | {r3.stats['nodes_explored']} | {dt:.3f} |", flush=True)
+
+
 def _fmt(v, spec):
     return "—" if v is None else format(v, spec)
 
@@ -137,7 +164,11 @@ def _fmt(v, spec):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--spools", action="store_true", help="print the spool comparison table only")
     args = ap.parse_args()
+    if args.spools:
+        spool_table()
+        return
     cases = []
     for path in sorted(DATA.iterdir()):
         mesh, _ = load_mesh(path)
