@@ -35,8 +35,12 @@ def is_loopback(host: str | None) -> bool:
 
 
 def check_bind(settings: Settings) -> None:
-    """Refuse an anonymous service on a non-loopback bind."""
-    if not settings.key_map() and not is_loopback(settings.host):
+    """Refuse an anonymous service on a non-loopback bind (and malformed keys)."""
+    try:
+        keys = settings.key_map()
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
+    if not keys and not is_loopback(settings.host):
         raise SystemExit(
             f"refusing to serve without API keys on {settings.host}: set CAGING_API_KEYS=key:tenant,... "
             "or bind to 127.0.0.1"

@@ -4,7 +4,9 @@ A job's id is ``"jb_"`` plus the first 40 hex digits of
 ``sha256(tenant | canonical request | solver version)``; the canonical
 request is the request model dumped to JSON with sorted keys, defaults filled
 in and inline geometry replaced by its object id. Submitting the same request
-again therefore returns the same job (a cancelled one is queued again).
+again therefore returns the same job. A job that was cancelled, or failed
+because its worker died (``worker_lost``, ``job_crashed``), is queued again by
+the resubmission; any other failure is an answer and is returned as it is.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ def job_id_for(tenant: str, canonical: dict[str, Any]) -> str:
     digest = hashlib.sha256(f"{tenant}\n{text}\n{SOLVER_VERSION}".encode()).hexdigest()
     return "jb_" + digest[:40]
 
+
+_REQUEUE_CODES = {"cancelled", "worker_lost", "job_crashed"}
 
 _JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "worker_lost": 500, "object_missing": 500}
 
@@ -100,9 +104,11 @@ class JobService:
         job, created = await to_thread.run_sync(self.store.create_job, row)
         if created:
             await self.engine.submit(job)
-        elif job["status"] == "cancelled":
+        elif job["status"] in ("cancelled", "failed") and (job["problem"] or {}).get("code") in _REQUEUE_CODES:
             requeued = await to_thread.run_sync(
-                lambda: self.store.update_job(job["id"], only_if=("cancelled",), status="queued", progress=0.0, problem=None, result=None)
+                lambda: self.store.update_job(
+                    job["id"], only_if=(job["status"],), status="queued", progress=0.0, problem=None, result=None, crashes=0
+                )
             )
             if requeued:
                 job = await to_thread.run_sync(self.store.get_job, job["id"])

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Callable, TypeVar
 
 import sqlalchemy as sa
-from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError
+from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError, ProgrammingError
 
 from .errors import ServiceUnavailable
 
@@ -119,8 +119,8 @@ class Store:
         if not self._schema_ready:
             try:
                 _meta.create_all(self.engine)
-            except IntegrityError:
-                pass  # a concurrent replica created them first
+            except (IntegrityError, ProgrammingError):
+                _meta.create_all(self.engine)  # a concurrent replica was creating them; check again
             self._schema_ready = True
 
     @_guarded

@@ -146,29 +146,24 @@ def test_worker_killed_on_every_attempt_fails_after_bounded_attempts(server: Api
         time.sleep(0.05)
     assert job["status"] == "failed" and job["problem"]["code"] == "worker_lost" and job["attempts"] == 2, job
     assert "died 2 times" in job["problem"]["detail"]
+    # Resubmitting a job lost to worker deaths queues it again (other failures are answers and stay).
+    r = http.post("/v1/jobs", json=job["request"], headers=A)
+    assert r.status_code == 202 and r.json()["status"] == "queued" and r.json()["id"] == job["id"]
+    assert wait_job(http, loc, A, timeout=120)["status"] == "succeeded"
     # The cluster recovered: a new job runs.
     r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(30, seed=2.0)}, headers=A)
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
     assert wait_job(http, r.headers["location"], A)["status"] == "succeeded"
 
 
-def test_api_killed_with_jobs_queued_and_running_loses_none(tmp_path: Path) -> None:
-    env = embedded_env(tmp_path)
-    api = Api(dict(env), tmp_path / "api1.log").start()
-    try:
-        with httpx.Client(base_url=api.url, timeout=60) as http:
-            locs = [_long_job(http, seed=1.0 + i, n=900) for i in range(3)]
-            wait_status(http, locs[0], A, "running")
-            states = [http.get(loc, headers=A).json()["status"] for loc in locs]
-            assert "queued" in states and "running" in states, states
-    finally:
-        api.kill()
-    env["CAGING_PORT"] = str(api.port)
-    api2 = Api(env, tmp_path / "api2.log").start()
-    try:
-        with httpx.Client(base_url=api2.url, timeout=60) as http:
-            jobs = [wait_job(http, loc, A, timeout=180) for loc in locs]
-            assert [j["status"] for j in jobs] == ["succeeded"] * 3, jobs
-            assert all(j["attempts"] >= 2 for j in jobs)
-    finally:
-        api2.stop()
+def test_api_killed_with_jobs_queued_and_running_loses_none(server: Api, http: httpx.Client) -> None:
+    """Last in the module: it kills the shared server and leaves a restarted one for teardown."""
+    locs = [_long_job(http, seed=1.0 + i, n=900) for i in range(3)]
+    wait_status(http, locs[0], A, "running")
+    states = [http.get(loc, headers=A).json()["status"] for loc in locs]
+    assert "queued" in states and "running" in states, states
+    server.kill()
+    server.start()
+    jobs = [wait_job(http, loc, A, timeout=180) for loc in locs]
+    assert [j["status"] for j in jobs] == ["succeeded"] * 3, jobs
+    assert all(j["attempts"] >= 2 for j in jobs)
