@@ -17,7 +17,8 @@ from collections import OrderedDict
 from typing import Any
 
 from .cache import loads_arrays
-from .kinds_planar import grasp_spec, grasps_result, merge_tree_key
+from .kinds import grasp_spec
+from .kinds_planar import grasps_result, merge_tree_key
 from .metrics import Metrics
 
 __all__ = ["TreeAnswers"]

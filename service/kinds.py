@@ -31,7 +31,8 @@ How to add a kind (the 3D and robust3 families do exactly this)
    every worker import these modules, so the kind is known everywhere.
 
 Optional: ``render(geometry, request, result) -> str`` returns an SVG for
-``GET /v1/jobs/{id}/render.svg``.
+``GET /v1/jobs/{id}/render.svg``. Helper for runners: :func:`grasp_spec` turns
+a dumped two-finger grasp request into the solvers' grasp dict.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ from pydantic import BaseModel, Field
 if TYPE_CHECKING:
     from .cache import Cache
 
-__all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds"]
+__all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds", "grasp_spec"]
 
 KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
 """Modules that register job kinds when imported. Add yours here."""
@@ -155,3 +156,20 @@ def request_union() -> Any:
     if len(models) == 1:
         return models[0]
     return Annotated[Union[models], Field(discriminator="kind")]
+
+
+def grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
+    """The solvers' grasp dict from a dumped two-finger grasp request (unset fields dropped).
+
+    Parameters
+    ----------
+    grasp : dict
+        ``{"finger1": {...}, "finger2": {...}, "snap_tolerance": float | None}`` with
+        ``None`` for the fields a finger does not use.
+    """
+    out: dict[str, Any] = {}
+    for finger in ("finger1", "finger2"):
+        out[finger] = {k: v for k, v in grasp[finger].items() if v is not None}
+    if grasp.get("snap_tolerance") is not None:
+        out["snap_tolerance"] = grasp["snap_tolerance"]
+    return out

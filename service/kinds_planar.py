@@ -19,9 +19,9 @@ from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
 from .errors import ServiceUnavailable
-from .kinds import JobKind, RunContext, register
+from .kinds import JobKind, RunContext, grasp_spec, register
 
-__all__ = ["merge_tree_key", "load_tree", "tree_for", "grasp_spec", "run_cage2d", "run_grasps2d"]
+__all__ = ["merge_tree_key", "load_tree", "tree_for", "run_cage2d", "run_grasps2d", "grasps_result"]
 
 
 def merge_tree_key(object_id: str) -> str:
@@ -66,16 +66,6 @@ def tree_for(ctx: RunContext, poly: Any) -> Any:
         ctx.events.setdefault("cache_error", []).append("merge_tree")
     ctx.progress(0.9)
     return tree
-
-
-def grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
-    """The solver's grasp dict from a :class:`GraspSpec2D` dump (unset fields dropped)."""
-    out: dict[str, Any] = {}
-    for finger in ("finger1", "finger2"):
-        out[finger] = {k: v for k, v in grasp[finger].items() if v is not None}
-    if grasp.get("snap_tolerance") is not None:
-        out["snap_tolerance"] = grasp["snap_tolerance"]
-    return out
 
 
 def run_cage2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
