@@ -57,7 +57,7 @@ def hand_offsets(sigma, finger):
     return pts - pts[finger]
 
 
-def escape_reference(vertices, triad, finger, line, sigmas, n_phi=1024):
+def escape_reference(vertices, triad, finger, line, sigmas, n_phi=1024, pin=False):
     """Best slack of placements with ``finger`` on bounding ray ``line``, for many shapes.
 
     For every rotation ``phi`` of the hand about the finger (``n_phi`` of
@@ -68,6 +68,8 @@ def escape_reference(vertices, triad, finger, line, sigmas, n_phi=1024):
     Parameters
     ----------
     sigmas : (m, 3) float
+    pin : bool
+        Keep the finger at the vertex (``t = 0``), as a pinned test would.
 
     Returns
     -------
@@ -98,7 +100,7 @@ def escape_reference(vertices, triad, finger, line, sigmas, n_phi=1024):
         B = np.array(const).T  # (P, K)
         cands = [np.zeros(n_phi)]
         for i, j in itertools.combinations(range(A.size), 2):
-            if A[i] != A[j]:
+            if A[i] != A[j] and not pin:
                 t = (B[:, j] - B[:, i]) / (A[i] - A[j])
                 cands.append(np.where(t > 0, t, 0.0))
         T = np.stack(cands, axis=1)  # (P, C)

@@ -136,3 +136,22 @@ def test_feasibility_matches_reference(name, count, seed):
     assert stats["disagree"] == 0, stats
     assert stats["uncertain"] <= 0.03 * stats["shapes"], stats
     assert 0 < stats["feasible"] < stats["shapes"], stats
+
+
+def test_pinning_the_finger_at_the_vertex_misses_escapes():
+    """Section 4.5 tests the finger at the vertex; large hands also escape beyond it."""
+    missed = 0
+    for name in sorted(CASES):
+        poly, geom, union, systems = _setup(name)
+        shapes = _shapes(np.random.default_rng(6), poly.scale, 300)
+        for k, (t, ts) in enumerate(systems):
+            sub = shapes[k :: len(systems)]
+            if sub.size == 0:
+                continue
+            full, unc = escape_reference(poly.vertices, t.source, t.finger, t.line, sub, n_phi=512)
+            pinned, _ = escape_reference(poly.vertices, t.source, t.finger, t.line, sub, n_phi=512, pin=True)
+            beyond = (full >= 0) & (pinned < -unc)
+            assert escapes(ts, sub[beyond], geom.eps)[0].all()
+            missed += int(beyond.sum())
+    print("escapes only beyond the vertex:", missed)
+    assert missed > 0
