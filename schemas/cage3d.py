@@ -174,6 +174,11 @@ class Cage3DOptions(_Model):
     tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
     trace: bool = Field(default=True, description="Include the closed list.")
     max_nodes: int | None = Field(default=None, gt=0, description="Stop the search after this many nodes.")
+    complete_tunnels: bool = Field(
+        default=False,
+        description="Build the mesh's tunnel table (all tunnel edges, cached per object) so the search can also "
+        "cross tunnels from their low end; costs a pair scan of the whole mesh.",
+    )
 
 
 class Cage3DJobRequest(JobRequestBase):

@@ -31,6 +31,7 @@ from .contact import ContactSpace3D
 from .graph import CagingGraph3D
 from .grasp import place_grasp, squeeze
 from .report import node_grasp, placement_grasp
+from .tunnels import TunnelTable
 
 __all__ = ["Cage3DResult", "cage3d"]
 
@@ -102,6 +103,7 @@ def cage3d(
     space: ContactSpace3D | None = None,
     max_nodes: int | None = None,
     mesh_report: dict[str, Any] | None = None,
+    tunnel_table: TunnelTable | None = None,
 ) -> Cage3DResult:
     """Caging sets of a mesh around a target grasp, by lazy best-first search.
 
@@ -124,6 +126,10 @@ def cage3d(
         and a note says so).
     mesh_report : dict, optional
         Echoed as the result's ``mesh``.
+    tunnel_table : TunnelTable, optional
+        All tunnel edges of the mesh (:func:`~solver.spatial.tunnels.build_tunnel_table`),
+        so that the search may also cross them from their low end. Without
+        it tunnels are generated from the nodes the search expands.
 
     Returns
     -------
@@ -131,7 +137,8 @@ def cage3d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace3D(mesh)
-    graph = CagingGraph3D(space, tunnels=tunnels)
+    graph = CagingGraph3D(space, tunnels=tunnels,
+                          reverse_tunnels=tunnel_table.reverse() if tunnel_table is not None else None)
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)

@@ -10,8 +10,9 @@ surface (a trimesh ray cast that ignores the hit at its own origin); the
 edge ends at the minimum node of the polychoron holding the hit
 configuration, or at an escape node when the finger reaches the other one.
 The opening only decreases along a retraction, so every such edge is a real
-path in free space. Tunnel edges are found from the node the search expands
-(forward); a tunnel that could only be used backward is not generated.
+path in free space. Tunnel edges are found from the node the search expands;
+to cross one from its low end, give the graph the reverse edges of a
+:class:`~solver.spatial.tunnels.TunnelTable` (all tunnels of the mesh).
 """
 
 from __future__ import annotations
@@ -78,11 +79,16 @@ class CagingGraph3D:
     space : ContactSpace3D
     tunnels : bool, optional
         Add tunnel edges (default); off only to show they are needed.
+    reverse_tunnels : dict, optional
+        ``{target: [sources]}`` from a :class:`~solver.spatial.tunnels.TunnelTable`:
+        lets the search cross tunnel edges from their low end too.
     """
 
-    def __init__(self, space: ContactSpace3D, tunnels: bool = True):
+    def __init__(self, space: ContactSpace3D, tunnels: bool = True,
+                 reverse_tunnels: dict[int, list[int]] | None = None):
         self.space = space
         self.tunnels = tunnels
+        self.reverse_tunnels = reverse_tunnels if tunnels else None
         self.tunnel_edges = 0
         self._rays: RayCaster | None = None
         self._tunnels: dict[int, list[int]] = {}
@@ -116,6 +122,8 @@ class CagingGraph3D:
             out.extend(sub_k[np.isfinite(sub_v)].tolist())
         if self.tunnels and at_min.all() and d > sp.eps:
             out.extend(self.tunnel_targets(node))
+        if self.reverse_tunnels:
+            out.extend(self.reverse_tunnels.get(node, ()))
         return out
 
     def is_local_min(self, node: int) -> bool:

@@ -32,6 +32,7 @@ __all__ = [
     "surface_directions",
     "scan_pairs",
     "count_nodes",
+    "surface_minima",
     "immobilizing_nodes",
     "immobilizing_grasps",
     "MAX_FACES_ALL",
@@ -218,8 +219,11 @@ def count_nodes(space: ContactSpace3D) -> int:
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}
 
 
-def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
-    """Keys of immobilizing nodes.
+def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+    """Keys of nodes where neither finger's surface approaches the other (both ``M'`` empty).
+
+    These are the nodes that can be local minima of the opening in contact
+    space: immobilizing grasps and false immobilizing grasps.
 
     Parameters
     ----------
@@ -232,7 +236,6 @@ def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None
     feat = space.feat
     V, E = feat.n_vertices, feat.n_edges
     S = surface_directions(feat)
-    graph = CagingGraph3D(space)
     cands: list[int] = []
     if first is None:
         verts = np.arange(V)
@@ -246,7 +249,13 @@ def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None
             group = first[(first >= bounds[k]) & (first < bounds[k + 1])]
             for kind in _PARTNERS[k]:
                 cands += _passing(space, S, group, kind, after=False)
-    return [k for k in cands if graph.is_immobilizing(k)]
+    return cands
+
+
+def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+    """Keys of immobilizing nodes (see :func:`surface_minima` for ``first``)."""
+    graph = CagingGraph3D(space)
+    return [k for k in surface_minima(space, first) if graph.is_immobilizing(k)]
 
 
 def group_plateaus(space: ContactSpace3D, keys: list[int]) -> list[list[int]]:

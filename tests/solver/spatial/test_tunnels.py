@@ -85,3 +85,33 @@ def test_retraction_edges_never_raise_the_opening(clamp):
             assert sp.value(target) <= sp.value(node) + sp.eps
             built += 1
     assert built > 20
+
+
+def test_tunnel_table_holds_every_false_minimum_and_its_reverse_edges(clamp):
+    from solver.spatial.tunnels import TunnelTable, build_tunnel_table
+
+    sp = ContactSpace3D(clamp)
+    table = build_tunnel_table(sp)
+    tip = _tip_node(sp)
+    swapped = (tip % sp.nf) * sp.nf + tip // sp.nf
+    assert {tip, swapped} <= set(table.sources.tolist())
+    for s, t in zip(table.sources.tolist(), table.targets.tolist()):
+        assert sp.value(t) <= sp.value(s) + sp.eps
+    graph = CagingGraph3D(sp, reverse_tunnels=table.reverse())
+    for s, t in list(zip(table.sources.tolist(), table.targets.tolist()))[:50]:
+        assert s in graph.neighbours(t)
+    again = TunnelTable.from_arrays(table.to_arrays())
+    assert np.array_equal(again.sources, table.sources) and np.array_equal(again.targets, table.targets)
+
+
+def test_tunnel_table_changes_no_answer_where_forward_tunnels_suffice():
+    from solver.spatial.synthetic import dimpled_slab
+    from solver.spatial.tunnels import build_tunnel_table
+
+    mesh, _ = load_mesh(dimpled_slab(6.0, 1.0, 0.3, 1.0))
+    sp = ContactSpace3D(mesh)
+    table = build_tunnel_table(sp)
+    grasp = {"finger1": {"point": (0, 0, 0.2)}, "finger2": {"point": (0, 0, -0.2)}}
+    a = cage3d(mesh, grasp)
+    b = cage3d(mesh, grasp, tunnel_table=table)
+    assert a.escape_opening == pytest.approx(b.escape_opening, rel=1e-12)
