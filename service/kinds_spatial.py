@@ -2,9 +2,10 @@
 
 The object is the canonical mesh of :func:`service.hashing.canonical_mesh`.
 What the solver derives from the object alone — the validated, merged mesh
-it works on — is cached under the object's hash (``.npz`` arrays, no
-pickle), so the second question about the same mesh skips validation. The
-lazy search itself is per grasp and is not cached.
+it works on, and (with ``options.complete_tunnels``) its tunnel table — is
+cached under the object's hash (``.npz`` arrays, no pickle), so the second
+question about the same mesh rebuilds neither. The lazy search itself is
+per grasp and is not cached.
 """
 
 from __future__ import annotations
@@ -19,12 +20,31 @@ from solver import SOLVER_VERSION
 from .cache import dumps_arrays, key, loads_arrays
 from .kinds import JobKind, RunContext, register
 
-__all__ = ["mesh_key", "mesh_for", "run_cage3d"]
+__all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d"]
 
 
 def mesh_key(object_id: str) -> str:
     """Cache key of an object's validated mesh."""
     return key("mesh3d", SOLVER_VERSION, object_id)
+
+
+def tunnels_key(object_id: str) -> str:
+    """Cache key of an object's tunnel table."""
+    return key("tunnels3d", SOLVER_VERSION, object_id)
+
+
+def tunnels_for(ctx: RunContext, space: Any) -> Any:
+    """The mesh's tunnel table: from the cache, or built and cached."""
+    from solver.spatial.tunnels import TunnelTable, build_tunnel_table
+
+    data = ctx.cache.get(tunnels_key(ctx.object_id))
+    if data is not None:
+        ctx.hit("tunnels3d")
+        return TunnelTable.from_arrays(loads_arrays(data))
+    ctx.miss("tunnels3d")
+    table = build_tunnel_table(space)
+    ctx.cache.put(tunnels_key(ctx.object_id), dumps_arrays(table.to_arrays()))
+    return table
 
 
 def mesh_for(ctx: RunContext, geometry: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
@@ -62,12 +82,17 @@ def _grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
 def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """Caging sets around one grasp (see :class:`schemas.cage3d.Cage3DJobRequest`)."""
     from solver.spatial.cage import cage3d
+    from solver.spatial.contact import ContactSpace3D
 
     mesh, report = mesh_for(ctx, geometry)
+    space = ContactSpace3D(mesh)
     ctx.progress(0.1)
     options = request.get("options") or {}
+    table = tunnels_for(ctx, space) if options.get("complete_tunnels") else None
+    ctx.progress(0.5)
     res = cage3d(mesh, _grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
-                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report)
+                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report,
+                 space=space, tunnel_table=table)
     ctx.progress(1.0)
     return res.to_dict()
 

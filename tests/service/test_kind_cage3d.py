@@ -49,3 +49,20 @@ def test_cage3d_runner_answers_and_caches_the_mesh(tmp_path: Path) -> None:
     again = get_kind("cage3d").run(second, geometry, req)
     assert second.events == {"cache_hit": ["mesh3d"]}
     assert again["escape_opening"] == res["escape_opening"]
+
+
+def test_cage3d_tunnel_table_is_cached(tmp_path: Path) -> None:
+    slab = dimpled_slab(6.0, 1.0, 0.3, 1.0)
+    canon = canonical_mesh(slab.vertices, slab.faces)
+    geometry = {"vertices": canon.vertices.tolist(), "faces": canon.faces.tolist()}
+    cache = LocalCache(tmp_path)
+    req = Cage3DJobRequest(object_id=canon.id, grasp={"finger1": {"point": (0, 0, 0.2)},
+                                                      "finger2": {"point": (0, 0, -0.2)}},
+                           options={"complete_tunnels": True}).model_dump(mode="json")
+    first = RunContext(canon.id, cache, lambda f: None, {})
+    res = get_kind("cage3d").run(first, geometry, req)
+    assert first.events["cache_miss"] == ["mesh3d", "tunnels3d"]
+    second = RunContext(canon.id, cache, lambda f: None, {})
+    again = get_kind("cage3d").run(second, geometry, req)
+    assert second.events["cache_hit"] == ["mesh3d", "tunnels3d"]
+    assert again["escape_opening"] == res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
