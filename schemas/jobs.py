@@ -85,6 +85,11 @@ class Grasps2DJobRequest(JobRequestBase):
 
     kind: Literal["grasps2d"] = "grasps2d"
 
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"kind": "grasps2d", "object_id": "ob_c5066b760e9b66eb181516ae483357e33b6c8055"}]},
+    )
+
 
 class Job(BaseModel):
     """A job and, once finished, its result or problem."""
