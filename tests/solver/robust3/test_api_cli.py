@@ -87,3 +87,43 @@ def test_cli_refuses_non_convex_and_bad_arguments(capsys, tmp_path):
     assert "not_convex" in capsys.readouterr().err
     assert main(["robust3", str(src), "--triad", "0,1"]) == 2
     assert "bad_triad" in capsys.readouterr().err
+
+
+def test_cli_on_real_data_refuses_the_non_convex_wrench(capsys):
+    from pathlib import Path
+
+    wrench = Path(__file__).resolve().parents[4] / "shared" / "data" / "2d" / "wrench.dxf"
+    if not wrench.exists():
+        pytest.skip("shared data not present")
+    assert main(["robust3", str(wrench), "--triad", "0,1,2", "--json"]) == 2
+    err = json.loads(capsys.readouterr().out)["error"]
+    assert err["code"] == "not_convex" and "vertex" in err["location"]
+
+
+def test_convex_hull_of_real_data_needs_a_union():
+    """The wrench's hull: 37 tiny arc edges and five long ones (real data, ../shared/data)."""
+    from pathlib import Path
+
+    import numpy as np
+    import shapely
+    import trimesh
+
+    from solver.polygon import normalize_polygon
+    from solver.robust3.geometry import convex_geometry
+
+    wrench = Path(__file__).resolve().parents[4] / "shared" / "data" / "2d" / "wrench.dxf"
+    if not wrench.exists():
+        pytest.skip("shared data not present")
+    outline = trimesh.load(str(wrench)).polygons_full[0]
+    hull = np.asarray(shapely.convex_hull(outline).exterior.coords)[:-1]
+    geom = convex_geometry(normalize_polygon(hull)[0])
+    assert geom.n == 42
+    vertices = geom.vertices.tolist()
+    # One triad: f1 on the long bottom edge, f2 on one arc edge, f3 on the long top edge.
+    single = solve({"polygon": vertices, "triads": [[41, 18, 37]], "grid": {"resolution": 24}})
+    assert single["h"]["samples_inside"] == 0
+    # f2 anywhere along the arc: the union cages a range of hands.
+    union = solve({"polygon": vertices, "triads": [[41, k, 37] for k in range(37)], "grid": {"resolution": 24}})
+    h = union["h"]
+    assert h["samples_inside"] > 0 and not h["touches_bounds"]
+    assert union["union"]["pruned"] == []
