@@ -21,7 +21,7 @@ caged until the opening reaches the slab's thickness.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, Mapping
 
 import trimesh
@@ -53,20 +53,8 @@ class Cage3DResult:
     notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready result."""
-        return {
-            "caged": self.caged,
-            "start": self.start,
-            "squeezed": self.squeezed,
-            "immobilizing_grasp": self.immobilizing_grasp,
-            "escape_opening": self.escape_opening,
-            "escape_point": self.escape_point,
-            "caging_sets": self.caging_sets,
-            "trace": self.trace,
-            "stats": self.stats,
-            "mesh": self.mesh,
-            "notes": self.notes,
-        }
+        """JSON-ready result (a deep copy)."""
+        return asdict(self)
 
 
 def _classified(graph: CagingGraph3D, node: int) -> dict[str, Any]:

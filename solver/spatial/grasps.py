@@ -26,6 +26,7 @@ from ..tolerance import TOL
 from .contact import ContactSpace3D
 from .features import Features
 from .graph import CagingGraph3D
+from .nodes import edge_edge_params
 from .report import node_grasp
 
 __all__ = [
@@ -143,19 +144,7 @@ def scan_pairs(space: ContactSpace3D, A: np.ndarray, kind: str, after: bool) -> 
             p2 = b0 + t[:, :, None] * v
         else:
             a0, u = ea[ia][:, None, :], (eb - ea)[ia][:, None, :]
-            w0 = a0 - b0
-            Aa = np.einsum("kmj,kmj->km", u, u)
-            B = np.einsum("kmj,kmj->km", np.broadcast_to(u, w0.shape), np.broadcast_to(v, w0.shape))
-            C = np.einsum("kmj,kmj->km", v, v)
-            D = np.einsum("kmj,kmj->km", w0, np.broadcast_to(u, w0.shape))
-            Ee = np.einsum("kmj,kmj->km", w0, np.broadcast_to(v, w0.shape))
-            den = Aa * C - B * B
-            par = den <= TOL.mesh_angle**2 * Aa * C
-            den = np.where(par, 1.0, den)
-            s = (B * Ee - C * D) / den
-            t = (Aa * Ee - B * D) / den
-            la, lb = np.sqrt(Aa), np.sqrt(C)
-            ok = ~par & (s * la > eps) & ((1 - s) * la > eps) & (t * lb > eps) & ((1 - t) * lb > eps)
+            s, t, ok = edge_edge_params(a0, a0 + u, b0, b0 + v, eps)
             p1 = a0 + s[:, :, None] * u
             p2 = b0 + t[:, :, None] * v
     else:  # faces, finger 1 at vertices

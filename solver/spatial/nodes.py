@@ -22,7 +22,7 @@ import numpy as np
 from ..tolerance import TOL
 from .features import EDGE, FACE, VERTEX, Features
 
-__all__ = ["PAIR_KINDS", "polychoron_nodes", "node_points", "pair_values", "cross"]
+__all__ = ["PAIR_KINDS", "polychoron_nodes", "node_points", "pair_values", "cross", "edge_edge_params"]
 
 PAIR_KINDS = ("VV", "VE", "EV", "VF", "FV", "EE")
 
@@ -80,9 +80,25 @@ def _vertex_face(p: np.ndarray, tri: np.ndarray, n: np.ndarray, inward: np.ndarr
     return np.abs(h), np.all(dist > eps, axis=-1)
 
 
-def _edge_edge(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """Distance between edge lines and whether the closest pair is interior to both."""
+def edge_edge_params(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest-pair parameters of edge lines, and whether the pair is interior to both edges.
+
+    Parameters
+    ----------
+    a0, a1, b0, b1 : (..., 3) float
+        End points of the edges (broadcast together).
+    eps : float
+        Length tolerance: parameters within ``eps`` of an end are not interior.
+
+    Returns
+    -------
+    s, t : (...,) float
+        Closest points ``a0 + s (a1 - a0)`` and ``b0 + t (b1 - b0)``.
+    ok : (...,) bool
+        Non-parallel lines (beyond ``TOL.mesh_angle``) and both parameters strictly inside.
+    """
     u, v, w0 = a1 - a0, b1 - b0, a0 - b0
+    u, v, w0 = np.broadcast_arrays(u, v, w0)
     A = np.einsum("...k,...k->...", u, u)
     B = np.einsum("...k,...k->...", u, v)
     C = np.einsum("...k,...k->...", v, v)
@@ -95,7 +111,13 @@ def _edge_edge(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray]:
     t = (A * E - B * D) / den
     la, lb = np.sqrt(A), np.sqrt(C)
     ok = ~parallel & (s * la > eps) & ((1 - s) * la > eps) & (t * lb > eps) & ((1 - t) * lb > eps)
-    d = np.linalg.norm(w0 + s[..., None] * u - t[..., None] * v, axis=-1)
+    return s, t, ok
+
+
+def _edge_edge(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Distance between edge lines and whether the closest pair is interior to both."""
+    s, t, ok = edge_edge_params(a0, a1, b0, b1, eps)
+    d = np.linalg.norm(a0 + s[..., None] * (a1 - a0) - b0 - t[..., None] * (b1 - b0), axis=-1)
     return d, ok
 
 
