@@ -54,7 +54,8 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
     if args.snap is not None:
         grasp["snap_tolerance"] = args.snap
     res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
-                 "options": {"tunnels": not args.no_tunnels, "trace": args.json}})
+                 "options": {"tunnels": not args.no_tunnels, "trace": args.json,
+                             "complete_tunnels": args.complete_tunnels}})
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -88,6 +89,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--snap", type=float, default=None, help="largest snapping distance (default 0.1%% of the size)")
     p.add_argument("--repair", action="store_true", help="merge vertices, fix winding and inversion, and report it")
     p.add_argument("--no-tunnels", action="store_true", help="ignore tunnel edges (to show they matter)")
+    p.add_argument("--complete-tunnels", action="store_true",
+                   help="build the mesh's tunnel table first (all tunnel edges, crossable both ways)")
     p.add_argument("--json", action="store_true", help="print the Cage3DResult JSON (with the closed-list trace)")
     p.set_defaults(handler=_cmd_cage3d)
     q = sub.add_parser("grasps3d", help="immobilizing two-finger grasps of a mesh (all, or near a point)")
