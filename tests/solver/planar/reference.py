@@ -64,6 +64,7 @@ __all__ = [
     "FreeSpaceResult",
     "free_space_escape",
     "contact_space_escape",
+    "immobilizing_by_definition",
     "is_grid_aligned",
     "memoised",
     "ALIGNED_BOUND",
@@ -375,3 +376,82 @@ def contact_space_escape(
         return bool(start) and bool(np.any(comp[diag_labels] == comp[start]))
 
     return float(_lowest_escaping(np.unique(d[d >= d[i0, j0]]), lambda c: escapes(float(c))))
+
+
+def immobilizing_by_definition(vertices: Sequence[Sequence[float]], rel: float = 1e-9) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Squeezing immobilizing grasps of a polygon without parallel edges, by brute force.
+
+    Candidates are all pairs of vertices and all vertex / perpendicular-foot
+    pairs (the only isolated critical points of d, thesis Lemma 2.4.1). A
+    candidate is kept when sampled nearby placements of both fingers (the 8
+    directions of contact space, at several distances that stay on the edges
+    touching each finger, so inside the contact-space rectangles around the
+    candidate, where d is convex) are never closer, and when each finger's
+    straight move toward the other enters the polygon. Without parallel edges
+    such a minimum is strict (d is strictly convex along an edge at a foot).
+    Degenerate (parallel-edge) minima are not handled: do not use this on
+    polygons with parallel edges.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+    rel : float
+        Tolerance relative to the polygon's size.
+
+    Returns
+    -------
+    list of ((2,) float, (2,) float)
+        Each grasp once, as an unordered pair of finger points.
+    """
+    v = _ring(vertices)
+    if shapely.Polygon(v).exterior.is_ccw is False:
+        v = v[::-1]
+    n = len(v)
+    shape = shapely.Polygon(v)
+    scale = float(np.ptp(v, axis=0).max())
+    tol = rel * scale
+    starts, lengths, perimeter = _arc(v)
+
+    def at(s: float) -> np.ndarray:
+        s = float(np.mod(s, perimeter))
+        i = min(int(np.searchsorted(starts, s, side="right")) - 1, n - 1)
+        return v[i] + (s - starts[i]) / lengths[i] * (v[(i + 1) % n] - v[i])
+
+    def room(s: float, vertex: int | None) -> float:
+        if vertex is not None:
+            return float(min(lengths[vertex], lengths[vertex - 1]))
+        i = min(int(np.searchsorted(starts, s, side="right")) - 1, n - 1)
+        return float(min(s - starts[i], starts[i] + lengths[i] - s))
+
+    cands: list[tuple[float, int | None, float, int | None]] = []
+    for i in range(n):
+        for j in range(i + 1, n):
+            cands.append((starts[i], i, starts[j], j))
+        for e in range(n):
+            a, b = v[e], v[(e + 1) % n]
+            t = float(np.dot(v[i] - a, b - a) / lengths[e] ** 2)
+            if 0.0 < t < 1.0 and min(t, 1 - t) * lengths[e] > tol:
+                cands.append((starts[i], i, starts[e] + t * lengths[e], None))
+    found = []
+    for s1, vi, s2, vj in cands:
+        p1, p2 = at(s1), at(s2)
+        d0 = float(np.hypot(*(p1 - p2)))
+        if d0 <= tol:
+            continue
+        r1, r2 = room(s1, vi), room(s2, vj)
+        ok = True
+        for frac in (1e-6, 1e-3, 0.3):
+            for a in (-1, 0, 1):
+                for b in (-1, 0, 1):
+                    if a == b == 0:
+                        continue
+                    d = float(np.hypot(*(at(s1 + a * frac * r1) - at(s2 + b * frac * r2))))
+                    if d < d0 - tol:
+                        ok = False
+        if not ok:
+            continue
+        u = (p2 - p1) / d0
+        step = min(1e-4 * scale, 1e-3 * d0)
+        if shapely.contains_xy(shape, *(p1 + step * u)) and shapely.contains_xy(shape, *(p2 - step * u)):
+            found.append((p1, p2))
+    return found

@@ -26,6 +26,8 @@ from solver.errors import CagingError
 from solver.planar import MergeTree, build_merge_tree, cage2d, immobilizing_grasps
 from solver.polygon import normalize_polygon
 
+from .reference import immobilizing_by_definition
+
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 REL = 1e-9
 """Relative slack (of the object's size) for comparisons of computed distances."""
@@ -173,6 +175,15 @@ def _assert_ordered(res: dict, slack: float) -> None:
     assert res["escape_opening"] > sigma0 - slack
     for c in res["caging_sets"]:
         assert c["puncture"]["opening"] == pytest.approx(c["max_opening"], abs=slack)
+    trace = res["trace"]
+    if trace:
+        # Algorithm 2.1: the largest value closed before the escape node is sigma_esc,
+        # and the puncture records of the closed list are the caging sets' limits.
+        assert trace[0]["role"] == "start" and trace[-1]["role"] == "escape"
+        assert trace[-1]["opening"] <= slack
+        assert max(t["opening"] for t in trace) == pytest.approx(res["escape_opening"], abs=slack)
+        punctures = [t["opening"] for t in trace if t["role"] == "puncture"]
+        assert punctures == pytest.approx(limits, abs=slack)
 
 
 @SETTINGS
@@ -222,6 +233,33 @@ def test_every_immobilizing_grasp_is_a_squeezing_local_minimum(v):
         _assert_local_minimum(poly.vertices, shape, g, poly.scale)
         for other in g.get("plateau", []):
             _assert_local_minimum(poly.vertices, shape, {**g, **other}, poly.scale)
+
+
+def _matched(pairs_a, pairs_b, tol: float) -> bool:
+    """Every unordered finger pair of a has one of b within tol."""
+    for p1, p2 in pairs_a:
+        if not any(
+            (np.allclose(p1, q1, atol=tol) and np.allclose(p2, q2, atol=tol))
+            or (np.allclose(p1, q2, atol=tol) and np.allclose(p2, q1, atol=tol))
+            for q1, q2 in pairs_b
+        ):
+            return False
+    return True
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons())
+def test_listing_equals_brute_force_on_generic_polygons(v):
+    """Soundness and completeness: without parallel edges every minimum is isolated, and the
+    listing must be exactly the squeezing local minima found by brute force."""
+    poly, _ = normalize_polygon(v)
+    brute = immobilizing_by_definition(poly.vertices)
+    listed = [(np.asarray(g["finger1"]["point"]), np.asarray(g["finger2"]["point"])) for g in immobilizing_grasps(poly)]
+    # A foot within rounding distance of an edge's end is the same grasp as the vertex
+    # pair there (their openings tie within the solver's tolerance): match by position.
+    tol = 1e-4 * poly.scale
+    assert _matched(brute, listed, tol), "a squeezing local minimum is missing from the listing"
+    assert _matched(listed, brute, tol), "the listing holds a grasp that is not a squeezing local minimum"
 
 
 @pytest.mark.parametrize("name", ["comb_e", "c_lips", "bottle_handle", "dumbbell_parallel", "plus_ties", "u_chamfer", "s_zigzag", "star6"])

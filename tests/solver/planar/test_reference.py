@@ -5,9 +5,15 @@ rotated copy under the general bound); then the solver's escape opening is
 compared with the free-space reference on every shape of ``shapes.py``, and
 the solver without tunnel edges with the contact-space reference.
 
-Resolutions: CI uses grid step ``H_CI`` (a few seconds per shape); the
-``slow`` tests repeat the comparison at ``H_SLOW`` (about half a minute per
-shape). Run them with ``python -m pytest -m slow tests/solver/planar``.
+Seeded random polyominoes (on the grid, two-sided check) and random stars
+(off the grid, where only the upper bounds are rigorous) widen the comparison
+to shapes nobody designed.
+
+Resolutions: CI uses grid step ``H_CI`` = 1/4 (about a second per shape, error
+window 0.71 on the grid); the ``slow`` tests repeat the comparison at
+``H_SLOW`` = 1/6 (about 20 s and 0.7 GB per shape, window 0.47). Run them with
+``python -m pytest -m slow tests/solver/planar``. ``compare.py`` prints the
+comparison as a table.
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ from .reference import (
 from .shapes import SHAPES, Shape, by_name, random_polyomino, random_star
 
 H_CI = 0.25
-H_SLOW = 0.125
+H_SLOW = 1 / 6
 DS_CI = 0.05
 DS_SLOW = 0.02
 SLACK = 1e-9
