@@ -1,8 +1,9 @@
 """Benchmark of the 3D two-finger solver (issue 4).
 
 For the meshes in ``../shared/data/3d``, spools of the test polygons and a
-synthetic spool of a fine gear outline (about 50,000 faces) it prints, per
-mesh: the lazy query from one immobilizing grasp (a cold contact space:
+synthetic mesh of 45,056 faces (angle_block with every triangle split in
+four, three times: the same solid, so the same answer) it prints, per mesh:
+the lazy query from one immobilizing grasp (a cold contact space:
 placement, squeeze, search, interpretation; best of three; the mesh's
 features, built once per mesh like loading it, are the "prep" column), nodes explored against the
 nodes of the whole graph (counted without building it), polychora evaluated
@@ -48,13 +49,6 @@ SPOOLS = {
     "spool_u": [(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)],
     "spool_comb": [(0, 0), (5, 0), (5, 3), (4, 3), (4, 1), (3, 1), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)],
 }
-
-
-def gear(n: int, teeth: int = 24, depth: float = 0.15) -> np.ndarray:
-    """A gear outline with ``n`` vertices, (n, 2) float."""
-    t = 2 * np.pi * np.arange(n) / n
-    r = 1.0 + depth * np.cos(teeth * t)
-    return np.c_[r * np.cos(t), r * np.sin(t)]
 
 
 def _grasp(mesh, space):
@@ -178,21 +172,21 @@ def main() -> None:
     for name, poly in SPOOLS.items():
         cases.append((name, load_mesh(spool(np.asarray(poly, dtype=float)))[0]))
     if not args.quick:
-        cases.append(("spool_gear_12000", load_mesh(spool(gear(12000)))[0]))
+        block = load_mesh(DATA / "angle_block.STL")[0]
+        cases.append(("angle_block_subdivided_x3", load_mesh(block.subdivide().subdivide().subdivide())[0]))
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
     head = ("| mesh | faces | prep s | caged | σ0 | σ_esc | query s | nodes explored / total | polychora / F² "
             "| query MB | baseline s | baseline MB | same answer |")
     print(head)
     print("|" + "---|" * 13)
+    chosen = {}
     for name, mesh in cases:
         space = ContactSpace3D(mesh)
-        if name.startswith("spool_gear"):
-            # The squeezing grasp across the gear: two opposite tooth valleys at mid-height.
-            t = np.pi / 24
-            g = {"finger1": {"point": (0.85 * np.cos(t), 0.85 * np.sin(t), 0.5)},
-                 "finger2": {"point": (-0.85 * np.cos(t), -0.85 * np.sin(t), 0.5)}}
+        if name.endswith("_subdivided_x3"):
+            g = chosen[name.removesuffix("_subdivided_x3") + ".STL"]  # the original's grasp
         else:
             g = _grasp(mesh, space)
+            chosen[name] = g
         if g is None:
             print(f"| {name} | {len(mesh.faces)} | no immobilizing grasp found near the probes |" + " |" * 10)
             continue
