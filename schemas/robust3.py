@@ -68,10 +68,18 @@ class PlacementSpec(_Model):
 
 
 class GrowSpec(_Model):
-    """Greedy union growth from the first triad (the thesis's future work)."""
+    """Greedy union growth (the thesis's future work)."""
 
     resolution: int = Field(default=20, ge=8, le=64, description="Grid per axis for scoring each candidate union.")
     max_triads: int = Field(default=8, ge=1, le=32)
+    start: Literal["first", "ranked"] = Field(
+        default="first",
+        description=(
+            "first: grow from the request's first triad; ranked: rank every spanning single triad "
+            "(at most 2000) and grow from the `top` best."
+        ),
+    )
+    top: int = Field(default=3, ge=1, le=20)
 
 
 class Robust3Options(_Model):
@@ -169,7 +177,9 @@ class UnionScoreOut(_Model):
 
 class GrowOut(_Model):
     best: UnionScoreOut
-    history: list[UnionScoreOut]
+    history: list[UnionScoreOut] = Field(
+        description="first: the accepted unions in order; ranked: the union grown from each start, best first."
+    )
 
 
 class Robust3Result(_Model):

@@ -27,7 +27,7 @@ from ..polygon import normalize_polygon
 from .geometry import convex_geometry
 from .placement import placement_regions
 from .query import query_shape
-from .search import grow_union
+from .search import best_unions, grow_union
 from .shape_space import inscribed_ball, sample_h, surface
 from .union import CAGING, VERDICTS, RobustUnion
 
@@ -156,7 +156,10 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
                 )
             shape = centre
         result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
-    if req.grow is not None:
+    if req.grow is not None and req.grow.start == "ranked":
+        best, history = best_unions(geom, req.grow.top, req.grow.resolution, req.grow.max_triads)
+        result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}
+    elif req.grow is not None:
         best, history = grow_union(geom, union.triads[0], req.grow.resolution, req.grow.max_triads)
         result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}
     result["elapsed_s"] = time.perf_counter() - t0

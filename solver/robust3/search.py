@@ -16,13 +16,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import LimitError
 from ..tolerance import TOL
 from .geometry import ConvexGeometry
 from .shape_space import inscribed_ball, sample_h
 from .triads import Triad, spans_plane, transitions
 from .union import RobustUnion
 
-__all__ = ["spanning_triads", "UnionScore", "score_union", "rank_triads", "grow_union"]
+__all__ = ["spanning_triads", "UnionScore", "score_union", "rank_triads", "grow_union", "best_unions", "MAX_RANKED"]
+
+MAX_RANKED = 2000
+"""Most single triads :func:`rank_triads` scores (each costs a coarse sampling of ``H``)."""
 
 
 def spanning_triads(geom: ConvexGeometry) -> list[Triad]:
@@ -91,7 +95,14 @@ def rank_triads(geom: ConvexGeometry, resolution: int = 16, limit: int | None = 
     limit : int, optional
         Keep only this many.
     """
-    scores = [score_union(geom, [t], resolution) for t in spanning_triads(geom)]
+    triads = spanning_triads(geom)
+    if len(triads) > MAX_RANKED:
+        raise LimitError(
+            "too_many_triads",
+            f"ranking would score {len(triads)} triads (at most {MAX_RANKED}); give triads explicitly",
+            {"triads": len(triads), "limit": MAX_RANKED},
+        )
+    scores = [score_union(geom, [t], resolution) for t in triads]
     scores.sort(key=lambda sc: sc.key, reverse=True)
     return scores[:limit] if limit else scores
 
@@ -126,3 +137,23 @@ def grow_union(
         current = best
         history.append(current)
     return current, history
+
+
+def best_unions(
+    geom: ConvexGeometry, top: int = 3, resolution: int = 16, max_triads: int = 8
+) -> tuple[UnionScore, list[UnionScore]]:
+    """Rank the single triads, then grow a union greedily from each of the ``top`` best.
+
+    Returns
+    -------
+    best : UnionScore
+        The best grown union.
+    grown : list of UnionScore
+        The union grown from each start, best first.
+    """
+    ranked = [sc for sc in rank_triads(geom, resolution) if sc.radius > 0 or sc.volume > 0][:top]
+    if not ranked:
+        ranked = rank_triads(geom, resolution, limit=1)
+    grown = [grow_union(geom, sc.triads[0], resolution, max_triads)[0] for sc in ranked]
+    grown.sort(key=lambda sc: sc.key, reverse=True)
+    return grown[0], grown

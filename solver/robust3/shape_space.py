@@ -195,9 +195,9 @@ def inscribed_ball(
     """Largest ball (``euclidean``) or cube (``chessboard``) of shapes in ``H``.
 
     The distance transform of the samples gives the centre and a radius
-    one grid step short of the sampled clearance; the radius is then halved
-    until ``checks`` shapes on shells at 1/4, 1/2, 3/4 and all of it (and the
-    centre) are all caging by the exact test.
+    half a grid step short of the sampled clearance; the radius is then
+    shrunk (by a quarter at a time) until ``checks`` shapes on shells at 1/4,
+    1/2, 3/4 and all of it (and the centre) are all caging by the exact test.
 
     Returns
     -------
@@ -216,7 +216,7 @@ def inscribed_ball(
         dist = cells.astype(float) * float(steps.max())
     idx = np.unravel_index(int(np.argmax(dist)), dist.shape)
     centre = grid.shape_at(np.array(idx))
-    radius = max(float(dist[idx]) - float(steps.max()), 0.0)
+    radius = max(float(dist[idx]) - 0.5 * float(steps.max()), 0.0)
     rng = np.random.default_rng(seed)
     dirs = _shell(metric, checks, rng)
     fractions = np.repeat([0.25, 0.5, 0.75, 1.0], int(np.ceil(checks / 4)))[:checks]
@@ -226,7 +226,7 @@ def inscribed_ball(
         checked += pts.shape[0]
         if (union.classify(pts).verdict == CAGING).all():
             break
-        radius *= 0.5
+        radius *= 0.75
         if radius < float(steps.min()) / 8:
             radius = 0.0
     return InscribedBall(centre=centre, radius=radius, checked=checked)

@@ -127,3 +127,11 @@ def test_convex_hull_of_real_data_needs_a_union():
     h = union["h"]
     assert h["samples_inside"] > 0 and not h["touches_bounds"]
     assert union["union"]["pruned"] == []
+
+
+def test_solve_grow_from_ranked_triads():
+    out = solve(
+        {"polygon": TRIANGLE.tolist(), "triads": [[0, 1, 2]], "grid": None, "grow": {"start": "ranked", "resolution": 12, "top": 1}}
+    )
+    assert out["grow"]["best"]["triads"][0] in ([0, 1, 2], [1, 2, 0], [2, 0, 1])
+    assert out["grow"]["best"]["volume"] > 0

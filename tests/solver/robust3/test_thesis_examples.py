@@ -57,3 +57,17 @@ def test_most_robust_shape_tolerates_its_ball():
     rng = np.random.default_rng(7)
     drift = rng.uniform(-ball.radius, ball.radius, (5000, 3))
     assert (union.classify(ball.centre + drift).verdict == CAGING).all()
+
+
+def test_ranking_and_growing_unions():
+    from solver.robust3.search import best_unions, rank_triads, spanning_triads
+
+    geom = convex_geometry(normalize_polygon(HEXAGON)[0])
+    ranked = rank_triads(geom, resolution=16)
+    assert len(ranked) == len(spanning_triads(geom))
+    keys = [sc.key for sc in ranked]
+    assert keys == sorted(keys, reverse=True)
+    assert ranked[0].radius > 0 and ranked[0].volume > 0
+    best, grown = best_unions(geom, top=2, resolution=16, max_triads=3)
+    assert best.key >= ranked[0].key  # growing never makes the start worse
+    assert len(grown) == 2
