@@ -128,28 +128,29 @@ def best_first(graph: CagingGraph[N], start: N, max_nodes: int | None = None) ->
     ClosedList
     """
     closed: ClosedList[N] = ClosedList()
-    position: dict[N, int] = {}
+    nodes, values, parents = closed.nodes, closed.values, closed.parents
+    value, neighbours, is_escape = graph.value, graph.neighbours, graph.is_escape
+    push, pop = heapq.heappush, heapq.heappop
     counter = 0
-    heap: list[tuple[float, int, N, int]] = [(graph.value(start), counter, start, -1)]
+    heap: list[tuple[float, int, N, int]] = [(value(start), counter, start, -1)]
     opened = {start}
+    limit = max_nodes if max_nodes is not None else -1
     while heap:
-        d, _, node, parent = heapq.heappop(heap)
-        idx = len(closed.nodes)
-        position[node] = idx
-        closed.nodes.append(node)
-        closed.values.append(d)
-        closed.parents.append(parent)
-        if graph.is_escape(node):
+        d, _, node, parent = pop(heap)
+        idx = len(nodes)
+        nodes.append(node)
+        values.append(d)
+        parents.append(parent)
+        if is_escape(node):
             closed.escaped = True
             break
-        if max_nodes is not None and idx + 1 >= max_nodes:
+        if idx + 1 == limit:
             break
-        for nb in graph.neighbours(node):
-            if nb in opened:
-                continue
-            opened.add(nb)
-            counter += 1
-            heapq.heappush(heap, (graph.value(nb), counter, nb, idx))
+        for nb in neighbours(node):
+            if nb not in opened:
+                opened.add(nb)
+                counter += 1
+                push(heap, (value(nb), counter, nb, idx))
     return closed
 
 

@@ -131,13 +131,14 @@ def _rectangles_per_set(space: ContactSpace, closed, interp: Interpretation) -> 
     A rectangle meets the set bounded by a puncture exactly when its minimum
     node was closed before the puncture's descent, below the set's level.
     """
+    position = {node: k for k, node in enumerate(closed.nodes)}
     idx, ab, val = [], [], []
-    for k, (node, d) in enumerate(zip(closed.nodes, closed.values)):
-        for a, b in space.rectangles(node):
-            if space.rectangle_min(a, b) == node:
-                idx.append(k)
-                ab.append((a, b))
-                val.append(d)
+    for key, m in space.touched_rectangles():
+        k = position.get(m)
+        if k is not None:
+            idx.append(k)
+            ab.append(divmod(key, space.n))
+            val.append(closed.values[k])
     idx_arr, val_arr = np.array(idx, dtype=np.int64), np.array(val)
     out = []
     for p in interp.punctures:

@@ -144,6 +144,27 @@ class ContactSpace:
             return (((i - 1) % n, j), (i, j))
         return ((i, (j - 1) % n), (i, j))
 
+    def rectangle_keys(self, node: int) -> tuple[int, ...]:
+        """Flat keys ``a * n + b`` of the rectangles holding the node (as :meth:`rectangles`)."""
+        n = self.n
+        kind, rest = divmod(node, self.nn)
+        i, j = divmod(rest, n)
+        if kind == VV:
+            ip, jp = (i - 1) % n * n, (j - 1) % n
+            return (ip + jp, ip + j, i * n + jp, i * n + j)
+        if kind == VE:
+            return ((i - 1) % n * n + j, i * n + j)
+        return (i * n + (j - 1) % n, i * n + j)
+
+    def rectangle_entry(self, key: int) -> tuple[int, list[int]]:
+        """``(minimum node, nodes)`` of the rectangle with flat key ``a * n + b``."""
+        entry = self._rect.get(key)
+        return entry if entry is not None else self._rectangle(*divmod(key, self.n))
+
+    def touched_rectangles(self) -> list[tuple[int, int]]:
+        """``(flat key, minimum node)`` of every rectangle evaluated so far."""
+        return [(key, entry[0]) for key, entry in self._rect.items()]
+
     def rectangle_nodes(self, a: int, b: int) -> list[int]:
         """All nodes on the boundary of rectangle ``R_ab``: 4 corners and up to 4 feet."""
         return self._rectangle(a, b)[1]
@@ -157,33 +178,33 @@ class ContactSpace:
         return self._rectangle(a, b)[0]
 
     def _rectangle(self, a: int, b: int) -> tuple[int, list[int]]:
-        """``(minimum node, nodes)`` of a rectangle, cached."""
+        """``(minimum node, nodes)`` of a rectangle, cached; node values are cached on the way."""
         key = a * self.n + b
-        try:
-            return self._rect[key]
-        except KeyError:
-            pass
-        n, nn = self.n, self.nn
+        entry = self._rect.get(key)
+        if entry is not None:
+            return entry
+        n, nn, eps = self.n, self.nn, self.eps
+        vx, vy, tx, ty, length = self._vx, self._vy, self._tx, self._ty, self._len
+        vals = self._value
         a1, b1 = (a + 1) % n, (b + 1) % n
         nodes = [a * n + b, a1 * n + b, a * n + b1, a1 * n + b1]
-        if self.foot(a, b) is not None:
-            nodes.append(nn + a * n + b)
-        if self.foot(a1, b) is not None:
-            nodes.append(nn + a1 * n + b)
-        if self.foot(b, a) is not None:
-            nodes.append(2 * nn + a * n + b)
-        if self.foot(b1, a) is not None:
-            nodes.append(2 * nn + a * n + b1)
-        value = self.value
-        best = nodes[0]
-        best_d = value(best)
-        for v in nodes[1:]:
-            d = value(v)
+        ds = [math.hypot(vx[p] - vx[q], vy[p] - vy[q]) for p, q in ((a, b), (a1, b), (a, b1), (a1, b1))]
+        # Feet: vertex a or a+1 on edge b (VE), vertex b or b+1 on edge a (EV).
+        for vert, edge, node in ((a, b, nn + a * n + b), (a1, b, nn + a1 * n + b),
+                                 (b, a, 2 * nn + a * n + b), (b1, a, 2 * nn + a * n + b1)):
+            wx, wy = vx[vert] - vx[edge], vy[vert] - vy[edge]
+            t = wx * tx[edge] + wy * ty[edge]
+            if eps < t < length[edge] - eps:
+                nodes.append(node)
+                ds.append(abs(wx * ty[edge] - wy * tx[edge]))
+        best, best_d = nodes[0], ds[0]
+        for v, d in zip(nodes, ds):
+            vals[v] = d
             if d < best_d or (d == best_d and v < best):
                 best, best_d = v, d
-        out = (best, nodes)
-        self._rect[key] = out
-        return out
+        entry = (best, nodes)
+        self._rect[key] = entry
+        return entry
 
     def is_local_min(self, node: int) -> bool:
         """True when the node is the minimum (ties included) of every rectangle it lies on.

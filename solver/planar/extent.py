@@ -73,15 +73,18 @@ def _near_segment_interval(poly: Polygon, a: np.ndarray, b: np.ndarray, sigma: f
 
 
 def _union(starts: np.ndarray, ends: np.ndarray, eps: float) -> list[tuple[float, float]]:
+    """Union of intervals, as disjoint sorted intervals (gaps up to ``eps`` closed)."""
     ok = starts < ends
-    order = np.argsort(starts[ok])
-    out: list[list[float]] = []
-    for s, e in zip(starts[ok][order].tolist(), ends[ok][order].tolist()):
-        if out and s <= out[-1][1] + eps:
-            out[-1][1] = max(out[-1][1], e)
-        else:
-            out.append([s, e])
-    return [(a, b) for a, b in out]
+    order = np.argsort(starts[ok], kind="stable")
+    lo, hi = starts[ok][order], ends[ok][order]
+    if lo.size == 0:
+        return []
+    reach = np.maximum.accumulate(hi)
+    new = np.ones(lo.size, dtype=bool)
+    new[1:] = lo[1:] > reach[:-1] + eps
+    first = np.flatnonzero(new)
+    last = np.append(first[1:] - 1, lo.size - 1)
+    return list(zip(lo[first].tolist(), reach[last].tolist()))
 
 
 def caging_extent(poly: Polygon, rectangles: Iterable[tuple[int, int]], sigma: float) -> dict[str, list[tuple[float, float]]]:

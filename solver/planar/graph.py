@@ -40,14 +40,14 @@ class CagingGraph2D:
 
     def neighbours(self, node: int) -> list[int]:
         """Star neighbours on every rectangle of the node, plus its tunnel edges (both directions)."""
-        sp = self.space
+        entry = self.space.rectangle_entry
         out: list[int] = []
-        for a, b in sp.rectangles(node):
-            m = sp.rectangle_min(a, b)
+        for key in self.space.rectangle_keys(node):
+            m, nodes = entry(key)
             if m != node:
                 out.append(m)
             else:
-                out.extend(sp.rectangle_nodes(a, b))
+                out.extend(nodes)
         if self.tunnels:
             tunnels = self.table.tunnels_at(node)
             if tunnels:
