@@ -81,7 +81,8 @@ def run(names: list[str], queries: int) -> list[dict]:
         t_table = time.perf_counter() - t0
         rng = np.random.default_rng(n)
         cands = table.candidates
-        picks = cands[rng.choice(cands.size, size=min(queries, cands.size), replace=False)] if cands.size else []
+        count = min(queries if n <= 1000 else max(3, queries // 3), cands.size)
+        picks = cands[rng.choice(cands.size, size=count, replace=False)] if cands.size else []
         times, explored, escapes, starts = [], [], [], []
         for node in picks:
             s1, s2 = space.params(int(node))
@@ -139,7 +140,7 @@ def print_row(r: dict) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--queries", type=int, default=15)
+    ap.add_argument("--queries", type=int, default=15, help="lazy queries per polygon (a third of them above n = 1000)")
     args = ap.parse_args()
     sizes = [50, 200] if args.quick else [50, 200, 1000, 5000, 20000]
     names = [f"star-{n}" for n in sizes] + ([] if args.quick else ["wrench.dxf", "LM2.dxf"])
