@@ -149,21 +149,19 @@ def cage3d(
     closed = best_first(graph, node, max_nodes=max_nodes)
     interp = interpret(closed, graph, space.eps)
     d0 = space.value(node)
-    sets = []
-    last = len(interp.punctures) - 1
-    for k, p in enumerate(interp.punctures):
-        if p.level <= d0 + space.eps:
-            continue
-        sets.append({
-            "kind": "maximal" if k == last else ("initial" if not sets else "intermediate"),
+    sets = [
+        {
+            "kind": "intermediate",
             "max_opening": float(p.level),
             "puncture": _classified(graph, closed.nodes[p.saddle]),
             "grasps": [_classified(graph, closed.nodes[i]) for i in interp.grasps_before(p.descent)],
-        })
-    if len(sets) == 1:
-        sets[0]["kind"] = "maximal"
-    if sets and len(sets) > 1:
+        }
+        for p in interp.punctures
+        if p.level > d0 + space.eps  # a "puncture" at the grasp's own opening is a plateau sliding away
+    ]
+    if sets:
         sets[0]["kind"] = "initial"
+        sets[-1]["kind"] = "maximal"
     escaped = interp.escape_index is not None
     if not escaped:
         notes.append(f"the search stopped after {len(closed.nodes)} nodes without reaching an escape")

@@ -22,10 +22,7 @@ import numpy as np
 from ..tolerance import TOL
 from .features import EDGE, FACE, VERTEX, Features
 
-__all__ = ["PAIR_KINDS", "polychoron_nodes", "node_points", "pair_values", "cross", "edge_edge_params"]
-
-PAIR_KINDS = ("VV", "VE", "EV", "VF", "FV", "EE")
-
+__all__ = ["polychoron_nodes", "node_points", "cross", "edge_edge_params"]
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the last axis (``np.cross`` is slow on small arrays)."""
@@ -177,31 +174,6 @@ def polychoron_nodes(feat: Features, fi: np.ndarray, fj: np.ndarray) -> tuple[np
         axis=1,
     )
     return keys.astype(np.int64), vals
-
-
-def pair_values(feat: Features, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Closest points of feature pairs (for reporting and snapping).
-
-    Parameters
-    ----------
-    feat : Features
-    a, b : (m,) int
-        Global feature ids; each pair must be one of the node kinds.
-
-    Returns
-    -------
-    p1, p2 : (m, 3) float
-        Closest points (finger 1 on ``a``, finger 2 on ``b``).
-    valid : (m,) bool
-        Whether the pair is a node (closest pair in both relative interiors).
-    """
-    p1 = np.zeros((len(a), 3))
-    p2 = np.zeros((len(a), 3))
-    valid = np.zeros(len(a), dtype=bool)
-    for k, (fa, fb) in enumerate(zip(np.asarray(a).tolist(), np.asarray(b).tolist())):
-        x, y, ok = _closest(feat, fa, fb)
-        p1[k], p2[k], valid[k] = x, y, ok
-    return p1, p2, valid
 
 
 def node_points(feat: Features, key: int) -> tuple[np.ndarray, np.ndarray]:

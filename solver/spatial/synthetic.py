@@ -6,7 +6,6 @@
   has the polygon's 2D escape opening.
 * :func:`dimpled_slab` — a slab with two opposing conical dimples, the
   hand-derived closed-form case (see the tests).
-* :func:`bumpy_sphere` — a large, finely triangulated closed mesh.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ import numpy as np
 import shapely
 import trimesh
 
-__all__ = ["spool", "dimpled_slab", "bumpy_sphere"]
+__all__ = ["spool", "dimpled_slab"]
 
 
 def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
@@ -100,21 +99,3 @@ def dimpled_slab(size: float, thickness: float, depth: float, radius: float, seg
     exact = np.concatenate([slab.vertices, np.c_[rim, np.full(segments, h)], np.c_[rim, np.full(segments, -h)],
                             [[0, 0, h - depth], [0, 0, depth - h]]])
     return _snap_to(mesh, exact)
-
-
-def bumpy_sphere(subdivisions: int = 6, bumps: int = 7, amplitude: float = 0.15, seed: int = 0) -> trimesh.Trimesh:
-    """An icosphere with radial bumps: ``20 * 4**subdivisions`` faces, non-convex.
-
-    Parameters
-    ----------
-    subdivisions : int
-        6 gives 81,920 faces, 5 gives 20,480.
-    """
-    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
-    rng = np.random.default_rng(seed)
-    centres = rng.normal(size=(bumps, 3))
-    centres /= np.linalg.norm(centres, axis=1, keepdims=True)
-    v = sphere.vertices
-    r = 1.0 + amplitude * np.exp(-((v @ centres.T - 1.0) ** 2) * 40.0).sum(axis=1)
-    r -= 0.5 * amplitude * np.exp(-((v @ -centres.T - 1.0) ** 2) * 40.0).sum(axis=1)
-    return trimesh.Trimesh(v * r[:, None], sphere.faces, process=False)
