@@ -29,6 +29,7 @@ __all__ = [
     "running_process",
     "wait_http",
     "postgres_database",
+    "empty_redis",
     "dask_cluster",
     "embedded_service",
     "distributed_service",
@@ -52,7 +53,8 @@ POSTGRES_ADMIN_URL = os.environ.get("CAGING_TEST_POSTGRES_ADMIN", "postgresql://
 """A PostgreSQL role allowed to create databases (this machine: trust auth on loopback)."""
 
 REDIS_URL = os.environ.get("CAGING_TEST_REDIS_URL", "redis://127.0.0.1:6379/11")
-"""The Redis database the distributed mode caches in (keys are content hashes, prefixed)."""
+"""The Redis database the distributed mode caches in. It must serve nothing else: each
+distributed start empties it, so that every run begins with a cold cache."""
 
 
 @dataclass(frozen=True)
@@ -180,6 +182,14 @@ def postgres_database(admin_url: str = POSTGRES_ADMIN_URL) -> Iterator[str]:
             conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 
 
+def empty_redis(url: str = REDIS_URL) -> str:
+    """Empty the harness's Redis database (``REDIS_URL``) and return its URL."""
+    import redis
+
+    redis.Redis.from_url(url).flushdb()
+    return url
+
+
 @contextlib.contextmanager
 def dask_cluster(workdir: Path, n_workers: int = 2, env: Mapping[str, str] | None = None) -> Iterator[str]:
     """A ``dask scheduler`` and ``n_workers`` single-threaded ``dask worker`` processes.
@@ -249,10 +259,11 @@ def embedded_service(workdir: Path, extra_env: Mapping[str, str] | None = None, 
 def distributed_service(
     workdir: Path, extra_env: Mapping[str, str] | None = None, n_workers: int = 2, tenant: str = "bench"
 ) -> Iterator[LiveService]:
-    """``caging serve`` against a fresh PostgreSQL database, Redis and a Dask cluster started here."""
+    """``caging serve`` against a fresh PostgreSQL database, an emptied Redis database (``REDIS_URL``)
+    and a Dask cluster started here."""
     api_key = secrets.token_urlsafe(16)
     with postgres_database() as db_url:
-        shared = {"CAGING_DATABASE_URL": db_url, "CAGING_CACHE_URL": REDIS_URL, **(extra_env or {})}
+        shared = {"CAGING_DATABASE_URL": db_url, "CAGING_CACHE_URL": empty_redis(), **(extra_env or {})}
         with dask_cluster(workdir, n_workers, shared) as address:
             env = _service_env(free_port(), api_key, tenant, {**shared, "CAGING_SCHEDULER_ADDRESS": address})
             with _serve(workdir, "distributed", env, tenant, api_key) as live:

@@ -29,7 +29,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.servers import REDIS_URL, free_port, postgres_database, running_process, wait_http  # noqa: E402
+from bench.servers import empty_redis, free_port, postgres_database, running_process, wait_http  # noqa: E402
 from scripts.smoke_job import run as run_one_job  # noqa: E402
 
 _VAR = re.compile(r"\$\{(\w+)(?::([-?])([^}]*))?\}")
@@ -59,8 +59,9 @@ def image_argv(image: str) -> tuple[list[str], list[str]]:
 class Localizer:
     """Maps compose's service names and fixed ports onto this host's loopback."""
 
-    def __init__(self, db_url: str):
+    def __init__(self, db_url: str, redis_url: str):
         self.db_url = db_url
+        self.redis_url = redis_url
         self.ports = {p: free_port() for p in (8000, 8786, 8787, 8789)}
 
     def text(self, value: str) -> str:
@@ -76,7 +77,7 @@ class Localizer:
         if "CAGING_DATABASE_URL" in out:
             out["CAGING_DATABASE_URL"] = self.db_url
         if "CAGING_CACHE_URL" in out:
-            out["CAGING_CACHE_URL"] = REDIS_URL
+            out["CAGING_CACHE_URL"] = self.redis_url
         return out
 
 
@@ -128,7 +129,7 @@ def main() -> int:
     api_key = secrets.token_urlsafe(16)
     shell_env = {**os.environ, "CAGING_API_KEYS": f"{api_key}:compose"}
     with postgres_database() as db_url, contextlib.ExitStack() as stack:
-        loc = Localizer(db_url)
+        loc = Localizer(db_url, empty_redis())
         procs = {}
         health = {"scheduler": 8787, "worker": 8789}
         for name in ("scheduler", "worker", "api"):

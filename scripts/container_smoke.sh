@@ -181,6 +181,16 @@ EOF
     log "HEALTHCHECK command inside the container: ok"
 }
 
+check_refuses_without_keys() {
+    # The image binds 0.0.0.0: without API keys `caging serve` must refuse to start.
+    local out rc=0
+    out=$(timeout 60 buildah run --isolation chroot --env CAGING_API_KEYS= --env CAGING_PORT="$(free_port)" \
+        "$RUN_CONTAINER" -- caging serve 2>&1) || rc=$?
+    [[ $rc -ne 0 && $rc -ne 124 ]] || fail "the image started without API keys on 0.0.0.0 (exit $rc)"
+    [[ "$out" == *"refusing to serve"* ]] || fail "no clear refusal without API keys: $out"
+    log "without API keys on 0.0.0.0 the image refuses to start: ok"
+}
+
 check_one_job() {
     log "one job through the service in the image"
     python3 scripts/smoke_job.py --base-url "http://127.0.0.1:$PORT" --api-key "$API_KEY" \
@@ -201,6 +211,7 @@ main() {
     start_service
     check_container_user
     check_healthcheck_command
+    check_refuses_without_keys
     check_one_job
     if [[ "${1:-}" == "--compose" ]]; then
         log "compose services from the image (distributed mode)"
