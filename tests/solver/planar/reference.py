@@ -63,6 +63,7 @@ from scipy.sparse.csgraph import connected_components
 __all__ = [
     "FreeSpaceResult",
     "free_space_escape",
+    "free_space_punctures",
     "contact_space_escape",
     "immobilizing_by_definition",
     "is_grid_aligned",
@@ -223,6 +224,64 @@ def _lowest_escaping(levels: np.ndarray, escapes: Callable[[Any], bool]) -> Any:
     return levels[lo_i]
 
 
+class _FreeGrid:
+    """The 4D occupancy grid of one polygon and its sub-level labelling."""
+
+    def __init__(self, vertices: Sequence[Sequence[float]], h: float):
+        v = _ring(vertices)
+        self.h = h
+        self.lo = np.floor(v.min(axis=0) / h) * h - 2 * h
+        hi = np.ceil(v.max(axis=0) / h) * h + 2 * h
+        nx, ny = (np.round((hi - self.lo) / h).astype(int) + 1).tolist()
+        local = (v - self.lo) / h
+        if is_grid_aligned(v, h):
+            # The vertices are grid points; remove the rounding noise of the division.
+            local = np.round(local)
+        self.core = _core(shapely.Polygon(local))
+        self.free, self.dropped = _free_grid(self.core, nx, ny)
+        self.shape = (nx, ny)
+        self.aligned = is_grid_aligned(v, h) and self.dropped == 0
+        self.bound = (ALIGNED_BOUND if self.aligned else GENERAL_BOUND) * h
+        di = np.arange(nx)[:, None] - np.arange(nx)[None, :]
+        dj = np.arange(ny)[:, None] - np.arange(ny)[None, :]
+        dtype = np.int16 if 2 * max(nx, ny) ** 2 < np.iinfo(np.int16).max else np.int32
+        self.dist2 = (di[:, None, :, None] ** 2 + dj[None, :, None, :] ** 2).astype(dtype)
+        self.free4 = self.free[:, :, None, None] & self.free[None, None, :, :]
+        self.diag = np.argwhere(self.free)
+        sq = np.unique(np.arange(nx)[:, None] ** 2 + np.arange(ny)[None, :] ** 2)
+        self.levels = sq
+
+    def config(self, p1: Sequence[float], p2: Sequence[float]) -> tuple[int, int, int, int]:
+        """Grid configuration a grasp starts from (or is recognised at)."""
+        a = _grid_point(self.core, self.free, (np.asarray(p1, float) - self.lo) / self.h)
+        b = _grid_point(self.core, self.free, (np.asarray(p2, float) - self.lo) / self.h)
+        return (a[0], a[1], b[0], b[1])
+
+    def labels(self, k2: int) -> np.ndarray:
+        """Components of the grid sub-level set {|p1 - p2|^2 <= k2 h^2}."""
+        labels, _ = ndimage.label(self.free4 & (self.dist2 <= k2), structure=_ONE_FINGER)
+        return labels
+
+    def diagonal_labels(self, labels: np.ndarray) -> np.ndarray:
+        d = self.diag
+        return labels[d[:, 0], d[:, 1], d[:, 0], d[:, 1]]
+
+    def bottleneck(self, start: tuple, targets: Sequence[tuple]) -> tuple[int, np.ndarray]:
+        """Smallest squared level joining start to the diagonal or a target, and its labels."""
+        start2 = (start[0] - start[2]) ** 2 + (start[1] - start[3]) ** 2
+        found: dict[int, np.ndarray] = {}
+
+        def joins(k2) -> bool:
+            lab = self.labels(int(k2))
+            found[int(k2)] = lab
+            s = lab[start]
+            hit = np.any(self.diagonal_labels(lab) == s) or any(lab[t] == s for t in targets)
+            return bool(s) and bool(hit)
+
+        k2 = int(_lowest_escaping(self.levels[self.levels >= start2], joins))
+        return k2, found[k2]
+
+
 def free_space_escape(
     vertices: Sequence[Sequence[float]],
     p1: Sequence[float],
@@ -244,39 +303,58 @@ def free_space_escape(
     -------
     FreeSpaceResult
     """
-    v = _ring(vertices)
-    lo = np.floor(v.min(axis=0) / h) * h - 2 * h
-    hi = np.ceil(v.max(axis=0) / h) * h + 2 * h
-    nx, ny = (np.round((hi - lo) / h).astype(int) + 1).tolist()
-    local = (v - lo) / h
-    if is_grid_aligned(v, h):
-        # The vertices are grid points; remove the rounding noise of the division.
-        local = np.round(local)
-    core = _core(shapely.Polygon(local))
-    free, dropped = _free_grid(core, nx, ny)
-    a = _grid_point(core, free, (np.asarray(p1, float) - lo) / h)
-    b = _grid_point(core, free, (np.asarray(p2, float) - lo) / h)
+    grid = _FreeGrid(vertices, h)
+    k2, _ = grid.bottleneck(grid.config(p1, p2), ())
+    value = max(float(np.sqrt(k2)) * h, float(np.hypot(*(np.asarray(p1, float) - np.asarray(p2, float)))))
+    return FreeSpaceResult(value, h, grid.aligned, grid.bound, grid.shape, grid.dropped)
 
-    di = np.arange(nx)[:, None] - np.arange(nx)[None, :]
-    dj = np.arange(ny)[:, None] - np.arange(ny)[None, :]
-    dtype = np.int16 if 2 * max(nx, ny) ** 2 < np.iinfo(np.int16).max else np.int32
-    dist2 = (di[:, None, :, None] ** 2 + dj[None, :, None, :] ** 2).astype(dtype)
-    free4 = free[:, :, None, None] & free[None, None, :, :]
-    diag = np.argwhere(free)
 
-    def escapes(k2: int) -> bool:
-        labels, _ = ndimage.label(free4 & (dist2 <= k2), structure=_ONE_FINGER)
-        start = labels[a[0], a[1], b[0], b[1]]
-        return bool(start) and bool(np.any(labels[diag[:, 0], diag[:, 1], diag[:, 0], diag[:, 1]] == start))
+def free_space_punctures(
+    vertices: Sequence[Sequence[float]],
+    p1: Sequence[float],
+    p2: Sequence[float],
+    h: float,
+    others: Sequence[Sequence[tuple[Sequence[float], Sequence[float]]]],
+) -> tuple[list[float], float]:
+    """Puncture openings of a grasp's caging sets, initial to maximal, by the 4D grid.
 
-    start2 = (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
-    sq = np.unique(np.arange(nx)[:, None] ** 2 + np.arange(ny)[None, :] ** 2)
-    levels = sq[sq >= start2]
-    grid_value = float(np.sqrt(_lowest_escaping(levels, lambda k: escapes(int(k))))) * h
-    value = max(grid_value, float(np.hypot(*(np.asarray(p1, float) - np.asarray(p2, float)))))
-    aligned = is_grid_aligned(v, h) and dropped == 0
-    bound = (ALIGNED_BOUND if aligned else GENERAL_BOUND) * h
-    return FreeSpaceResult(value, h, aligned, bound, (nx, ny), dropped)
+    From the definition (thesis Section 2.3): the first puncture is the
+    smallest opening at which a path from the grasp reaches an escape or
+    another immobilizing grasp; each next one the smallest opening at which
+    the grasps reached so far reach the escape or a grasp not yet reached;
+    the last is sigma_esc.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+    p1, p2 : (2,) float
+        The grasp (an immobilizing grasp).
+    h : float
+        Grid step.
+    others : list of list of (p1, p2)
+        The other immobilizing grasps, each as the placements that make it
+        up (both finger orders, every end of a plateau). The grasp's own
+        plateau must not be among them.
+
+    Returns
+    -------
+    levels : list of float
+        Each within the free-space reference's bound of the exact value (the
+        grid levels are upper bounds when every level is well separated).
+    bound : float
+    """
+    grid = _FreeGrid(vertices, h)
+    start = grid.config(p1, p2)
+    pending = [[grid.config(a, b) for a, b in grasp] for grasp in others]
+    levels: list[float] = []
+    while True:
+        targets = [c for grasp in pending for c in grasp]
+        k2, lab = grid.bottleneck(start, targets)
+        levels.append(float(np.sqrt(k2)) * h)
+        s = lab[start]
+        if np.any(grid.diagonal_labels(lab) == s):
+            return levels, grid.bound
+        pending = [grasp for grasp in pending if not any(lab[c] == s for c in grasp)]
 
 
 _MEMO: dict[tuple, object] = {}

@@ -22,7 +22,7 @@ import numpy as np
 import shapely
 from shapely.ops import unary_union
 
-__all__ = ["Shape", "SHAPES", "by_name", "random_polyomino", "random_star"]
+__all__ = ["Shape", "SHAPES", "LADDER", "by_name", "random_polyomino", "random_star"]
 
 
 @dataclass(frozen=True)
@@ -226,10 +226,30 @@ STAR6 = Shape(
 
 SHAPES: tuple[Shape, ...] = (COMB_E, C_LIPS, BOTTLE, DUMBBELL, PLUS, CONVEX_HEXAGON, U_CHAMFER, S_ZIGZAG, STAR6)
 
+LADDER = Shape(
+    name="ladder_of_waists",
+    vertices=(
+        (0, 0), (2, 0), (2, 5.5), (3.5, 5.5), (3.5, 4.5), (5.5, 4.5), (5.5, 5), (7, 5), (7, 3.5), (9, 3.5),
+        (9, 4.5), (10.5, 4.5), (10.5, 0), (12.5, 0), (12.5, 12), (10.5, 12), (10.5, 7.5), (9, 7.5), (9, 8.5),
+        (7, 8.5), (7, 7), (5.5, 7), (5.5, 7.5), (3.5, 7.5), (3.5, 6.5), (2, 6.5), (2, 12), (0, 12),
+    ),
+    finger1=(3.5, 6.5),
+    finger2=(3.5, 5.5),
+    derivation=(
+        "Intermediate caging sets: a bar between two 2 x 12 heads, alternating waists (1, 2, 3 thick) and "
+        "thicker sections (3 and 5 thick), all on the half-unit grid. From the thinnest waist, next to the "
+        "left head, the fingers reach further immobilizing grasps (the waists and the diagonal pairs of "
+        "inner corners across each section) at successively larger openings before escaping over the left "
+        "head, |(2,6.5)-(0,0)| = 6.80. Checked level by level with the free-space reference on a coarser "
+        "grid (its 4D grid is larger than the other shapes')."
+    ),
+    closed_form=sqrt(4 + 6.5**2),
+)
+
 
 def by_name(name: str) -> Shape:
     """The shape called ``name``."""
-    for shape in SHAPES:
+    for shape in (*SHAPES, LADDER):
         if shape.name == name:
             return shape
     raise KeyError(name)

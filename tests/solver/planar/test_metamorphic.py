@@ -18,12 +18,13 @@ import pytest
 from solver.planar import cage2d, immobilizing_grasps
 from solver.polygon import normalize_polygon
 
-from .shapes import SHAPES, Shape
+from .shapes import LADDER, SHAPES, Shape
 
 REL = 1e-7
 """Relative agreement of openings computed from transformed coordinates."""
 
-CAGED = [s for s in SHAPES if s.caged]
+CAGED = [s for s in SHAPES if s.caged] + [LADDER]
+"""The ladder's six caging sets make the set limits part of every comparison."""
 
 
 def _openings(vertices: np.ndarray, f1: np.ndarray, f2: np.ndarray) -> dict:

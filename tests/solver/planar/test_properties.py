@@ -262,7 +262,7 @@ def test_listing_equals_brute_force_on_generic_polygons(v):
     assert _matched(listed, brute, tol), "the listing holds a grasp that is not a squeezing local minimum"
 
 
-@pytest.mark.parametrize("name", ["comb_e", "c_lips", "bottle_handle", "dumbbell_parallel", "plus_ties", "u_chamfer", "s_zigzag", "star6"])
+@pytest.mark.parametrize("name", ["comb_e", "c_lips", "bottle_handle", "dumbbell_parallel", "plus_ties", "u_chamfer", "s_zigzag", "star6", "ladder_of_waists"])
 def test_shape_grasps_are_local_minima(name):
     from .shapes import by_name
 

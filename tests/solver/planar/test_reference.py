@@ -31,9 +31,10 @@ from .reference import (
     GENERAL_BOUND,
     contact_space_escape,
     free_space_escape,
+    free_space_punctures,
     memoised,
 )
-from .shapes import SHAPES, Shape, by_name, random_polyomino, random_star
+from .shapes import LADDER, SHAPES, Shape, by_name, random_polyomino, random_star
 
 H_CI = 0.25
 H_SLOW = 1 / 6
@@ -246,7 +247,45 @@ def test_random_stars_never_exceed_the_references(seed):
         assert u - 2 * DS_CI - SLACK <= cage2d(poly, grasp, tunnels=False).to_dict()["escape_opening"] <= u + SLACK
 
 
+def _placements(g: dict) -> list[tuple]:
+    """Every placement that makes up a listed grasp: plateau ends, both finger orders."""
+    pts = [(g["finger1"]["point"], g["finger2"]["point"])]
+    pts += [(p["finger1"]["point"], p["finger2"]["point"]) for p in g.get("plateau", [])]
+    return pts + [(b, a) for a, b in pts]
+
+
+def _caging_sets_against_reference(shape: Shape, h: float) -> None:
+    poly, _ = normalize_polygon(shape.vertices)
+    res = _solve(shape).to_dict()
+    own, others = None, []
+    for g in immobilizing_grasps(poly):
+        members = _placements(g)
+        if any(np.allclose(a, shape.finger1) and np.allclose(b, shape.finger2) for a, b in members):
+            own = g
+        else:
+            others.append(members)
+    assert own is not None, "the target grasp is one of the listed immobilizing grasps"
+    levels, bound = free_space_punctures(shape.vertices, shape.finger1, shape.finger2, h, others)
+    limits = [c["max_opening"] for c in res["caging_sets"]]
+    kinds = [c["kind"] for c in res["caging_sets"]]
+    assert kinds == ["initial"] + ["intermediate"] * (len(kinds) - 2) + ["maximal"]
+    assert len(limits) == len(levels), (limits, levels)
+    for sigma, ref in zip(limits, levels):
+        assert ref - bound - SLACK <= sigma <= ref + SLACK, (limits, levels)
+    assert limits[-1] == pytest.approx(shape.closed_form, abs=SLACK)
+
+
+def test_caging_set_limits_match_the_reference():
+    """Initial, intermediate and maximal sets level by level, from the definition (step 1/2)."""
+    _caging_sets_against_reference(LADDER, 0.5)
+
+
 # -- finer resolution -----------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_caging_set_limits_match_the_fine_reference():
+    _caging_sets_against_reference(LADDER, H_CI)
 
 
 @pytest.mark.slow
