@@ -289,6 +289,12 @@ class JobEngine:
                 log.warning("watchdog pass failed", extra={"error": repr(exc)})
 
     async def _heartbeat(self) -> None:
+        if self.cluster is not None and len(self.cluster.workers) < self.settings.workers:
+            # A nanny whose worker is killed again while it restarts can give up; the
+            # LocalCluster then drops it. Start replacements so queued jobs do not wait forever.
+            log.warning("embedded cluster lost workers; starting replacements",
+                        extra={"have": len(self.cluster.workers), "want": self.settings.workers})
+            self.cluster.scale(self.settings.workers)
         overdue = self.settings.job_timeout_s + self.settings.job_overdue_grace_s
         for job_id in list(self._futures):
             since = self._running_since.get(job_id)

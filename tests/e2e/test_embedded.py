@@ -150,6 +150,10 @@ def test_worker_killed_on_every_attempt_fails_after_bounded_attempts(server: Api
     r = http.post("/v1/jobs", json=job["request"], headers=A)
     assert r.status_code == 202 and r.json()["status"] == "queued" and r.json()["id"] == job["id"]
     assert wait_job(http, loc, A, timeout=120)["status"] == "succeeded"
+    # The cluster recovered: a new job runs too.
+    r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(30, seed=2.0)}, headers=A)
+    r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
+    assert wait_job(http, r.headers["location"], A)["status"] == "succeeded"
     # The cluster recovered: a new job runs.
     r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(30, seed=2.0)}, headers=A)
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
