@@ -194,10 +194,14 @@ def inscribed_ball(
 ) -> InscribedBall:
     """Largest ball (``euclidean``) or cube (``chessboard``) of shapes in ``H``.
 
-    The distance transform of the samples gives the centre and a radius
-    half a grid step short of the sampled clearance; the radius is then
-    shrunk (by a quarter at a time) until ``checks`` shapes on shells at 1/4,
-    1/2, 3/4 and all of it (and the centre) are all caging by the exact test.
+    The distance transform of the samples gives the centre and a radius one
+    grid step short of the sampled clearance (the boundary can lie up to a
+    step nearer than the samples show). ``checks`` shapes, half on shells at
+    1/4, 1/2, 3/4 and all of the radius and half spread through the volume,
+    are then classified by the exact test; if any is not caging, the radius
+    is bisected down (to a sixteenth of a grid step) to the largest that
+    passes. This is a sampled confirmation, not a proof: ``H`` need not be
+    convex, and a sliver of escape thinner than the samples can remain.
 
     Returns
     -------
@@ -216,17 +220,27 @@ def inscribed_ball(
         dist = cells.astype(float) * float(steps.max())
     idx = np.unravel_index(int(np.argmax(dist)), dist.shape)
     centre = grid.shape_at(np.array(idx))
-    radius = max(float(dist[idx]) - 0.5 * float(steps.max()), 0.0)
+    radius = max(float(dist[idx]) - float(steps.max()), 0.0)
     rng = np.random.default_rng(seed)
+    half = checks // 2
     dirs = _shell(metric, checks, rng)
-    fractions = np.repeat([0.25, 0.5, 0.75, 1.0], int(np.ceil(checks / 4)))[:checks]
+    # Half on shells at 1/4 .. 1 of the radius, half spread through the volume.
+    fractions = np.concatenate(
+        [np.repeat([0.25, 0.5, 0.75, 1.0], int(np.ceil(half / 4)))[:half], rng.uniform(size=checks - half) ** (1 / 3)]
+    )
     checked = 0
-    while radius > 0:
-        pts = np.vstack([centre, centre + (radius * fractions)[:, None] * dirs])
+
+    def holds(r: float) -> bool:
+        nonlocal checked
+        pts = np.vstack([centre, centre + (r * fractions)[:, None] * dirs])
         checked += pts.shape[0]
-        if (union.classify(pts).verdict == CAGING).all():
-            break
-        radius *= 0.75
-        if radius < float(steps.min()) / 8:
-            radius = 0.0
+        return bool((union.classify(pts).verdict == CAGING).all())
+
+    if radius > 0 and not holds(radius):
+        # Bisect between a radius that held (0: the centre is a caging sample) and one that failed.
+        good, bad = 0.0, radius
+        while bad - good > float(steps.min()) / 16:
+            mid = 0.5 * (good + bad)
+            good, bad = (mid, bad) if holds(mid) else (good, mid)
+        radius = good
     return InscribedBall(centre=centre, radius=radius, checked=checked)
