@@ -12,9 +12,11 @@ into regions; a triad is one region per finger. The modules:
 ``arcs``         intersections of circular arcs (the closed-form tests' kernel)
 ``escape``       the single-transition escape test (Section 4.5.2)
 ``feasibility``  the feasibility test (Section 4.5.1)
-``query``        caging / escape / infeasible for a union and one shape
+``union``        a union of triads; classification of many shapes at once
+``query``        one shape against a union, with what decided it
 ``shape_space``  the caging region H on a grid, its surface and inscribed ball
 ``placement``    the physical placement regions of each finger
 ``search``       pruning, ranking single triads, greedy unions
 ``api``          JSON in, JSON out (the service job kind ``robust3``)
+``cli``          ``caging robust3``
 """

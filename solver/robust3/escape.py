@@ -49,6 +49,7 @@ __all__ = [
     "hand_basis",
     "placement_slack",
     "escape_witness",
+    "smallest_s",
     "StackedSystems",
 ]
 
@@ -240,6 +241,12 @@ def placement_slack(ts: TransitionSystem, sigma: np.ndarray, s: np.ndarray, phi:
     return ts.a[None, :] * np.asarray(s, dtype=float)[:, None] + X[:, :6] * np.cos(ph) + Y[:, :6] * np.sin(ph) - d[:6]
 
 
+def smallest_s(ts: TransitionSystem, sigma: np.ndarray, phi: float) -> float:
+    """Smallest distance along the ray that the lower-bound constraints admit at rotation ``phi``."""
+    base = placement_slack(ts, np.asarray(sigma, dtype=float), np.zeros(1), np.array([phi]))[0]
+    return max([0.0] + [-base[i] / ts.a[i] for i in ts.lower if i < 6])
+
+
 def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float, s: float | None = None) -> np.ndarray:
     """Finger positions of a placement with the crossing finger on the ray.
 
@@ -260,8 +267,7 @@ def escape_witness(ts: TransitionSystem, sigma: np.ndarray, phi: float, s: float
     """
     sigma = np.asarray(sigma, dtype=float)
     if s is None:
-        base = placement_slack(ts, sigma, np.zeros(1), np.array([phi]))[0]
-        s = max([0.0] + [-base[i] / ts.a[i] for i in ts.lower if i < 6])
+        s = smallest_s(ts, sigma, phi)
     f = ts.pivot + s * ts.ray
     r_next, r_prev = spoke_lengths(sigma, ts.transition.finger)
     alpha = float(interior_angles(sigma)[ts.transition.finger])

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..tolerance import TOL
-from .escape import TransitionSystem, escape_witness, placement_slack
+from .escape import TransitionSystem, escape_witness, placement_slack, smallest_s
 from .feasibility import relaxed_feasible
 from .union import CAGING, ESCAPE, INFEASIBLE, VERDICTS, RobustUnion
 
@@ -137,7 +137,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         k = int(c.transition[0])
         ts = union.external_system(k)
         phi = float(c.phi[0])
-        s_ray = _first_s(ts, s, phi)
+        s_ray = smallest_s(ts, s, phi)
         slack = float(placement_slack(ts, s, np.array([s_ray]), np.array([phi]))[0].min())
         grasp = _grasp(union, ts, s, s_ray, phi, slack)
         out["decided_by"] = {"reason": "external_transition", "transition": ts.transition.to_dict(), "grasp": grasp}
@@ -177,8 +177,3 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
     out["decided_by"] = {"reason": "not_a_triangle", "detail": "sides must be positive and obey the triangle inequality"}
     return out
 
-
-def _first_s(ts: TransitionSystem, sigma: np.ndarray, phi: float) -> float:
-    base = placement_slack(ts, sigma, np.zeros(1), np.array([phi]))[0]
-    lows = [-base[i] / ts.a[i] for i in ts.lower if i < 6]
-    return max([0.0] + lows)
