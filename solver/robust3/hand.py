@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["valid_shape", "interior_angles", "spoke_lengths", "hand_points"]
+__all__ = ["valid_shape", "interior_angles", "spoke_lengths"]
 
 
 def valid_shape(sigma: np.ndarray, eps: float) -> np.ndarray:
@@ -72,27 +72,3 @@ def spoke_lengths(sigma: np.ndarray, finger: int) -> tuple[np.ndarray, np.ndarra
     # |f_c - f_{c+1}| is the side opposite finger c+2, and so on.
     return s[..., (finger + 2) % 3], s[..., (finger + 1) % 3]
 
-
-def hand_points(sigma: np.ndarray, origin: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Finger positions for a shape placed with f1 at ``origin``, f1->f2 at angle ``theta``.
-
-    Parameters
-    ----------
-    sigma : (..., 3) float
-    origin : (..., 2) float
-    theta : (...,) float
-
-    Returns
-    -------
-    (..., 3, 2) float
-        ``f1, f2, f3``, counter-clockwise.
-    """
-    s = np.asarray(sigma, dtype=float)
-    o = np.asarray(origin, dtype=float)
-    th = np.asarray(theta, dtype=float)
-    alpha1 = interior_angles(s)[..., 0]
-    e2 = np.stack([np.cos(th), np.sin(th)], axis=-1)
-    e3 = np.stack([np.cos(th + alpha1), np.sin(th + alpha1)], axis=-1)
-    f2 = o + s[..., 2, None] * e2
-    f3 = o + s[..., 1, None] * e3
-    return np.stack(np.broadcast_arrays(o, f2, f3), axis=-2)
