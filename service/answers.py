@@ -16,9 +16,8 @@ import time
 from collections import OrderedDict
 from typing import Any
 
-from .cache import loads_arrays
 from .kinds import grasp_spec
-from .kinds_planar import grasps_result, merge_tree_key
+from .kinds_planar import grasps_result, merge_tree_key, tree_from_bytes
 from .metrics import Metrics
 
 __all__ = ["TreeAnswers"]
@@ -67,14 +66,13 @@ class TreeAnswers:
                 self._trees.move_to_end(object_id)
         if tree is None:
             data = self.cache.get(merge_tree_key(object_id))
-            if data is None:
+            if data is not None:
+                from solver.polygon import normalize_polygon
+
+                tree = tree_from_bytes(normalize_polygon(geometry["vertices"])[0], data)
+            if tree is None:
                 self.metrics.cache.labels(what="merge_tree", result="miss", where="api").inc()
                 return None
-            from solver.planar import MergeTree
-            from solver.polygon import normalize_polygon
-
-            poly, _ = normalize_polygon(geometry["vertices"])
-            tree = MergeTree.from_arrays(poly, loads_arrays(data))
             with self._lock:
                 self._trees[object_id] = tree
                 while len(self._trees) > self.capacity:

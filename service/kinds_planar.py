@@ -21,7 +21,7 @@ from .cache import dumps_arrays, key, loads_arrays
 from .errors import ServiceUnavailable
 from .kinds import JobKind, RunContext, grasp_spec, register
 
-__all__ = ["merge_tree_key", "load_tree", "tree_for", "run_cage2d", "run_grasps2d", "grasps_result"]
+__all__ = ["merge_tree_key", "load_tree", "tree_from_bytes", "tree_for", "run_cage2d", "run_grasps2d", "grasps_result"]
 
 
 def merge_tree_key(object_id: str) -> str:
@@ -38,15 +38,28 @@ def _polygon(geometry: dict[str, Any]) -> Any:
 
 def load_tree(ctx: RunContext, poly: Any) -> Any | None:
     """The cached merge tree of ``poly``, or None."""
-    from solver.planar import MergeTree
-
     try:
         data = ctx.cache.get(merge_tree_key(ctx.object_id))
     except ServiceUnavailable:
         return None  # a cache outage costs a rebuild, not the job
     if data is None:
         return None
-    return MergeTree.from_arrays(poly, loads_arrays(data))
+    return tree_from_bytes(poly, data)
+
+
+def tree_from_bytes(poly: Any, data: bytes) -> Any | None:
+    """A merge tree from its cache bytes, or None when they do not fit this solver.
+
+    The key carries the solver version, but a development tree may change its
+    arrays without a version bump; an entry that does not load is a miss and
+    is rebuilt and overwritten, never an error.
+    """
+    from solver.planar import MergeTree
+
+    try:
+        return MergeTree.from_arrays(poly, loads_arrays(data))
+    except (KeyError, ValueError, TypeError, OSError):
+        return None
 
 
 def tree_for(ctx: RunContext, poly: Any) -> Any:

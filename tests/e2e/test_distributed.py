@@ -79,7 +79,8 @@ def _wait_for_worker(api: Api) -> None:
     with httpx.Client(base_url=api.url, timeout=30) as http:
         r = http.post("/v1/objects", json={"type": "polygon", "vertices": unique_waist(0.5)}, headers=A)
         r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
-        assert wait_job(http, r.headers["location"], A, timeout=120)["status"] == "succeeded"
+        job = wait_job(http, r.headers["location"], A, timeout=120)
+        assert job["status"] == "succeeded", job["problem"]
 
 
 @pytest.fixture(scope="module")

@@ -52,3 +52,17 @@ def test_planar_runners_validate_and_use_the_cache(tmp_path: Path) -> None:
     assert ctx2.events == {"cache_hit": ["merge_tree"]}
     direct = build_merge_tree(normalize_polygon(geometry["vertices"])[0]).immobilizing_grasps()
     assert [g["escape_opening"] for g in direct] == listing["escape_openings"]
+
+
+def test_cache_entry_from_another_tree_layout_is_a_miss_and_is_rebuilt(tmp_path: Path) -> None:
+    from service.cache import dumps_arrays, loads_arrays
+    from service.kinds_planar import merge_tree_key
+
+    canon = canonical_polygon(WAIST)
+    geometry = {"vertices": canon.vertices.tolist()}
+    cache = LocalCache(tmp_path)
+    cache.put(merge_tree_key(canon.id), dumps_arrays({"vertices": canon.vertices}))  # an older, smaller layout
+    ctx = RunContext(canon.id, cache, lambda f: None, {})
+    listing = get_kind("grasps2d").run(ctx, geometry, {"kind": "grasps2d", "object_id": canon.id})
+    assert ctx.events == {"cache_miss": ["merge_tree"]} and listing["grasps"]
+    assert set(loads_arrays(cache.get(merge_tree_key(canon.id)))) > {"vertices"}
