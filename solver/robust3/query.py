@@ -13,6 +13,8 @@
   grasp the pinned thesis test misses). The slack is optimised numerically
   (dense rotations, then a bounded refinement), so it is a diagnostic; the
   verdict itself is the exact test's.
+* Both list the thesis's two-finger checks of the transition
+  (:func:`two_finger_checks`).
 * ``infeasible``: per triad, the slack of the immobilizing-manifold test
   and the pairwise region gaps.
 """
@@ -29,7 +31,7 @@ from .escape import TransitionSystem, escape_witness, placement_slack, smallest_
 from .feasibility import relaxed_feasible
 from .union import CAGING, ESCAPE, INFEASIBLE, VERDICTS, RobustUnion
 
-__all__ = ["query_shape", "best_slack"]
+__all__ = ["query_shape", "best_slack", "two_finger_checks"]
 
 _CONSTRAINT = ("edge", "bounding line (start)", "bounding line (end)")
 
@@ -76,6 +78,27 @@ def best_slack(ts: TransitionSystem, sigma: np.ndarray, samples: int = 1440) -> 
     x = float(res.x) if -res.fun >= vals[k] else float(phi[k])
     v, s = _best_over_ray(ts, sigma, np.array([x]))
     return float(v[0]), float(s[0]), x
+
+
+def two_finger_checks(union: RobustUnion, ts: TransitionSystem, sigma: np.ndarray) -> list[dict[str, Any]]:
+    """The thesis's two-finger checks of a transition (Section 4.5.2).
+
+    With the crossing finger at the vertex ``v_m``, another finger at distance
+    ``r`` can lie in its region only if ``r >= sigma* = dist(v_m, region)``
+    (``sigma*`` is the distance to the foot of the perpendicular on the edge
+    when that foot lies on it). A check that fails blocks the transition at
+    the vertex; the exact test also lets the finger move out along the ray.
+    """
+    t = ts.transition
+    out = []
+    for who in ((t.finger + 1) % 3, (t.finger + 2) % 3):
+        region = t.source[who]
+        # The distance between fingers c and who is the side opposite the third finger.
+        third = 3 - t.finger - who
+        r = float(sigma[third])
+        star = union.geom.point_region_distance(region, ts.pivot)
+        out.append({"finger": who + 1, "region": region, "distance": r, "sigma_star": star, "reaches": r >= star})
+    return out
 
 
 def _grasp(union: RobustUnion, ts: TransitionSystem, sigma: np.ndarray, s: float, phi: float, slack: float) -> dict[str, Any]:
@@ -140,7 +163,12 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         s_ray = smallest_s(ts, s, phi)
         slack = float(placement_slack(ts, s, np.array([s_ray]), np.array([phi]))[0].min())
         grasp = _grasp(union, ts, s, s_ray, phi, slack)
-        out["decided_by"] = {"reason": "external_transition", "transition": ts.transition.to_dict(), "grasp": grasp}
+        out["decided_by"] = {
+            "reason": "external_transition",
+            "transition": ts.transition.to_dict(),
+            "grasp": grasp,
+            "two_finger_checks": two_finger_checks(union, ts, s),
+        }
         return out
     if verdict == CAGING:
         rows = []
@@ -152,6 +180,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
                     "transition": ts.transition.to_dict(),
                     "slack": slack,
                     "grasp": _grasp(union, ts, s, s_ray, phi, slack),
+                    "two_finger_checks": two_finger_checks(union, ts, s),
                 }
             )
         rows.sort(key=lambda r: -r["slack"])

@@ -135,3 +135,14 @@ def test_solve_grow_from_ranked_triads():
     )
     assert out["grow"]["best"]["triads"][0] in ([0, 1, 2], [1, 2, 0], [2, 0, 1])
     assert out["grow"]["best"]["volume"] > 0
+
+
+def test_two_finger_checks_are_the_altitudes():
+    out = solve({"polygon": TRIANGLE.tolist(), "triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": None})
+    rows = out["queries"][0]["transitions"]
+    # finger 2 at the apex (2, 3) crossing b_2: finger 1 (region 0, the base) is 3 away at the foot
+    row = next(r for r in rows if r["transition"]["finger"] == 2 and r["transition"]["bounding_line"] == 2)
+    check = next(c for c in row["two_finger_checks"] if c["finger"] == 1)
+    assert check["sigma_star"] == pytest.approx(3.0)
+    assert check["distance"] == 2.5 and check["reaches"] is False
+    assert row["grasp"]["kind"] == "two_finger"
