@@ -8,6 +8,7 @@ nodes      VV, VE, EV, VF, FV, EE nodes and polychoron candidates (vectorised)
 contact    lazy contact space: node values, polychoron minima
 medial     medial regions M1, M2 and Theorem 3.7.7 (node characterisation)
 graph      the lazy augmented caging graph (star and tunnel edges)
+tunnels    the tunnel table: every tunnel edge of a mesh, crossable both ways
 grasp      target grasps: placement, snapping, squeeze
 cage       caging sets around one grasp (lazy search)
 grasps     immobilizing grasps near a point or of a whole mesh
