@@ -122,11 +122,11 @@ def test_same_job_submitted_concurrently_is_computed_once(http: httpx.Client) ->
 
 
 def test_kill_worker_mid_job(stack: Stack, http: httpx.Client) -> None:
-    r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(1700, seed=0.77)}, headers=A)
+    r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(1300, seed=0.77)}, headers=A)
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
     loc = r.headers["location"]
     wait_status(http, loc, A, "running")
-    time.sleep(0.5)
+    time.sleep(0.3)
     pids = stack.worker.children()
     assert pids
     for pid in pids:

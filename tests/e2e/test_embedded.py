@@ -104,7 +104,7 @@ def test_tenants_are_isolated(http: httpx.Client) -> None:
     wait_job(http, f"/v1/jobs/{jid}", A)
 
 
-def _long_job(http: httpx.Client, seed: float, n: int = 1700) -> str:
+def _long_job(http: httpx.Client, seed: float, n: int = 1300) -> str:
     r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(n, seed=seed)}, headers=A)
     assert r.status_code in (200, 201), r.text
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
@@ -123,7 +123,7 @@ def _kill_workers(server: Api) -> list[int]:
 def test_kill_worker_mid_job_the_job_still_ends(server: Api, http: httpx.Client) -> None:
     loc = _long_job(http, seed=0.31)
     wait_status(http, loc, A, "running")
-    time.sleep(0.5)
+    time.sleep(0.3)
     _kill_workers(server)
     job = wait_job(http, loc, A, timeout=180)
     assert job["status"] == "succeeded" or (job["status"] == "failed" and job["problem"]["code"]), job
