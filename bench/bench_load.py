@@ -289,13 +289,13 @@ class Bench:
         return result
 
 
-async def _run_all(live: LiveService, args: argparse.Namespace) -> list[ScenarioResult]:
+async def _run_all(live: LiveService, args: argparse.Namespace, out: list[ScenarioResult]) -> list[ScenarioResult]:
+    """Warm up, then run every scenario, appending each result to ``out`` as it finishes."""
     bench = Bench(live, args.concurrency)
     t0 = time.perf_counter()
     await bench.warm_up()
     print(f"[{live.mode}] warm-up (register wrench, merge tree, {len(bench.targets)} targets): "
           f"{time.perf_counter() - t0:.1f} s", flush=True)
-    out = []
     scenarios: list[tuple[str, Callable[[], Awaitable[ScenarioResult]]]] = [
         (f"cached x{c}", lambda c=c: bench.cached(args.cached, c)) for c in args.cached_concurrency
     ]
@@ -359,13 +359,32 @@ def run_benchmark(args: argparse.Namespace) -> list[ScenarioResult]:
     results: list[ScenarioResult] = []
     if args.url:
         live = LiveService(args.url.rstrip("/"), args.api_key, "?", "external", Path("/dev/null"))
-        return asyncio.run(_run_all(live, args))
+        return asyncio.run(_run_all(live, args, []))
     modes = ("embedded", "distributed") if args.mode == "both" else (args.mode,)
     for mode in modes:
         with tempfile.TemporaryDirectory(prefix=f"caging-bench-{mode}-") as tmp:
-            with _service(mode, Path(tmp), args.workers) as live:
-                results.extend(asyncio.run(_run_all(live, args)))
+            done: list[ScenarioResult] = []
+            try:
+                with _service(mode, Path(tmp), args.workers) as live:
+                    asyncio.run(_run_all(live, args, done))
+            except (RuntimeError, httpx.HTTPError) as exc:
+                # One mode failing must not lose the other's numbers; the row says what broke.
+                log_tail = "\n".join(_tail_lines(Path(tmp) / f"service-{mode}.log", 20))
+                print(f"[{mode}] FAILED: {exc!r}\n{log_tail}", flush=True)
+                failed = ScenarioResult("(mode failed)", mode, note=repr(exc)[:120])
+                failed.error(type(exc).__name__)
+                done.append(failed)
+        if len(modes) > 1:
+            print(format_table(done), flush=True)
+        results.extend(done)
     return results
+
+
+def _tail_lines(path: Path, n: int) -> list[str]:
+    try:
+        return path.read_text(errors="replace").splitlines()[-n:]
+    except OSError:
+        return []
 
 
 def format_table(results: list[ScenarioResult]) -> str:
