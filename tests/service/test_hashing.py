@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ import service.hashing as hashing
 from service.hashing import canonical_mesh, canonical_polygon, object_id, quantum_for
 from solver.errors import GeometryError
 
-from .shapes import BAD, WAIST
+from .shapes import BAD, MESHES, WAIST
 
 
 def test_polygon_invariances_and_canonical_start() -> None:
@@ -87,3 +89,15 @@ def test_bad_meshes_refused(name: str) -> None:
     with pytest.raises(GeometryError) as e:
         canonical_mesh(m.vertices, m.faces)
     assert e.value.code == "mesh_not_watertight" and e.value.location["open_edges"] > 0
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in Path(MESHES).iterdir()))
+def test_every_data_mesh_gets_one_id_in_every_format(name: str) -> None:
+    mesh = trimesh.load(f"{MESHES}/{name}")
+    ids = set()
+    for fmt in ("stl", "obj", "ply"):
+        blob = mesh.export(file_type=fmt)
+        blob = blob.encode() if isinstance(blob, str) else blob
+        back = trimesh.load(io.BytesIO(blob), file_type=fmt, process=False, force="mesh")
+        ids.add(canonical_mesh(back.vertices, back.faces).id)
+    assert len(ids) == 1
