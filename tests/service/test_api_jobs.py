@@ -234,3 +234,25 @@ async def test_render_svg_shows_polygon_grasp_punctures_and_escape(api: Api) -> 
     job = await finished(api, r.headers["location"])
     r = await api.client.get(f"/v1/jobs/{job['id']}/render.svg", headers=A)
     assert r.status_code == 200 and ET.fromstring(r.text) is not None
+
+
+async def test_sync_endpoints_answer_202_with_location_beyond_the_budget(api: Api) -> None:
+    settings = api.services.settings
+    budget = settings.sync_budget_s
+    settings.sync_budget_s = 0.0
+    try:
+        verts = unique_waist(0.61)
+        g = {"finger1": {"point": [0.61, 1.5 * 0.61]}, "finger2": {"point": [3 * 0.61, 1.5 * 0.61]}}
+        r = await api.client.post("/v1/cage2d", json={"object": {"type": "polygon", "vertices": verts}, "grasp": g}, headers=A)
+        assert r.status_code == 202 and r.headers["location"] == f"/v1/jobs/{r.json()['id']}", r.text
+        assert r.json()["kind"] == "cage2d"
+        job = await finished(api, r.headers["location"])
+        assert job["status"] == "succeeded" and job["result"]["caged"] is True
+        oid = await obj(api, unique_waist(0.67))
+        r = await api.client.get(f"/v1/objects/{oid}/grasps", headers=A)
+        assert r.status_code == 202 and r.json()["kind"] == "grasps2d"
+        await finished(api, r.headers["location"])
+        r = await api.client.get(f"/v1/objects/{oid}/grasps", headers=A)
+        assert r.status_code == 200 and r.json()["grasps"]
+    finally:
+        settings.sync_budget_s = budget
