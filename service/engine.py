@@ -8,11 +8,11 @@ scaled out, the same code connects to ``CAGING_SCHEDULER_ADDRESS``.
 
 Durability rules
 ----------------
-* On start, every queued or running job in the store is resubmitted (jobs are
-  deterministic and keyed by content, so a duplicate run is harmless).
 * While running, the engine touches its in-flight jobs every
-  :data:`HEARTBEAT_S`; a job left unfinished by a replica that went away (not
-  touched for ``3 * HEARTBEAT_S``) is resubmitted by the watchdog.
+  :data:`HEARTBEAT_S`. A queued or running job nobody touched for
+  ``3 * HEARTBEAT_S`` (its replica went away, or this one restarted) is
+  resubmitted: at start, and by the watchdog afterwards. Jobs are
+  deterministic and keyed by content, so the rare duplicate run is harmless.
 * A job whose worker dies (``KilledWorker``, lost future) is retried until
   ``job_max_attempts`` crashes, then fails with code ``worker_lost``. In the
   embedded cluster Dask's own ``allowed-failures`` is 0 so that every crash is
@@ -109,13 +109,20 @@ class JobEngine:
             raise ServiceUnavailable("scheduler_unavailable", "the Dask scheduler is not connected")
 
     async def recover(self) -> int:
-        """Resubmit every unfinished job of the store; returns how many."""
-        jobs = await to_thread.run_sync(self.store.unfinished_jobs)
-        for job in jobs:
-            if job["id"] not in self._futures:
+        """Resubmit the unfinished jobs nobody is tending (not touched for ``3 * HEARTBEAT_S``).
+
+        Jobs touched more recently belong to a live replica, or to this one if it
+        restarted within seconds; the watchdog picks those up once they go stale.
+        Returns how many were resubmitted.
+        """
+        stale = time.time() - 3 * HEARTBEAT_S
+        count = 0
+        for job in await to_thread.run_sync(self.store.unfinished_jobs):
+            if job["id"] not in self._futures and job["updated_at"] < stale:
                 log.info("resubmitting unfinished job", extra={"job_id": job["id"], "status": job["status"]})
                 await self.submit(job)
-        return len(jobs)
+                count += 1
+        return count
 
     # submission --------------------------------------------------------------
     def payload(self, job: dict[str, Any], geometry: dict[str, Any], attempt: int) -> dict[str, Any]:
