@@ -9,6 +9,8 @@ Findings of the schemathesis runs, each pinned by a direct request:
   JSON Schema, so it is not among the cases.)
 * A 405 must list in ``Allow`` every method the path supports (RFC 9110, section 15.5.6),
   not only the methods of the first route that matched the path.
+* A job naming an object the tenant does not have gets a status the schema documents for
+  ``POST /v1/jobs`` and ``POST /v1/cage2d`` (it answered an undocumented 404).
 * Finite but huge coordinates (their span overflows to infinity) are bad input: a 422
   problem, never a 500 (found by the slow run: the error's location held ``inf``, which the
   problem body could not encode).
@@ -76,3 +78,15 @@ def test_huge_finite_coordinates_get_a_problem_not_a_500(live: LiveService, vert
     if resp.status_code == 422:
         assert resp.headers["content-type"].startswith("application/problem+json")
         assert resp.json()["code"]
+
+
+@pytest.mark.parametrize(("path", "operation_id"), [("/v1/jobs", "jobs-create"), ("/v1/cage2d", "cage2d-solve")])
+def test_unknown_object_id_gets_a_documented_status(live: LiveService, path: str, operation_id: str) -> None:
+    schema = httpx.get(f"{live.base_url}/openapi.json", timeout=30).json()
+    documented = next(op["responses"] for item in schema["paths"].values() for op in item.values()
+                      if isinstance(op, dict) and op.get("operationId") == operation_id)
+    body = {"kind": "cage2d", "object_id": "ob_" + "0" * 40, "grasp": IBEAM_GRASP}
+    resp = httpx.post(f"{live.base_url}{path}", json=body, headers=live.headers, timeout=30)
+    assert 400 <= resp.status_code < 500, resp.text[:200]
+    assert str(resp.status_code) in documented, f"{operation_id} answered {resp.status_code}, documents {sorted(documented)}"
+    assert resp.headers["content-type"].startswith("application/problem+json")
