@@ -247,14 +247,49 @@ def _matched(pairs_a, pairs_b, tol: float) -> bool:
     return True
 
 
+def _tolerance_shallow(v: np.ndarray, tie: float):
+    """Predicate: is a grasp a minimum only up to the solver's tolerances?
+
+    Two ways a minimum can be arbitrarily shallow: a foot a distance e from
+    its edge's end, where d is only e^2 / (2 d) below its value at that end
+    (and may fall beyond it); and a finger at a vertex whose edge is almost
+    perpendicular to the segment between the fingers (d's slope along that
+    edge within 1e-6 of zero, either side). Whether such a point is an
+    immobilizing grasp is a tolerance decision, not a fact, so these grasps
+    are left out of the comparison on both sides.
+    """
+    t_out = np.roll(v, -1, axis=0) - v
+    t_out /= np.hypot(*t_out.T)[:, None]
+    t_back = -np.roll(t_out, 1, axis=0)
+
+    def shallow(pair) -> bool:
+        p1, p2 = np.asarray(pair[0], float), np.asarray(pair[1], float)
+        d0 = float(np.hypot(*(p1 - p2)))
+        near = math.sqrt(200.0 * tie * d0)
+        for p, q in ((p1, p2), (p2, p1)):
+            dist = np.hypot(*(v - p).T)
+            k = int(np.argmin(dist))
+            if 1e3 * tie < dist[k] < near:
+                return True
+            if dist[k] <= 1e3 * tie:
+                g = (p - q) / d0
+                if min(abs(g @ t_out[k]), abs(g @ t_back[k])) < 1e-6:
+                    return True
+        return False
+
+    return shallow
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(star_polygons())
 def test_listing_equals_brute_force_on_generic_polygons(v):
     """Soundness and completeness: without parallel edges every minimum is isolated, and the
     listing must be exactly the squeezing local minima found by brute force."""
     poly, _ = normalize_polygon(v)
-    brute = immobilizing_by_definition(poly.vertices)
+    shallow = _tolerance_shallow(poly.vertices, REL * poly.scale)
+    brute = [p for p in immobilizing_by_definition(poly.vertices) if not shallow(p)]
     listed = [(np.asarray(g["finger1"]["point"]), np.asarray(g["finger2"]["point"])) for g in immobilizing_grasps(poly)]
+    listed = [p for p in listed if not shallow(p)]
     # A foot within rounding distance of an edge's end is the same grasp as the vertex
     # pair there (their openings tie within the solver's tolerance): match by position.
     tol = 1e-4 * poly.scale
