@@ -8,8 +8,9 @@ array the current loader reads (``KeyError: 'table_nodes_total'``), and every
 ``GET /v1/objects/{id}/grasps`` of that object answered 500.
 
 The test writes entries like that itself: it builds a merge tree, stops the service,
-replaces every cache file by a well-formed npz without the expected arrays (or by bytes that
-are no npz at all), starts the service again on the same directories and asks again.
+replaces every cache file by a well-formed npz without the expected arrays (or, in the slow
+run, by bytes that are no npz at all), starts the service again on the same directories and
+asks again.
 """
 
 from __future__ import annotations
@@ -42,9 +43,15 @@ def _stale_npz() -> bytes:
     return buf.getvalue()
 
 
-@pytest.mark.parametrize("replacement", ["stale-npz", "garbage"])
+ONE_WORKER = {"CAGING_WORKERS": "1"}
+"""Two service starts per case: one worker process each keeps the start short."""
+
+
+@pytest.mark.parametrize(
+    "replacement", ["stale-npz", pytest.param("garbage", marks=pytest.mark.slow)]
+)
 def test_unreadable_cache_entries_are_rebuilt(tmp_path: Path, replacement: str) -> None:
-    with embedded_service(tmp_path, tenant="cache") as live:
+    with embedded_service(tmp_path, ONE_WORKER, tenant="cache") as live:
         created = httpx.post(f"{live.base_url}/v1/objects", json={"type": "polygon", "vertices": IBEAM},
                              headers=live.headers, timeout=60)
         assert created.status_code in (200, 201), created.text
@@ -58,7 +65,7 @@ def test_unreadable_cache_entries_are_rebuilt(tmp_path: Path, replacement: str) 
     for path in entries:
         path.write_bytes(payload)
 
-    with embedded_service(tmp_path, tenant="cache") as live:
+    with embedded_service(tmp_path, ONE_WORKER, tenant="cache") as live:
         again = _grasps(live, object_id)
         assert again.status_code == 200, f"HTTP {again.status_code} {again.text[:300]}"
         assert again.json()["grasps"] == first.json()["grasps"]
