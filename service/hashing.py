@@ -3,7 +3,7 @@
 Canonical form
 --------------
 Polygon
-    Coordinates must be finite. They are rounded to the grid (below), then
+    Coordinates must be finite and at most :data:`MAX_ABS_COORD` in size. They are rounded to the grid (below), then
     normalised by :func:`solver.polygon.normalize_polygon` (closing and
     duplicate vertices dropped, counter-clockwise, collinear vertices
     dropped), and the ring is rotated to start at its lexicographically
@@ -48,13 +48,19 @@ import numpy as np
 from solver import SOLVER_VERSION
 from solver.errors import GeometryError
 
-__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "object_id"]
+__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "MAX_ABS_COORD", "MIN_SIZE", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "object_id"]
 
 OBJECT_SCHEMA = "1"
 """Bumped whenever the canonical form changes (ids change with it)."""
 
 GRID_BITS = {"polygon": 32, "mesh": 16}
 """The grid has about ``2 ** GRID_BITS[kind]`` steps across the bounding-box diagonal."""
+
+MAX_ABS_COORD = 1e100
+"""Larger coordinates are refused (``coordinate_out_of_range``): the solvers square distances."""
+
+MIN_SIZE = 1e-100
+"""Smaller objects (bounding-box diagonal) are refused (``object_too_small``)."""
 
 
 @dataclass
@@ -97,14 +103,25 @@ def _finite(arr: np.ndarray, what: str) -> None:
         raise GeometryError(
             "non_finite_coordinate", f"{what} {int(bad[0])} has a non-finite coordinate", {"vertex": int(bad[0])}
         )
+    huge = np.flatnonzero((np.abs(arr) > MAX_ABS_COORD).any(axis=1))
+    if huge.size:
+        raise GeometryError(
+            "coordinate_out_of_range",
+            f"{what} {int(huge[0])} has a coordinate beyond +-{MAX_ABS_COORD:g} (squared distances would overflow)",
+            {"vertex": int(huge[0]), "max_abs": MAX_ABS_COORD},
+        )
 
 
 def quantum_for(vertices: np.ndarray, kind: str) -> float:
     """The grid step for vertices ``(n, d)``: a power of two near ``diag / 2**GRID_BITS[kind]``."""
     span = vertices.max(axis=0) - vertices.min(axis=0)
-    diag = float(np.sqrt((span**2).sum()))
-    if not diag > 0 or not math.isfinite(diag):
-        raise GeometryError("zero_area", "all vertices coincide", {"diagonal": diag})
+    big = float(np.abs(span).max())
+    if big == 0:
+        raise GeometryError("zero_area", "all vertices coincide")
+    diag = big * float(np.sqrt(((span / big) ** 2).sum()))  # scaled: no overflow or underflow
+    if diag < MIN_SIZE:
+        raise GeometryError("object_too_small", f"the object spans {diag:.3g} units; the smallest allowed is {MIN_SIZE:g}",
+                            {"size": diag, "min": MIN_SIZE})
     return math.ldexp(1.0, math.ceil(math.log2(diag)) - GRID_BITS[kind])
 
 

@@ -26,6 +26,7 @@ internal_error             500     a bug; logged with the request id
 from __future__ import annotations
 
 import logging
+import math
 import re
 from typing import Any
 
@@ -71,7 +72,18 @@ def problem_response(
     if location:
         body["location"] = location
     body.update(extra)
-    return JSONResponse(body, status_code=status, media_type=PROBLEM_JSON, headers=headers)
+    return JSONResponse(_json_safe(body), status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+def _json_safe(value: Any) -> Any:
+    """Non-finite floats (an overflowing size in an error location) as strings: JSON has no inf."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
 
 
 def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -42,7 +42,8 @@ def make_router() -> APIRouter:
         ),
         response_model=Job,
         status_code=202,
-        responses={200: {"model": Job, "description": "The same request was submitted before."}},
+        responses={200: {"model": Job, "description": "The same request was submitted before."},
+                   404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
     )
     async def create_job(
         request: Request, body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant  # type: ignore[valid-type]

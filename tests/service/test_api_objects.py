@@ -130,6 +130,11 @@ async def test_non_finite_and_invalid_polygons(api: Api) -> None:
     assert r.status_code == 415 and r.json()["code"] == "unsupported_media_type"
 
 
+async def test_overflowing_coordinates_are_a_problem_not_a_500(api: Api) -> None:
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": [[0, 0], [1e308, 0], [1e308, 1e308], [0, 1e308]]}, headers=A)
+    assert r.status_code == 422 and r.json()["code"] == "coordinate_out_of_range" and r.json()["location"]["vertex"] == 1
+
+
 async def test_mesh_inline_bad_faces(api: Api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
                                                      "faces": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 9]]}, headers=A)

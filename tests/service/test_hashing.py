@@ -101,3 +101,20 @@ def test_every_data_mesh_gets_one_id_in_every_format(name: str) -> None:
         back = trimesh.load(io.BytesIO(blob), file_type=fmt, process=False, force="mesh")
         ids.add(canonical_mesh(back.vertices, back.faces).id)
     assert len(ids) == 1
+
+
+@pytest.mark.parametrize("verts, code", [
+    ([[0, 0], [1e308, 0], [1e308, 1e308], [0, 1e308]], "coordinate_out_of_range"),
+    ([[-1.7976931348623157e308, 0], [1.7976931348623157e308, 0], [0, 1]], "coordinate_out_of_range"),
+    ([[0, 0], [1e-200, 0], [0, 1e-200]], "object_too_small"),
+])
+def test_extreme_magnitudes_are_refused_with_a_code(verts: list, code: str) -> None:
+    with pytest.raises(GeometryError) as e:
+        canonical_polygon(verts)
+    assert e.value.code == code
+
+
+def test_large_and_small_but_sane_objects_are_fine() -> None:
+    for k in (1e90, 1e-90):
+        c = canonical_polygon((np.asarray(WAIST, float) * k).tolist())
+        assert c.vertices.shape == (12, 2) and math.isfinite(c.quantum) and c.quantum > 0
