@@ -60,7 +60,10 @@ def main(argv: list[str] | None = None) -> None:
     def f(x):
         return "-" if x is None else f"{x:.4f}"
 
-    print(f"| shape | sigma_0 | solver sigma_esc | reference | bound (ref - bound <= sigma <= ref) | grid | agree | solver, no tunnels | contact-space ref |")
+    print(
+        "| shape | sigma_0 | solver sigma_esc | reference | bound (ref - bound <= sigma <= ref) | grid | agree "
+        "| solver, no tunnels | contact-space ref |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows(args.h, args.ds):
         print(

@@ -366,7 +366,8 @@ def memoised(func, vertices: Sequence[Sequence[float]], p1: Sequence[float], p2:
     Several tests ask the reference about the same grasp; the 4D labelling is
     the expensive part of the suite.
     """
-    key = (func.__name__, np.asarray(vertices, float).tobytes(), tuple(map(float, p1)), tuple(map(float, p2)), float(step))
+    key = (func.__name__, np.asarray(vertices, float).tobytes(), tuple(map(float, p1)), tuple(map(float, p2)))
+    key += (float(step),)
     if key not in _MEMO:
         _MEMO[key] = func(vertices, p1, p2, step)
     return _MEMO[key]
@@ -456,7 +457,9 @@ def contact_space_escape(
     return float(_lowest_escaping(np.unique(d[d >= d[i0, j0]]), lambda c: escapes(float(c))))
 
 
-def immobilizing_by_definition(vertices: Sequence[Sequence[float]], rel: float = 1e-9) -> list[tuple[np.ndarray, np.ndarray]]:
+def immobilizing_by_definition(
+    vertices: Sequence[Sequence[float]], rel: float = 1e-9
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """Squeezing immobilizing grasps of a polygon without parallel edges, by brute force.
 
     Candidates are all pairs of vertices and all vertex / perpendicular-foot

@@ -84,7 +84,13 @@ def _rigid(angle: float, shift: tuple[float, float], mirror: bool = False):
 @pytest.mark.parametrize("shape", CAGED, ids=lambda s: s.name)
 @pytest.mark.parametrize(
     "angle, shift, mirror",
-    [(math.pi / 2, (0, 0), False), (0.7, (0, 0), False), (0.0, (123.5, -40.25), False), (0.0, (0, 0), True), (2.1, (-7, 3), True)],
+    [
+        (math.pi / 2, (0, 0), False),
+        (0.7, (0, 0), False),
+        (0.0, (123.5, -40.25), False),
+        (0.0, (0, 0), True),
+        (2.1, (-7, 3), True),
+    ],
     ids=["quarter_turn", "rotate_0.7", "translate", "mirror", "mirror_rotate_translate"],
 )
 def test_rigid_motions_and_mirrors_keep_openings(shape, angle, shift, mirror):

@@ -27,6 +27,7 @@ from solver.planar import MergeTree, build_merge_tree, cage2d, immobilizing_gras
 from solver.polygon import normalize_polygon
 
 from .reference import immobilizing_by_definition
+from .shapes import LADDER, SHAPES, by_name
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 REL = 1e-9
@@ -297,10 +298,11 @@ def test_listing_equals_brute_force_on_generic_polygons(v):
     assert _matched(listed, brute, tol), "the listing holds a grasp that is not a squeezing local minimum"
 
 
-@pytest.mark.parametrize("name", ["comb_e", "c_lips", "bottle_handle", "dumbbell_parallel", "plus_ties", "u_chamfer", "s_zigzag", "star6", "ladder_of_waists"])
+@pytest.mark.parametrize(
+    "name",
+    [s.name for s in SHAPES if s.caged] + [LADDER.name],
+)
 def test_shape_grasps_are_local_minima(name):
-    from .shapes import by_name
-
     poly, _ = normalize_polygon(by_name(name).vertices)
     grasps = immobilizing_grasps(poly)
     assert grasps, "every test shape with a cage has an immobilizing grasp"
