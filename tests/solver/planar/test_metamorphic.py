@@ -14,11 +14,14 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from solver.planar import cage2d, immobilizing_grasps
 from solver.polygon import normalize_polygon
 
 from .shapes import LADDER, SHAPES, Shape
+from .strategies import orthogonal_polygons
 
 REL = 1e-7
 """Relative agreement of openings computed from transformed coordinates."""
@@ -145,3 +148,24 @@ def test_seeded_random_rigid_transforms(shape, seed):
     v, f1, f2, base = _base(shape)
     t = _rigid(rng.uniform(0, 2 * math.pi), tuple(rng.uniform(-1e3, 1e3, 2)), bool(rng.integers(2)))
     _assert_scaled(base, _openings(t(v), t(f1), t(f2)))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(orthogonal_polygons(), st.integers(0, 40), st.booleans(), st.floats(0, 2 * math.pi))
+def test_random_orthogonal_polygons_keep_their_listing(v, start, reverse, angle):
+    """Ties everywhere (parallel walls, equal slots): restarting, reversing and rotating the
+    ring leaves the immobilizing grasps and their escape openings unchanged."""
+    ring = np.roll(v, start % len(v), axis=0)
+    ring = ring[::-1] if reverse else ring
+    t = _rigid(angle, (3.0, -2.0))
+
+    def listing(vertices):
+        poly, _ = normalize_polygon(vertices)
+        return sorted((g["opening"], g["escape_opening"]) for g in immobilizing_grasps(poly))
+
+    base, other = listing(v), listing(t(ring))
+    assert len(other) == len(base)
+    for a, b in zip(sorted(x for x, _ in base), sorted(x for x, _ in other)):
+        assert b == pytest.approx(a, rel=REL, abs=REL)
+    for a, b in zip(sorted(e for _, e in base), sorted(e for _, e in other)):
+        assert b == pytest.approx(a, rel=REL, abs=REL)
