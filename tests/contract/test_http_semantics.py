@@ -11,6 +11,7 @@ Findings of the schemathesis runs, each pinned by a direct request:
   not only the methods of the first route that matched the path.
 * A job naming an object the tenant does not have gets a status the schema documents for
   ``POST /v1/jobs`` and ``POST /v1/cage2d`` (it answered an undocumented 404).
+* A body that is not JSON at all gets a documented status (it answered an undocumented 400).
 * Finite but huge coordinates (their span overflows to infinity) are bad input: a 422
   problem, never a 500 (found by the slow run: the error's location held ``inf``, which the
   problem body could not encode).
@@ -87,6 +88,19 @@ def test_unknown_object_id_gets_a_documented_status(live: LiveService, path: str
                       if isinstance(op, dict) and op.get("operationId") == operation_id)
     body = {"kind": "cage2d", "object_id": "ob_" + "0" * 40, "grasp": IBEAM_GRASP}
     resp = httpx.post(f"{live.base_url}{path}", json=body, headers=live.headers, timeout=30)
+    assert 400 <= resp.status_code < 500, resp.text[:200]
+    assert str(resp.status_code) in documented, f"{operation_id} answered {resp.status_code}, documents {sorted(documented)}"
+    assert resp.headers["content-type"].startswith("application/problem+json")
+
+
+@pytest.mark.parametrize("body", [b'{"kind": "cage2d", "object_id": ', b"\xff,h\xfeZ/K\xfd8"], ids=["truncated", "not-utf8"])
+@pytest.mark.parametrize(("path", "operation_id"), [("/v1/jobs", "jobs-create"), ("/v1/objects", "objects-create")])
+def test_malformed_json_gets_a_documented_status(live: LiveService, path: str, operation_id: str, body: bytes) -> None:
+    schema = httpx.get(f"{live.base_url}/openapi.json", timeout=30).json()
+    documented = next(op["responses"] for item in schema["paths"].values() for op in item.values()
+                      if isinstance(op, dict) and op.get("operationId") == operation_id)
+    resp = httpx.post(f"{live.base_url}{path}", content=body,
+                      headers={**live.headers, "content-type": "application/json"}, timeout=30)
     assert 400 <= resp.status_code < 500, resp.text[:200]
     assert str(resp.status_code) in documented, f"{operation_id} answered {resp.status_code}, documents {sorted(documented)}"
     assert resp.headers["content-type"].startswith("application/problem+json")
