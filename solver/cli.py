@@ -11,9 +11,26 @@ import json
 import sys
 from typing import Callable, Sequence
 
-from .errors import CagingError
+from .errors import CagingError, GraspError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "parse_floats"]
+
+
+def parse_floats(text: str, count: int, what: str) -> list[float]:
+    """Parse ``count`` comma-separated numbers of a command-line option.
+
+    Raises
+    ------
+    GraspError
+        ``bad_grasp`` naming the option when the text is not ``count`` numbers.
+    """
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {text!r}") from None
+    if len(vals) != count:
+        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
+    return vals
 
 
 def build_parser() -> argparse.ArgumentParser:

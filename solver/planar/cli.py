@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..cli import parse_floats
 from ..errors import GraspError
 from ..readers2d import read_polygon
 
@@ -15,25 +16,15 @@ __all__ = ["register"]
 DEMO_FILE = Path(__file__).resolve().parents[2] / "examples" / "wrench.dxf"
 
 
-def _floats(text: str, count: int, what: str) -> list[float]:
-    try:
-        vals = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {text!r}") from None
-    if len(vals) != count:
-        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
-    return vals
-
-
 def _grasp_from_args(args: argparse.Namespace) -> dict[str, Any]:
     given = [name for name in ("grasp", "s", "features") if getattr(args, name) is not None]
     if len(given) != 1:
         raise GraspError("bad_grasp", "give exactly one of --grasp x1,y1,x2,y2, --s s1,s2 or --features")
     if args.grasp is not None:
-        x1, y1, x2, y2 = _floats(args.grasp, 4, "--grasp")
+        x1, y1, x2, y2 = parse_floats(args.grasp, 4, "--grasp")
         spec: dict[str, Any] = {"finger1": {"point": (x1, y1)}, "finger2": {"point": (x2, y2)}}
     elif args.s is not None:
-        s1, s2 = _floats(args.s, 2, "--s")
+        s1, s2 = parse_floats(args.s, 2, "--s")
         spec = {"finger1": {"s": s1}, "finger2": {"s": s2}}
     else:
         fingers = []

@@ -47,7 +47,7 @@ def critical_points(poly: Polygon, tree: MergeTree | None = None) -> list[dict[s
     """
     tree = tree or build_merge_tree(poly)
     space = tree.space
-    n, nn = poly.n, poly.n * poly.n
+    nn = poly.n * poly.n
     field = distance_field(poly)
     ids = np.concatenate([
         np.arange(nn, dtype=np.int64),

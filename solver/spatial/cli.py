@@ -6,19 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from ..errors import GraspError
+from ..cli import parse_floats
 
 __all__ = ["register"]
-
-
-def _floats(text: str, count: int, what: str) -> list[float]:
-    try:
-        vals = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {text!r}") from None
-    if len(vals) != count:
-        raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
-    return vals
 
 
 def _p(p: Any) -> str:
@@ -49,7 +39,7 @@ def _print_cage(res: dict[str, Any]) -> None:
 def _cmd_cage3d(args: argparse.Namespace) -> int:
     from .api import solve
 
-    x1, y1, z1, x2, y2, z2 = _floats(args.grasp, 6, "--grasp")
+    x1, y1, z1, x2, y2, z2 = parse_floats(args.grasp, 6, "--grasp")
     grasp: dict[str, Any] = {"finger1": {"point": (x1, y1, z1)}, "finger2": {"point": (x2, y2, z2)}}
     if args.snap is not None:
         grasp["snap_tolerance"] = args.snap
@@ -68,7 +58,7 @@ def _cmd_grasps3d(args: argparse.Namespace) -> int:
 
     request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair}
     if args.near is not None:
-        request["near"] = _floats(args.near, 3, "--near")
+        request["near"] = parse_floats(args.near, 3, "--near")
         request["radius"] = args.radius
     res = solve(request)
     if args.json:
