@@ -7,8 +7,16 @@ errors      the exceptions raised for bad input (with a stable ``code``)
 polygon     planar polygon validation and normalisation
 readers2d   polygon readers: vertex lists, GeoJSON, WKT, DXF/SVG files
 planar      two fingers around a polygon (thesis chapter 2)
+spatial     two fingers around a closed triangle mesh (thesis chapter 3)
+robust3     three fingers around a convex polygon, robust hand shapes (chapter 4)
+search      the dimension-free best-first search and closed-list reading
+cli         the ``caging`` command line
+
+``SOLVER_VERSION`` prefixes object ids, job ids and cache keys: raise it
+whenever an answer or the layout of a cached array (merge tree, tunnel
+table, mesh) changes, so that nothing computed by an older solver is reused.
 """
 
-SOLVER_VERSION = "0.1.0"
+SOLVER_VERSION = "0.2.0"
 
 __all__ = ["SOLVER_VERSION"]
