@@ -26,14 +26,25 @@ import pytest
 from bench.servers import LiveService
 from service.app import create_app
 from service.settings import Settings
+from solver import SOLVER_VERSION
 
 SNAPSHOT = Path(__file__).with_name("openapi.snapshot.json")
 UPDATE_VAR = "CAGING_UPDATE_OPENAPI_SNAPSHOT"
 METHODS = ("get", "post", "put", "patch", "delete")
 
 
+VERSION_PLACEHOLDER = "<SOLVER_VERSION>"
+
+
 def _canonical(schema: dict[str, Any]) -> str:
-    return json.dumps(schema, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+    """The schema as pinned: sorted keys, and ``info.version`` replaced by a placeholder.
+
+    ``info.version`` is the solver version, raised whenever cached results change
+    (``solver/__init__.py``); that is no change of the API's shape, and
+    ``test_schema_version_is_the_solver_version`` checks it on its own.
+    """
+    pinned = {**schema, "info": {**schema.get("info", {}), "version": VERSION_PLACEHOLDER}}
+    return json.dumps(pinned, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +69,10 @@ def test_schema_matches_snapshot(schema: dict[str, Any]) -> None:
         diff = "".join(difflib.unified_diff(pinned.splitlines(True), current.splitlines(True),
                                             "openapi.snapshot.json", "app.openapi()", n=2))
         pytest.fail(f"the OpenAPI schema changed; if deliberate, rerun with {UPDATE_VAR}=1 and commit.\n{diff[:6000]}")
+
+
+def test_schema_version_is_the_solver_version(schema: dict[str, Any]) -> None:
+    assert schema["info"]["version"] == SOLVER_VERSION
 
 
 def test_operation_ids_are_stable_tag_name_pairs(schema: dict[str, Any]) -> None:
