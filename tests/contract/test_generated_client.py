@@ -12,7 +12,6 @@ from __future__ import annotations
 import importlib
 import json
 import math
-import shutil
 import subprocess
 import sys
 import time
@@ -24,6 +23,7 @@ import httpx
 import pytest
 
 from bench.servers import IBEAM, IBEAM_ESCAPE_BOUNDS, IBEAM_GRASP, LiveService
+from tests.tooling import installed_tool
 
 PACKAGE = "caging_client"
 GENERATOR_CONFIG = f"""\
@@ -54,7 +54,7 @@ def _work_around_generator_bugs(spec: dict[str, Any]) -> dict[str, Any]:
 @pytest.fixture(scope="module")
 def client_pkg(live: LiveService, tmp_path_factory: pytest.TempPathFactory) -> Iterator[ModuleType]:
     """The generated package, imported from a temporary directory."""
-    generator = shutil.which("openapi-python-client")
+    generator = installed_tool("openapi-python-client")
     assert generator, "openapi-python-client not on PATH: python -m pip install -e '.[test]'"
     tmp = tmp_path_factory.mktemp("generated-client")
     spec = tmp / "openapi.json"
