@@ -24,7 +24,7 @@ from .contact import ContactSpace
 from .extent import caging_extent
 from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
-from .minima import MinimaTable, build_minima_table
+from .minima import MinimaTable, table_for
 from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = ["CageResult", "cage2d", "caging_sets_from"]
@@ -177,7 +177,8 @@ def cage2d(
         Reuse a contact space (and its cached rectangle minima).
     table : MinimaTable, optional
         The polygon's local minima and tunnel edges (a per-object
-        precomputation, O(n^2) vectorised; built when not given).
+        precomputation, O(n^2) vectorised). When not given it is built once
+        and kept on ``space``, so passing the same space again reuses it.
 
     Returns
     -------
@@ -185,7 +186,7 @@ def cage2d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace(poly)
-    table = table if table is not None else build_minima_table(poly, space)
+    table = table if table is not None else table_for(space)
     graph = CagingGraph2D(space, table, tunnels=tunnels)
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)

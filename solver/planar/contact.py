@@ -53,6 +53,7 @@ class ContactSpace:
         self._rect: dict[int, tuple[int, list[int]]] = {}
         self._foot: dict[int, float | None] = {}
         self._value: dict[int, float] = {}
+        self.minima_table = None  # set by minima.table_for: the per-object table of minima and tunnels
 
     # -- encoding -------------------------------------------------------
     def node(self, kind: int, i: int, j: int) -> int:

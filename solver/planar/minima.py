@@ -22,7 +22,7 @@ from .contact import EV, VE, VV, ContactSpace, node_geometry
 from .fields import DistanceField, field_rows, rect_min_nodes
 from .predicates import cast_rays, direction_free
 
-__all__ = ["MinimaTable", "block_minima", "build_minima_table"]
+__all__ = ["MinimaTable", "block_minima", "build_minima_table", "table_for"]
 
 _BLOCK_CELLS = 4_000_000
 
@@ -192,3 +192,12 @@ def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: 
     nonfeasible = minima[free1 | free2]
     src, dst = retraction_targets(space, nonfeasible)
     return MinimaTable(minima, minima[~(free1 | free2)], src, dst, nodes_total)
+
+
+def table_for(space: ContactSpace) -> MinimaTable:
+    """The minima table of a contact space's polygon, built once and kept on the space."""
+    table = getattr(space, "minima_table", None)
+    if table is None:
+        table = build_minima_table(space.polygon, space)
+        space.minima_table = table
+    return table
