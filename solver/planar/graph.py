@@ -2,13 +2,12 @@
 
 Edges (DESIGN.md section 3): every node of a rectangle is joined to the
 rectangle's minimum node (a star; for bottleneck paths it is equivalent to
-the thesis's complete graph), and every non-immobilizing local minimum gets
-a tunnel (retraction) edge per finger that can leave the boundary toward the
-other finger (Algorithm 2.2).
+the thesis's complete graph), and the tunnel (retraction) edges of the
+per-object :class:`~.minima.MinimaTable` join non-immobilizing local minima
+to lower nodes (Algorithm 2.2); they are followed in both directions.
 """
 
 from __future__ import annotations
-
 
 from .contact import ContactSpace
 from .minima import MinimaTable
@@ -31,7 +30,6 @@ class CagingGraph2D:
     def __init__(self, space: ContactSpace, table: MinimaTable, tunnels: bool = True):
         self.space = space
         self.table = table
-        self.poly = space.polygon
         self.tunnels = tunnels
         self.tunnel_edges = 0
         self.value = space.value
@@ -76,7 +74,8 @@ class CagingGraph2D:
     def plateau_exit(self, node: int) -> int | None:
         """A node below ``d(node)`` reachable without exceeding ``d(node)`` (ties within tolerance), if any.
 
-        Returns the lowest neighbour found by a flood over the plateau.
+        A flood over the plateau of nodes tied with ``node``; returns the
+        first strictly lower node it meets.
         """
         eps = self.space.eps
         d0 = self.value(node)
