@@ -6,6 +6,7 @@ Every failure the API can answer with has a stable ``code``:
 code                       status  meaning
 =========================  ======  ============================================
 invalid_request            422     the body or a parameter fails the schema
+malformed_body             422     the body cannot be decoded at all (not UTF-8)
 <solver error code>        422     the solver refused the geometry or grasp
 vertex_limit, face_limit   422     more vertices/faces than the configured limit
 wrong_object_kind          422     e.g. a mesh given to a planar job
@@ -112,6 +113,10 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        if exc.status_code == 400:
+            # FastAPI's own answer to a body it cannot decode (not UTF-8): invalid
+            # input like any other, so 422 as documented rather than a stray 400.
+            return problem_response(request, 422, "malformed_body", f"the request body cannot be read: {exc.detail}")
         code = {404: "not_found", 405: "method_not_allowed"}.get(exc.status_code, f"http_{exc.status_code}")
         headers = dict(getattr(exc, "headers", None) or {})
         if exc.status_code == 405:
