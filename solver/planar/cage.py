@@ -68,7 +68,7 @@ def caging_sets_from(
     levels: list[float],
     saddles: list[int],
     grasps: list[list[int]],
-    rectangles: list[set[tuple[int, int]]],
+    rectangles: list[np.ndarray],
 ) -> list[dict[str, Any]]:
     """``CagingSet`` dicts from punctures (shared by the search and the merge tree).
 
@@ -80,8 +80,8 @@ def caging_sets_from(
         Puncture node of each set.
     grasps : list of list of int
         Immobilizing nodes contained in each set.
-    rectangles : list of set
-        Rectangles met by each set (for its extent).
+    rectangles : list of (k, 2) int
+        Distinct rectangles met by each set (for its extent).
     """
     out = []
     last = len(levels) - 1
@@ -125,26 +125,23 @@ def _trace(space: ContactSpace, closed, interp: Interpretation) -> list[dict[str
     return out
 
 
-def _rectangles_per_set(space: ContactSpace, closed, interp: Interpretation) -> list[set[tuple[int, int]]]:
-    """Rectangles met by each caging set.
+def _rectangles_per_set(space: ContactSpace, closed, interp: Interpretation) -> list[np.ndarray]:
+    """Rectangles ``(k, 2)`` met by each caging set.
 
     A rectangle meets the set bounded by a puncture exactly when its minimum
     node was closed before the puncture's descent, below the set's level.
     """
     position = {node: k for k, node in enumerate(closed.nodes)}
-    idx, ab, val = [], [], []
+    idx, keys = [], []
     for key, m in space.touched_rectangles():
         k = position.get(m)
         if k is not None:
             idx.append(k)
-            ab.append(divmod(key, space.n))
-            val.append(closed.values[k])
-    idx_arr, val_arr = np.array(idx, dtype=np.int64), np.array(val)
-    out = []
-    for p in interp.punctures:
-        sel = np.flatnonzero((idx_arr < p.descent) & (val_arr < p.level - space.eps))
-        out.append({ab[i] for i in sel.tolist()})
-    return out
+            keys.append(key)
+    idx_arr = np.array(idx, dtype=np.int64)
+    val_arr = np.array(closed.values)[idx_arr] if idx else np.zeros(0)
+    ab = np.stack(np.divmod(np.array(keys, dtype=np.int64), space.n), axis=1).reshape(-1, 2)
+    return [ab[(idx_arr < p.descent) & (val_arr < p.level - space.eps)] for p in interp.punctures]
 
 
 def cage2d(

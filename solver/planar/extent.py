@@ -11,8 +11,6 @@ in closed form.
 
 from __future__ import annotations
 
-from typing import Iterable
-
 import numpy as np
 
 from ..polygon import Polygon
@@ -87,14 +85,14 @@ def _union(starts: np.ndarray, ends: np.ndarray, eps: float) -> list[tuple[float
     return list(zip(lo[first].tolist(), reach[last].tolist()))
 
 
-def caging_extent(poly: Polygon, rectangles: Iterable[tuple[int, int]], sigma: float) -> dict[str, list[tuple[float, float]]]:
+def caging_extent(poly: Polygon, rectangles: np.ndarray, sigma: float) -> dict[str, list[tuple[float, float]]]:
     """Intervals of ``s1`` and ``s2`` covered by ``{d < sigma}`` on the given rectangles.
 
     Parameters
     ----------
     poly : Polygon
-    rectangles : iterable of (a, b)
-        Rectangles whose minimum node lies in the caging set.
+    rectangles : (k, 2) int
+        Distinct rectangles ``(a, b)`` whose minimum node lies in the caging set.
     sigma : float
         The set's opening limit.
 
@@ -104,7 +102,7 @@ def caging_extent(poly: Polygon, rectangles: Iterable[tuple[int, int]], sigma: f
         ``{"finger1": [(lo, hi), ...], "finger2": [...]}``, disjoint sorted
         intervals within ``[0, L]``.
     """
-    rect = np.array(sorted(set(rectangles)), dtype=np.int64).reshape(-1, 2)
+    rect = np.asarray(rectangles, dtype=np.int64).reshape(-1, 2)
     if rect.size == 0:
         return {"finger1": [], "finger2": []}
     out = {}

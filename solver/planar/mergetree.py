@@ -308,13 +308,12 @@ class MergeTree:
         mask = (self._imm_pos >= lo) & (self._imm_pos < hi)
         return [int(v) for v in self._t.immobilizing[mask]]
 
-    def _rects_in(self, subtree: int, level: float) -> set[tuple[int, int]]:
+    def _rects_in(self, subtree: int, level: float) -> np.ndarray:
         t = self._t
         lo, hi = int(t.leaf_lo[subtree]), int(t.leaf_hi[subtree])
         pos = t.leaf_pos[t.labels]
         idx = np.flatnonzero((pos >= lo) & (pos < hi) & (t.rect < level - self.space.eps))
-        a, b = np.divmod(idx, self.space.n)
-        return set(zip(a.tolist(), b.tolist()))
+        return np.stack(np.divmod(idx, self.space.n), axis=1)
 
     def escape_opening(self, node: int) -> float | None:
         """sigma_esc of an immobilizing grasp node."""
@@ -346,7 +345,7 @@ class MergeTree:
         levels = [s[0] for s in sets]
         saddles = [s[1] for s in sets]
         grasps = [self._grasps_in(s[2]) for s in sets]
-        rects = [self._rects_in(s[2], s[0]) if extent else set() for s in sets]
+        rects = [self._rects_in(s[2], s[0]) if extent else np.zeros((0, 2), dtype=np.int64) for s in sets]
         caging = caging_sets_from(space, levels, saddles, grasps, rects)
         if not extent:
             for c in caging:
