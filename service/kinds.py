@@ -138,16 +138,19 @@ def load_kinds() -> dict[str, JobKind]:
 
 def get_kind(name: str) -> JobKind:
     """The registered kind called ``name`` (KeyError if unknown)."""
-    if not _REGISTRY:
+    if name not in _REGISTRY:
         load_kinds()
     return _REGISTRY[name]
 
 
 def kinds() -> list[JobKind]:
-    """All registered kinds, in registration order."""
-    if not _REGISTRY:
-        load_kinds()
-    return list(_REGISTRY.values())
+    """Every kind of :data:`KIND_MODULES` (and any registered besides), sorted by name.
+
+    Sorted, not in registration order: which module happens to be imported
+    first must not change the published schema.
+    """
+    load_kinds()
+    return [_REGISTRY[name] for name in sorted(_REGISTRY)]
 
 
 def request_union() -> Any:
