@@ -122,7 +122,8 @@ def test_same_job_submitted_concurrently_is_computed_once(http: httpx.Client) ->
 
 
 def test_kill_worker_mid_job(stack: Stack, http: httpx.Client) -> None:
-    r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(1300, seed=0.77)}, headers=A)
+    # Large enough that the merge tree is still being built when the worker dies.
+    r = http.post("/v1/objects", json={"type": "polygon", "vertices": wavy(2400, seed=0.77)}, headers=A)
     r = http.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
     loc = r.headers["location"]
     wait_status(http, loc, A, "running")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import os
 import signal
 from typing import AsyncIterator
@@ -79,7 +80,9 @@ async def test_hung_worker_fails_the_job_instead_of_leaving_it_running(tight: Ap
         job = (await tight.client.get(loc, params={"wait": 20}, headers=A)).json()
     finally:
         for w in workers:
-            os.kill(w.pid, signal.SIGKILL)
-            os.kill(w.pid, signal.SIGCONT)
+            # The nanny may reap a killed worker before the SIGCONT arrives.
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(w.pid, signal.SIGKILL)
+                os.kill(w.pid, signal.SIGCONT)
     assert job["status"] == "failed" and job["problem"]["code"] == "time_limit", job
     assert "no answer from the worker" in job["problem"]["detail"]
