@@ -56,7 +56,7 @@ class DistanceField:
 
     @property
     def n(self) -> int:
-        return self.vv.shape[1]
+        return self.rect.shape[1]
 
     def core(self) -> "DistanceField":
         """Drop the first row (the extra row ``start - 1`` of :func:`field_rows`)."""
@@ -107,19 +107,25 @@ def field_rows(poly: Polygon, start: int, stop: int) -> DistanceField:
     n = poly.n
     ext = np.arange(start - 1, stop + 1) % n
     vv, ve, ev = _basics(poly, ext)
-    stack = np.stack([vv, np.roll(vv, -1, axis=1), ve])
-    side1_arg = np.argmin(stack, axis=0).astype(np.int8)
-    side1 = np.take_along_axis(stack, side1_arg[None].astype(np.intp), 0)[0]
-    stack = np.stack([vv[:-1], vv[1:], ev[:-1]])
-    side2_arg = np.argmin(stack, axis=0).astype(np.int8)
-    side2 = np.take_along_axis(stack, side2_arg[None].astype(np.intp), 0)[0]
-    del stack
-    stack = np.stack([side1[:-1], side1[1:], side2, np.roll(side2, -1, axis=1)])
-    rect_arg = np.argmin(stack, axis=0).astype(np.int8)
-    rect = np.take_along_axis(stack, rect_arg[None].astype(np.intp), 0)[0]
-    del stack
+    side1, side1_arg = _argmin(vv, np.roll(vv, -1, axis=1), ve)
+    side2, side2_arg = _argmin(vv[:-1], vv[1:], ev[:-1])
+    rect, rect_arg = _argmin(side1[:-1], side1[1:], side2, np.roll(side2, -1, axis=1))
     return DistanceField(ext[:-1], vv[:-1], ve[:-1], ev[:-1], side1[:-1], side1_arg[:-1],
                          side2, side2_arg, rect, rect_arg)
+
+
+def _argmin(*arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Elementwise minimum of equally shaped arrays and the index of the first attaining it.
+
+    Pairwise, so that no stacked copy of all the arrays is made.
+    """
+    best = arrays[0].copy()
+    arg = np.zeros(best.shape, dtype=np.int8)
+    for k, a in enumerate(arrays[1:], start=1):
+        lower = a < best
+        np.copyto(best, a, where=lower)
+        arg[lower] = k
+    return best, arg
 
 
 def distance_field(poly: Polygon) -> DistanceField:

@@ -436,6 +436,8 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     ext = field_rows(poly, 0, n)
     table = build_minima_table(poly, space, field=ext)
     field = ext.core()
+    # The node openings are no longer needed; free them before the graph work.
+    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = None
     del ext
     labels = _basins(n, field.rect_arg)
     lo, hi, w, s = _cross_edges(space, field, labels, table)
