@@ -18,7 +18,7 @@ from schemas.cage3d import Cage3DJobRequest, Cage3DResult
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
-from .kinds import JobKind, RunContext, register
+from .kinds import JobKind, RunContext, grasp_spec, register
 
 __all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d"]
 
@@ -70,15 +70,6 @@ def mesh_for(ctx: RunContext, geometry: dict[str, Any]) -> tuple[Any, dict[str, 
     return mesh, report.to_dict()
 
 
-def _grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for finger in ("finger1", "finger2"):
-        out[finger] = {k: v for k, v in grasp[finger].items() if v is not None}
-    if grasp.get("snap_tolerance") is not None:
-        out["snap_tolerance"] = grasp["snap_tolerance"]
-    return out
-
-
 def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """Caging sets around one grasp (see :class:`schemas.cage3d.Cage3DJobRequest`)."""
     from solver.spatial.cage import cage3d
@@ -90,7 +81,7 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     options = request.get("options") or {}
     table = tunnels_for(ctx, space) if options.get("complete_tunnels") else None
     ctx.progress(0.5)
-    res = cage3d(mesh, _grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
+    res = cage3d(mesh, grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
                  trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report,
                  space=space, tunnel_table=table)
     ctx.progress(1.0)
