@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..polygon import Polygon
-from .contact import EV, VE, ContactSpace, node_geometry
+from .contact import EV, VE, ContactSpace, finger_directions
 from .predicates import in_normal_cone
 
 __all__ = ["ray_slopes", "classify_nodes", "feasibility"]
@@ -85,13 +85,8 @@ def feasibility(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.
     -------
     feasible, squeezing : (m,) bool
     """
-    kind, i, j, p1, p2 = node_geometry(space, nodes)
-    w = p2 - p1
-    d = np.linalg.norm(w, axis=1)
-    u = w / np.maximum(d, space.eps)[:, None]
+    v1, i, v2, j, u, apart = finger_directions(space, nodes)
     poly = space.polygon
-    v1, v2 = kind != EV, kind != VE
     squeezing = in_normal_cone(poly, v1, i, u) & in_normal_cone(poly, v2, j, -u)
     stretching = in_normal_cone(poly, v1, i, -u) & in_normal_cone(poly, v2, j, u)
-    apart = d > space.eps
     return (squeezing | stretching) & apart, squeezing & apart

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..polygon import Polygon
 
-__all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES", "node_geometry", "first_rectangle"]
+__all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES", "node_geometry", "finger_directions", "first_rectangle"]
 
 VV, VE, EV = 0, 1, 2
 KIND_NAMES = ("VV", "VE", "EV")
@@ -258,6 +258,28 @@ def node_geometry(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, .
     along = np.einsum("ij,ij->i", v[j[ev]] - v[i[ev]], t[i[ev]])
     p1[ev] = v[i[ev]] + along[:, None] * t[i[ev]]
     return kind, i, j, p1, p2
+
+
+def finger_directions(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Where each finger is and the direction from finger 1 to finger 2.
+
+    Parameters
+    ----------
+    nodes : (m,) int
+
+    Returns
+    -------
+    at_vertex1, index1, at_vertex2, index2 : (m,) bool, int, bool, int
+        Each finger's feature: a vertex, or the relative interior of an edge.
+    u : (m, 2) float
+        Unit direction from finger 1 to finger 2.
+    apart : (m,) bool
+        The fingers are farther apart than the length tolerance.
+    """
+    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    w = p2 - p1
+    d = np.linalg.norm(w, axis=1)
+    return kind != EV, i, kind != VE, j, w / np.maximum(d, space.eps)[:, None], d > space.eps
 
 
 def first_rectangle(space: ContactSpace, nodes: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..polygon import Polygon
-from .contact import EV, VE, VV, ContactSpace, node_geometry
+from .contact import EV, VE, VV, ContactSpace, finger_directions, node_geometry
 from .fields import DistanceField, field_rows, rect_min_nodes
 from .predicates import cast_rays, direction_free
 
@@ -115,14 +115,9 @@ def free_fingers(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np
     -------
     free1, free2 : (m,) bool
     """
-    kind, i, j, p1, p2 = node_geometry(space, nodes)
-    w = p2 - p1
-    d = np.linalg.norm(w, axis=1)
-    u = w / np.maximum(d, space.eps)[:, None]
-    poly = space.polygon
-    free1 = direction_free(poly, kind != EV, i, u)
-    free2 = direction_free(poly, kind != VE, j, -u)
-    apart = d > space.eps
+    v1, i, v2, j, u, apart = finger_directions(space, nodes)
+    free1 = direction_free(space.polygon, v1, i, u)
+    free2 = direction_free(space.polygon, v2, j, -u)
     return free1 & apart, free2 & apart
 
 
