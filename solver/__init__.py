@@ -10,6 +10,7 @@ planar      two fingers around a polygon (thesis chapter 2)
 spatial     two fingers around a closed triangle mesh (thesis chapter 3)
 robust3     three fingers around a convex polygon, robust hand shapes (chapter 4)
 search      the dimension-free best-first search and closed-list reading
+result      the answer of a two-finger caging query (shared by planar, spatial)
 cli         the ``caging`` command line
 
 ``SOLVER_VERSION`` prefixes object ids, job ids and cache keys: raise it

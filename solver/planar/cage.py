@@ -19,6 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..polygon import NormalizationReport, Polygon
+from ..result import CageAnswer
 from ..search import Interpretation, best_first, interpret
 from .contact import ContactSpace
 from .extent import caging_extent
@@ -31,36 +32,11 @@ __all__ = ["CageResult", "cage2d", "caging_sets_from"]
 
 
 @dataclass
-class CageResult:
-    """Answer of a caging query; :meth:`to_dict` has the ``Cage2DResult`` shape."""
+class CageResult(CageAnswer):
+    """Answer of a planar caging query; :meth:`to_dict` has the ``Cage2DResult`` shape."""
 
-    caged: bool
-    start: dict[str, Any]
-    squeezed: bool
-    immobilizing_grasp: dict[str, Any] | None
-    escape_opening: float | None
-    escape_point: dict[str, Any] | None
-    caging_sets: list[dict[str, Any]]
-    trace: list[dict[str, Any]]
-    stats: dict[str, Any]
     polygon: dict[str, Any] | None = None
     notes: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready result."""
-        return {
-            "caged": self.caged,
-            "start": self.start,
-            "squeezed": self.squeezed,
-            "immobilizing_grasp": self.immobilizing_grasp,
-            "escape_opening": self.escape_opening,
-            "escape_point": self.escape_point,
-            "caging_sets": self.caging_sets,
-            "trace": self.trace,
-            "stats": self.stats,
-            "polygon": self.polygon,
-            "notes": self.notes,
-        }
 
 
 def caging_sets_from(

@@ -21,11 +21,12 @@ caged until the opening reaches the slab's thickness.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import trimesh
 
+from ..result import CageAnswer
 from ..search import Interpretation, best_first, interpret
 from .contact import ContactSpace3D
 from .graph import CagingGraph3D
@@ -37,24 +38,11 @@ __all__ = ["Cage3DResult", "cage3d"]
 
 
 @dataclass
-class Cage3DResult:
+class Cage3DResult(CageAnswer):
     """Answer of a caging query; :meth:`to_dict` has the ``schemas.cage3d.Cage3DResult`` shape."""
 
-    caged: bool
-    start: dict[str, Any]
-    squeezed: bool
-    immobilizing_grasp: dict[str, Any] | None
-    escape_opening: float | None
-    escape_point: dict[str, Any] | None
-    caging_sets: list[dict[str, Any]]
-    trace: list[dict[str, Any]]
-    stats: dict[str, Any]
     mesh: dict[str, Any] | None = None
     notes: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready result (a deep copy)."""
-        return asdict(self)
 
 
 def _classified(graph: CagingGraph3D, node: int) -> dict[str, Any]:
