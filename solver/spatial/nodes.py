@@ -92,7 +92,11 @@ def edge_edge_params(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray
     s, t : (...,) float
         Closest points ``a0 + s (a1 - a0)`` and ``b0 + t (b1 - b0)``.
     ok : (...,) bool
-        Non-parallel lines (beyond ``TOL.mesh_angle``) and both parameters strictly inside.
+        Non-parallel lines (beyond ``TOL.mesh_angle``), both parameters
+        strictly inside, and a computed pair that is perpendicular to both
+        edges (within ``TOL.mesh_angle``): for nearly parallel lines the
+        parameters are ill-conditioned, and a pair that rounding has left
+        off the common perpendicular is not a trustworthy node.
     """
     u, v, w0 = a1 - a0, b1 - b0, a0 - b0
     u, v, w0 = np.broadcast_arrays(u, v, w0)
@@ -108,6 +112,11 @@ def edge_edge_params(a0, a1, b0, b1, eps: float) -> tuple[np.ndarray, np.ndarray
     t = (A * E - B * D) / den
     la, lb = np.sqrt(A), np.sqrt(C)
     ok = ~parallel & (s * la > eps) & ((1 - s) * la > eps) & (t * lb > eps) & ((1 - t) * lb > eps)
+    r = w0 + s[..., None] * u - t[..., None] * v
+    r_len = np.sqrt(np.einsum("...k,...k->...", r, r))
+    slack = TOL.mesh_angle * r_len
+    ok &= np.abs(np.einsum("...k,...k->...", r, u)) <= slack * la
+    ok &= np.abs(np.einsum("...k,...k->...", r, v)) <= slack * lb
     return s, t, ok
 
 
