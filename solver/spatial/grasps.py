@@ -5,8 +5,9 @@ A cheap necessary condition prunes the pairs first: no surface direction at
 either contact may approach the other finger (``M'_i`` empty), i.e. every
 direction of each feature's link has ``v . w <= tol``. The scan runs over all
 vertex-vertex, vertex-edge, vertex-face and edge-edge pairs (each unordered
-pair once, reported with finger 1 on the first feature), vectorised per
-first feature; survivors get the exact classification.
+pair once, reported with finger 1 on the first feature) as blocks of matrix
+products (:mod:`solver.spatial.receding`); survivors get the exact
+classification.
 
 Degenerate geometry (parallel faces, parallel edges) gives plateaus of tied
 immobilizing nodes; nodes of equal opening that share a polychoron belong
@@ -22,11 +23,11 @@ import numpy as np
 import trimesh
 
 from ..errors import LimitError
-from ..tolerance import TOL
 from .contact import ContactSpace3D
 from .features import Features
 from .graph import CagingGraph3D
 from .nodes import edge_edge_params
+from .receding import Receding, receding_keys
 from .report import node_grasp
 
 __all__ = [
@@ -163,29 +164,7 @@ def scan_pairs(space: ContactSpace3D, A: np.ndarray, kind: str, after: bool) -> 
 
 
 _CHUNK = 2_000_000
-"""Pairs evaluated per vectorised block (bounds the scan's memory)."""
-
-
-def _passing(space: ContactSpace3D, S: np.ndarray, A: np.ndarray, kind: str, after: bool) -> list[int]:
-    """Keys of nodes (finger 1 on ``A``) passing the ``M'``-empty test at both fingers."""
-    if len(A) == 0:
-        return []
-    feat = space.feat
-    m = {"V": feat.n_vertices, "E": feat.n_edges, "F": feat.n_faces}[kind]
-    step = max(1, _CHUNK // max(m, 1))
-    out: list[int] = []
-    tol = TOL.mesh_angle
-    for i in range(0, len(A), step):
-        fa, fb, p1, p2 = scan_pairs(space, A[i:i + step], kind, after)
-        d = p2 - p1
-        norm = np.linalg.norm(d, axis=1)
-        big = norm > space.eps
-        fa, fb = fa[big], fb[big]
-        w = d[big] / norm[big, None]
-        keep = (np.einsum("mkj,mj->mk", S[fa], w).max(axis=1) <= tol) & (
-            np.einsum("mkj,mj->mk", S[fb], -w).max(axis=1) <= tol)
-        out.extend((fa[keep] * space.nf + fb[keep]).tolist())
-    return out
+"""Pairs evaluated per vectorised block of :func:`count_nodes` (bounds its memory)."""
 
 
 def count_nodes(space: ContactSpace3D) -> int:
@@ -225,19 +204,20 @@ def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) ->
     feat = space.feat
     V, E = feat.n_vertices, feat.n_edges
     S = surface_directions(feat)
+    scan = Receding(feat, S)
     cands: list[int] = []
     if first is None:
         verts = np.arange(V)
         for kind in ("V", "E", "F"):
-            cands += _passing(space, S, verts, kind, after=True)
-        cands += _passing(space, S, V + np.arange(E), "E", after=True)
+            cands += receding_keys(feat, S, verts, kind, True, scan)
+        cands += receding_keys(feat, S, V + np.arange(E), "E", True, scan)
     else:
         first = np.asarray(first, dtype=np.int64)
         bounds = (0, V, V + E, feat.n_features)
         for k in range(3):
             group = first[(first >= bounds[k]) & (first < bounds[k + 1])]
             for kind in _PARTNERS[k]:
-                cands += _passing(space, S, group, kind, after=False)
+                cands += receding_keys(feat, S, group, kind, False, scan)
     return cands
 
 
