@@ -5,70 +5,21 @@ minimum node (a star: for bottleneck paths equivalent to the thesis's
 complete graph on the polychoron's nodes, since ``d`` is convex there), and
 every local minimum of ``d`` in contact space gets a tunnel (retraction)
 edge per finger that can leave the surface straight toward the other finger
-(Section 3.9.5): the finger retracts along the grasp line until it hits the
-surface (a trimesh ray cast that ignores the hit at its own origin); the
-edge ends at the minimum node of the polychoron holding the hit
-configuration, or at an escape node when the finger reaches the other one.
-The opening only decreases along a retraction, so every such edge is a real
-path in free space. Tunnel edges are found from the node the search expands;
-to cross one from its low end, give the graph the reverse edges of a
-:class:`~solver.spatial.tunnels.TunnelTable` (all tunnels of the mesh).
+(Section 3.9.5, :mod:`.retraction`). Tunnel edges are found from the node
+the search expands; to cross one from its low end, give the graph the
+reverse edges of a :class:`~solver.spatial.tunnels.TunnelTable` (all
+tunnels of the mesh).
 """
 
 from __future__ import annotations
 
 import numpy as np
-import trimesh
 
-from ..tolerance import TOL
 from .contact import ContactSpace3D
-from .medial import classify_contact_pair, direction_state, surface_approaches
+from .medial import classify_contact_pair, surface_approaches
+from .retraction import RayCaster, retraction_targets
 
-__all__ = ["CagingGraph3D", "RayCaster"]
-
-
-class RayCaster:
-    """First surface hit of rays leaving the surface (trimesh ray module).
-
-    Parameters
-    ----------
-    mesh : trimesh.Trimesh
-    scale : float
-        Object size, for the origin tolerance ``TOL.ray_length(scale)``.
-    """
-
-    def __init__(self, mesh: trimesh.Trimesh, scale: float):
-        self.intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
-        self.skip = TOL.ray_length(scale)
-        self.cast = 0
-
-    def first_hits(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Distance and face of the first hit beyond each ray's origin.
-
-        Parameters
-        ----------
-        origins, directions : (k, 3) float
-            Directions unit length.
-
-        Returns
-        -------
-        t : (k,) float
-            ``inf`` where nothing is hit.
-        face : (k,) int
-            ``-1`` where nothing is hit.
-        """
-        k = len(origins)
-        t = np.full(k, np.inf)
-        face = np.full(k, -1, dtype=np.int64)
-        self.cast += k
-        locations, ray_idx, tri_idx = self.intersector.intersects_location(origins, directions, multiple_hits=True)
-        if len(ray_idx):
-            dist = np.einsum("ij,ij->i", locations - origins[ray_idx], directions[ray_idx])
-            keep = dist > self.skip
-            for r, dd, f in zip(ray_idx[keep].tolist(), dist[keep].tolist(), tri_idx[keep].tolist()):
-                if dd < t[r]:
-                    t[r], face[r] = dd, f
-        return t, face
+__all__ = ["CagingGraph3D"]
 
 
 class CagingGraph3D:
@@ -156,37 +107,12 @@ class CagingGraph3D:
         return self.classify(node)["type"] == "immobilizing"
 
     def tunnel_targets(self, node: int) -> list[int]:
-        """End nodes of the retraction edges leaving the node (cached)."""
+        """End nodes of the retraction edges leaving the node (cached; see :mod:`.retraction`)."""
         cached = self._tunnels.get(node)
-        if cached is not None:
-            return cached
-        sp = self.space
-        a, b = sp.features_of(node)
-        p1, p2 = sp.points(node)
-        d = float(np.linalg.norm(p2 - p1))
-        w = (p2 - p1) / d
-        movers = []
-        if direction_state(sp.links(a), w) == "free":
-            movers.append((0, p1, w))
-        if direction_state(sp.links(b), -w) == "free":
-            movers.append((1, p2, -w))
-        out: list[int] = []
-        if movers:
+        if cached is None:
             if self._rays is None:
-                self._rays = RayCaster(sp.mesh, sp.feat.scale)
-            origins = np.array([m[1] for m in movers])
-            dirs = np.array([m[2] for m in movers])
-            t, face = self._rays.first_hits(origins, dirs)
-            for (finger, _, _), tf, f in zip(movers, t.tolist(), face.tolist()):
-                still = b if finger == 0 else a
-                if f < 0 or tf >= d - sp.eps:
-                    out.append(sp.escape_node(still))
-                    continue
-                other = sp.feat.incident_faces(still)
-                hit = np.full(len(other), f)
-                fi, fj = (hit, other) if finger == 0 else (other, hit)
-                mins, _ = sp.minima(fi, fj)
-                out.extend(m for m in mins if m != node)
-        self.tunnel_edges += len(out)
-        self._tunnels[node] = out
-        return out
+                self._rays = RayCaster(self.space.mesh, self.space.feat.scale)
+            cached = retraction_targets(self.space, self._rays, np.array([node]))[0]
+            self.tunnel_edges += len(cached)
+            self._tunnels[node] = cached
+        return cached

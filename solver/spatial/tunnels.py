@@ -18,8 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contact import ContactSpace3D
-from .graph import CagingGraph3D
 from .grasps import surface_minima
+from .receding import pair_points
+from .retraction import RayCaster, retraction_targets
 
 __all__ = ["TunnelTable", "build_tunnel_table"]
 
@@ -56,19 +57,16 @@ class TunnelTable:
 def build_tunnel_table(space: ContactSpace3D) -> TunnelTable:
     """Every tunnel edge of the mesh (both finger orders of every candidate).
 
-    Cost: the pair scan of :func:`surface_minima` (``O(V E + E**2)`` pairs,
-    vectorised) plus two ray casts per candidate with a free finger.
+    Cost: the pair scan of :func:`surface_minima` (all pairs, as blocks of
+    matrix products), then one batched ray cast for the candidates' free
+    fingers and one vectorised evaluation of the polychora they land in.
     """
-    graph = CagingGraph3D(space)
     nf = space.nf
-    keys = surface_minima(space)
-    ordered = set(keys) | {(k % nf) * nf + k // nf for k in keys}
-    src: list[int] = []
-    dst: list[int] = []
-    for key in sorted(ordered):
-        if space.is_escape(key):
-            continue
-        for t in graph.tunnel_targets(key):
-            src.append(key)
-            dst.append(t)
-    return TunnelTable(np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64))
+    keys = np.asarray(surface_minima(space), dtype=np.int64)
+    ordered = np.unique(np.r_[keys, (keys % nf) * nf + keys // nf])
+    p1, p2, _ = pair_points(space.feat, ordered // nf, ordered % nf)
+    ordered = ordered[np.linalg.norm(p2 - p1, axis=1) > space.eps]
+    targets = retraction_targets(space, RayCaster(space.mesh, space.feat.scale), ordered)
+    src = np.repeat(ordered, [len(t) for t in targets])
+    dst = np.fromiter((x for t in targets for x in t), dtype=np.int64, count=len(src))
+    return TunnelTable(src.astype(np.int64), dst)

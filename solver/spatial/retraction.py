@@ -1,0 +1,143 @@
+"""Retraction (tunnel) edges of many nodes at once (Section 3.9.5).
+
+At a node where a finger can leave the surface straight toward the other
+finger, the finger retracts along the grasp line until it hits the surface
+(a trimesh ray cast that ignores the hit at its own origin). The edge ends
+at the minimum node of each polychoron holding the hit configuration, or at
+an escape node when the finger reaches the other one. The opening only
+decreases along a retraction, so every such edge is a real path in free
+space. All rays of a batch of nodes are cast in one call and all landing
+polychora are evaluated in one vectorised call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from ..tolerance import TOL
+from .contact import ContactSpace3D
+from .medial import direction_states
+from .receding import pair_points
+
+__all__ = ["RayCaster", "retraction_targets"]
+
+
+class RayCaster:
+    """First surface hit of rays leaving the surface (trimesh ray module).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    scale : float
+        Object size, for the origin tolerance ``TOL.ray_length(scale)``.
+    """
+
+    def __init__(self, mesh: trimesh.Trimesh, scale: float):
+        self.intersector = trimesh.ray.ray_triangle.RayMeshIntersector(mesh)
+        self.skip = TOL.ray_length(scale)
+        self.cast = 0
+
+    def first_hits(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Distance and face of the first hit beyond each ray's origin.
+
+        Parameters
+        ----------
+        origins, directions : (k, 3) float
+            Directions unit length.
+
+        Returns
+        -------
+        t : (k,) float
+            ``inf`` where nothing is hit.
+        face : (k,) int
+            ``-1`` where nothing is hit.
+        """
+        k = len(origins)
+        t = np.full(k, np.inf)
+        face = np.full(k, -1, dtype=np.int64)
+        self.cast += k
+        if k == 0:
+            return t, face
+        locations, ray_idx, tri_idx = self.intersector.intersects_location(origins, directions, multiple_hits=True)
+        if len(ray_idx):
+            dist = np.einsum("ij,ij->i", locations - origins[ray_idx], directions[ray_idx])
+            keep = dist > self.skip
+            ray_idx, dist, tri_idx = ray_idx[keep], dist[keep], tri_idx[keep]
+            order = np.lexsort((dist, ray_idx))
+            ray_idx, dist, tri_idx = ray_idx[order], dist[order], tri_idx[order]
+            first = np.r_[True, ray_idx[1:] != ray_idx[:-1]] if len(ray_idx) else np.zeros(0, dtype=bool)
+            t[ray_idx[first]] = dist[first]
+            face[ray_idx[first]] = tri_idx[first]
+        return t, face
+
+
+def _free(space: ContactSpace3D, features: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Whether direction ``W[i]`` leaves the surface into free space at ``features[i]``."""
+    out = np.zeros(len(features), dtype=bool)
+    order = np.argsort(features, kind="stable")
+    bounds = np.flatnonzero(np.r_[True, features[order][1:] != features[order][:-1], True])
+    for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+        rows = order[lo:hi]
+        states = direction_states(space.links(int(features[rows[0]])), W[rows])
+        out[rows] = [s == "free" for s in states]
+    return out
+
+
+def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray) -> list[list[int]]:
+    """End nodes of the retraction edges leaving each node.
+
+    Parameters
+    ----------
+    space : ContactSpace3D
+    rays : RayCaster
+    keys : (k,) int
+        Nodes with ``d > 0``.
+
+    Returns
+    -------
+    list of list of int
+        Per node: for finger 1 (if free), then finger 2 (if free), the
+        escape node or the minimum nodes of the polychora where it lands
+        (the node itself left out).
+    """
+    keys = np.asarray(keys, dtype=np.int64)
+    if len(keys) == 0:
+        return []
+    nf, feat = space.nf, space.feat
+    fa, fb = keys // nf, keys % nf
+    p1, p2, _ = pair_points(feat, fa, fb)
+    d = np.linalg.norm(p2 - p1, axis=1)
+    w = (p2 - p1) / d[:, None]
+    # Movers in the order finger 1 then finger 2 of each node.
+    node = np.r_[np.arange(len(keys)), np.arange(len(keys))]
+    finger = np.r_[np.zeros(len(keys), dtype=np.int64), np.ones(len(keys), dtype=np.int64)]
+    origin = np.r_[p1, p2]
+    direction = np.r_[w, -w]
+    moving = np.r_[fa, fb]
+    free = _free(space, moving, direction)
+    order = np.lexsort((finger[free], node[free]))
+    node, finger, origin, direction = (x[free][order] for x in (node, finger, origin, direction))
+    t, face = rays.first_hits(origin, direction)
+    still = np.where(finger == 0, fb[node], fa[node])
+    escapes = (face < 0) | (t >= d[node] - space.eps)
+    pieces_i, pieces_j, owner = [], [], []
+    for m in np.flatnonzero(~escapes).tolist():
+        other = feat.incident_faces(int(still[m]))
+        hit = np.full(len(other), face[m])
+        pieces_i.append(hit if finger[m] == 0 else other)
+        pieces_j.append(other if finger[m] == 0 else hit)
+        owner.append(np.full(len(other), m))
+    landing: dict[int, list[int]] = {}
+    if owner:
+        mins, _ = space.minima(np.concatenate(pieces_i), np.concatenate(pieces_j))
+        for m, target in zip(np.concatenate(owner).tolist(), mins):
+            landing.setdefault(m, []).append(target)
+    out: list[list[int]] = [[] for _ in keys]
+    for m in range(len(node)):
+        n = int(node[m])
+        if escapes[m]:
+            out[n].append(space.escape_node(int(still[m])))
+        else:
+            out[n].extend(x for x in landing[m] if x != int(keys[n]))
+    return out
