@@ -1,4 +1,4 @@
-"""Synthetic meshes for checks and benchmarks: spools and dimpled slabs.
+"""Synthetic meshes for checks and benchmarks: spools, dimpled slabs, crater bipyramids.
 
 * :func:`spool` — a prism of a polygon between two large flanges
   (DESIGN.md section 4): between the flanges every 3D path projects to a 2D
@@ -6,6 +6,8 @@
   has the polygon's 2D escape opening.
 * :func:`dimpled_slab` — a slab with two opposing conical dimples, the
   hand-derived closed-form case (see the tests).
+* :func:`crater_bipyramid` — a twisted double pyramid with a crater at each
+  end: a closed-form case in which no faces or edges are parallel.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import numpy as np
 import shapely
 import trimesh
 
-__all__ = ["spool", "dimpled_slab"]
+__all__ = ["spool", "dimpled_slab", "crater_bipyramid"]
 
 
 def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
@@ -99,3 +101,48 @@ def dimpled_slab(size: float, thickness: float, depth: float, radius: float, seg
     exact = np.concatenate([slab.vertices, np.c_[rim, np.full(segments, h)], np.c_[rim, np.full(segments, -h)],
                             [[0, 0, h - depth], [0, 0, depth - h]]])
     return _snap_to(mesh, exact)
+
+
+def crater_bipyramid(lip_sides: int = 7, equator_sides: int = 9, lip_radius: float = 1.0, lip_height: float = 2.0,
+                     apex_height: float = 1.0, equator_radius: float = 2.0,
+                     twists: tuple[float, float, float] = (0.0, 0.13, 0.37)) -> trimesh.Trimesh:
+    """A double pyramid with a pyramidal crater at each end, twisted so that no faces or edges are parallel.
+
+    The solid is the convex hull of three regular polygons — the top lip
+    (``lip_sides``-gon of circumradius ``lip_radius`` at ``z = lip_height``),
+    the equator (``equator_sides``-gon, ``z = 0``) and the bottom lip (at
+    ``z = -lip_height``) — with each lip's cap replaced by a crater whose
+    apex lies on the axis at ``z = +-apex_height``.
+
+    Parameters
+    ----------
+    twists : (3,) float
+        Rotation (radians) about the axis of the top lip, the equator and
+        the bottom lip.
+
+    Returns
+    -------
+    trimesh.Trimesh
+        Outward winding, vertices exactly where the parameters put them.
+    """
+    from scipy.spatial import ConvexHull
+
+    def ring(n: int, radius: float, z: float, twist: float) -> np.ndarray:
+        ang = twist + 2 * np.pi * np.arange(n) / n
+        return np.c_[radius * np.cos(ang), radius * np.sin(ang), np.full(n, z)]
+
+    top = ring(lip_sides, lip_radius, lip_height, twists[0])
+    equator = ring(equator_sides, equator_radius, 0.0, twists[1])
+    bottom = ring(lip_sides, lip_radius, -lip_height, twists[2])
+    points = np.concatenate([top, equator, bottom, [[0, 0, apex_height], [0, 0, -apex_height]]])
+    n, m = lip_sides, equator_sides
+    hull = ConvexHull(points[:-2])
+    band = [f for f in hull.simplices.tolist() if not (max(f) < n or min(f) >= n + m)]
+    apex_top, apex_bottom = len(points) - 2, len(points) - 1
+    crater = [[apex_top, k, (k + 1) % n] for k in range(n)]
+    crater += [[apex_bottom, n + m + k, n + m + (k + 1) % n] for k in range(n)]
+    mesh = trimesh.Trimesh(points, np.asarray(band + crater), process=False)
+    trimesh.repair.fix_winding(mesh)
+    if mesh.volume < 0:
+        mesh.invert()
+    return mesh
