@@ -99,6 +99,11 @@ class SolveStats3D(_Model):
     polychora_evaluated: int = Field(default=0, description="Face-pair polychora whose nodes were computed.")
     elapsed_s: float
     method: Literal["search", "full_graph"] = "search"
+    tunnels: Literal["complete", "forward", "off"] = Field(
+        default="complete",
+        description="Tunnel edges used: the mesh's whole table (crossable both ways), only those generated "
+        "forward from expanded nodes, or none.",
+    )
 
 
 class MeshReport(_Model):
@@ -174,10 +179,12 @@ class Cage3DOptions(_Model):
     tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
     trace: bool = Field(default=True, description="Include the closed list.")
     max_nodes: int | None = Field(default=None, gt=0, description="Stop the search after this many nodes.")
-    complete_tunnels: bool = Field(
-        default=False,
-        description="Build the mesh's tunnel table (all tunnel edges, cached per object) so the search can also "
-        "cross tunnels from their low end; costs a pair scan of the whole mesh.",
+    complete_tunnels: bool | None = Field(
+        default=None,
+        description="Use the mesh's tunnel table (all tunnel edges, built once per object and cached) so the search "
+        "can also cross tunnels from their low end. False: tunnel edges only forward from expanded nodes (as in the "
+        "thesis), which skips the table's pair scan on a new mesh but may miss a way out. Default (null): the table "
+        "for meshes up to 10,000 faces, forward above (the result's notes say so).",
     )
 
 

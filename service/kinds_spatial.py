@@ -2,7 +2,7 @@
 
 The object is the canonical mesh of :func:`service.hashing.canonical_mesh`.
 What the solver derives from the object alone — the validated, merged mesh
-it works on, and (with ``options.complete_tunnels``) its tunnel table — is
+it works on, and its tunnel table (unless ``options.complete_tunnels`` is off) — is
 cached under the object's hash (``.npz`` arrays, no pickle), so the second
 question about the same mesh rebuilds neither. The lazy search itself is
 per grasp and is not cached.
@@ -74,16 +74,20 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     """Caging sets around one grasp (see :class:`schemas.cage3d.Cage3DJobRequest`)."""
     from solver.spatial.cage import cage3d
     from solver.spatial.contact import ContactSpace3D
+    from solver.spatial.tunnels import wants_table
 
     mesh, report = mesh_for(ctx, geometry)
     space = ContactSpace3D(mesh)
     ctx.progress(0.1)
     options = request.get("options") or {}
-    table = tunnels_for(ctx, space) if options.get("complete_tunnels") else None
+    wanted = options.get("complete_tunnels")
+    table = None
+    if bool(options.get("tunnels", True)) and wants_table(len(mesh.faces), wanted):
+        table = tunnels_for(ctx, space)
     ctx.progress(0.5)
     res = cage3d(mesh, grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
                  trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report,
-                 space=space, tunnel_table=table)
+                 space=space, complete_tunnels=wanted, tunnel_table=table)
     ctx.progress(1.0)
     return res.to_dict()
 

@@ -11,8 +11,9 @@ Used by the CLI and the service's ``cage3d`` job kind. Requests:
     of them (meshes up to :data:`solver.spatial.grasps.MAX_FACES_ALL` faces).
 
 Optional keys: ``repair`` (bool), ``file_type``, ``options`` (``tunnels``,
-``trace``, ``max_nodes``, ``complete_tunnels``: build the mesh's tunnel
-table first). Bad input raises :class:`solver.errors.CagingError`.
+``trace``, ``max_nodes``, ``complete_tunnels``: use the mesh's whole tunnel
+table; default up to :data:`solver.spatial.tunnels.AUTO_TABLE_MAX_FACES`
+faces). Bad input raises :class:`solver.errors.CagingError`.
 
 Examples
 --------
@@ -33,7 +34,6 @@ from .cage import cage3d
 from .contact import ContactSpace3D
 from .grasps import immobilizing_grasps
 from .mesh import load_mesh
-from .tunnels import build_tunnel_table
 
 __all__ = ["solve"]
 
@@ -68,8 +68,7 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None) -> di
     if "grasp" not in request:
         raise CagingError("bad_request", "a cage request needs 'grasp'")
     options = dict(request.get("options") or {})
-    table = build_tunnel_table(space) if options.get("complete_tunnels") else None
     res = cage3d(mesh, request["grasp"], tunnels=bool(options.get("tunnels", True)),
                  trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), space=space,
-                 mesh_report=report.to_dict(), tunnel_table=table)
+                 mesh_report=report.to_dict(), complete_tunnels=options.get("complete_tunnels"))
     return res.to_dict()

@@ -32,7 +32,7 @@ from .contact import ContactSpace3D
 from .graph import CagingGraph3D
 from .grasp import place_grasp, squeeze
 from .report import node_grasp, placement_grasp
-from .tunnels import TunnelTable
+from .tunnels import AUTO_TABLE_MAX_FACES, TunnelTable, table_for, wants_table
 
 __all__ = ["Cage3DResult", "cage3d"]
 
@@ -79,6 +79,7 @@ def cage3d(
     space: ContactSpace3D | None = None,
     max_nodes: int | None = None,
     mesh_report: dict[str, Any] | None = None,
+    complete_tunnels: bool | None = None,
     tunnel_table: TunnelTable | None = None,
 ) -> Cage3DResult:
     """Caging sets of a mesh around a target grasp, by lazy best-first search.
@@ -102,10 +103,16 @@ def cage3d(
         and a note says so).
     mesh_report : dict, optional
         Echoed as the result's ``mesh``.
+    complete_tunnels : bool, optional
+        Use all tunnel edges of the mesh (its tunnel table, built on the
+        first query and kept on ``space``), so that the search may also
+        cross a tunnel from its low end. False: tunnels are only generated
+        forward, from the nodes the search expands (as in the thesis; a
+        large mesh's first query is faster, and a way out may be missed).
+        Default: the table up to :data:`~solver.spatial.tunnels.AUTO_TABLE_MAX_FACES`
+        faces, forward above (a note says so).
     tunnel_table : TunnelTable, optional
-        All tunnel edges of the mesh (:func:`~solver.spatial.tunnels.build_tunnel_table`),
-        so that the search may also cross them from their low end. Without
-        it tunnels are generated from the nodes the search expands.
+        The mesh's table when it is cached elsewhere (the service).
 
     Returns
     -------
@@ -113,18 +120,23 @@ def cage3d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace3D(mesh)
-    graph = CagingGraph3D(space, tunnels=tunnels,
-                          reverse_tunnels=tunnel_table.reverse() if tunnel_table is not None else None)
+    notes: list[str] = []
+    complete = tunnels and wants_table(space.feat.n_faces, complete_tunnels)
+    if tunnels and not complete and complete_tunnels is None:
+        notes.append(f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
+                     "faces); complete_tunnels=true builds the mesh's tunnel table, which may find a lower way out")
+    if complete and tunnel_table is None:
+        tunnel_table = table_for(space)
+    graph = CagingGraph3D(space, tunnels=tunnels, reverse_tunnels=tunnel_table.reverse() if complete else None)
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)
     squeezed = len(path) > 1 or abs(space.value(node) - start["opening"]) > space.eps
-    notes: list[str] = []
 
     def stats(explored: int) -> dict[str, Any]:
         return {"nodes_explored": explored, "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
                 "polychora_evaluated": space.polychora_evaluated, "elapsed_s": time.perf_counter() - t0,
-                "method": "search"}
+                "method": "search", "tunnels": "complete" if complete else ("forward" if tunnels else "off")}
 
     if space.is_escape(node) or not graph.is_immobilizing(node):
         notes.append("squeezing from this placement lets the fingers meet or slide apart: "

@@ -33,7 +33,7 @@ def _print_cage(res: dict[str, Any]) -> None:
         print(f"escape opening: {res['escape_opening']:.6g}" + ("" if res["caged"] else " (not caged)"))
     st = res["stats"]
     print(f"nodes explored: {st['nodes_explored']}, polychora: {st['polychora_evaluated']}, "
-          f"tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.1f} ms")
+          f"tunnel edges: {st['tunnel_edges']} ({st['tunnels']}), {st['elapsed_s'] * 1e3:.1f} ms")
 
 
 def _cmd_cage3d(args: argparse.Namespace) -> int:
@@ -45,7 +45,7 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
         grasp["snap_tolerance"] = args.snap
     res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
                  "options": {"tunnels": not args.no_tunnels, "trace": args.json,
-                             "complete_tunnels": args.complete_tunnels}})
+                             "complete_tunnels": args.tunnel_table}})
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -79,8 +79,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--snap", type=float, default=None, help="largest snapping distance (default 0.1%% of the size)")
     p.add_argument("--repair", action="store_true", help="merge vertices, fix winding and inversion, and report it")
     p.add_argument("--no-tunnels", action="store_true", help="ignore tunnel edges (to show they matter)")
-    p.add_argument("--complete-tunnels", action="store_true",
-                   help="build the mesh's tunnel table first (all tunnel edges, crossable both ways)")
+    table = p.add_mutually_exclusive_group()
+    table.add_argument("--tunnel-table", dest="tunnel_table", action="store_const", const=True, default=None,
+                       help="build the mesh's tunnel table (all tunnel edges, crossable both ways) whatever its "
+                            "size (default: up to 10,000 faces)")
+    table.add_argument("--forward-tunnels", dest="tunnel_table", action="store_const", const=False,
+                       help="generate tunnel edges only from the nodes the search expands (no table)")
     p.add_argument("--json", action="store_true", help="print the Cage3DResult JSON (with the closed-list trace)")
     p.set_defaults(handler=_cmd_cage3d)
     q = sub.add_parser("grasps3d", help="immobilizing two-finger grasps of a mesh (all, or near a point)")

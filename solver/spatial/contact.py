@@ -41,6 +41,7 @@ class ContactSpace3D:
         self._values: dict[int, float] = {}
         self._minima: dict[int, tuple[int, float]] = {}
         self.polychora_evaluated = 0
+        self.tunnel_table = None  # set by tunnels.table_for: every tunnel edge of the mesh
 
     # -- nodes -------------------------------------------------------------
     def features_of(self, key: int) -> tuple[int, int]:

@@ -2,11 +2,12 @@
 
 This is what the lazy graph avoids: every polychoron ``P_ij`` of the mesh
 (``F**2`` of them) is evaluated, the star edges and the tunnel edges of all
-local minima are stored in CSR arrays, and the same best-first search runs
-on the result. It exists for the benchmark (time and memory side by side
+local minima (both directions) are stored in CSR arrays, and the same
+best-first search runs on the result. It exists for the benchmark (time and memory side by side
 with the lazy search) and as an independent check that laziness changes
-nothing: both graphs have the same edges, so the closed lists' escape
-openings must agree.
+nothing: its tunnel sources are the local minima of the whole graph, found
+without the pair scan of :mod:`.tunnels`, so the lazy search with the
+mesh's tunnel table must reach the same escape openings.
 """
 
 from __future__ import annotations
@@ -78,8 +79,9 @@ class FullGraph3D:
                     t_src.append(i)
                     t_dst.append(int(np.searchsorted(self.keys, t)))
         self.tunnel_edges = len(t_src)
-        a = np.concatenate([src, dst, np.asarray(t_src, dtype=np.int64)])
-        b = np.concatenate([dst, src, np.asarray(t_dst, dtype=np.int64)])
+        t_src, t_dst = np.asarray(t_src, dtype=np.int64), np.asarray(t_dst, dtype=np.int64)
+        a = np.concatenate([src, dst, t_src, t_dst])
+        b = np.concatenate([dst, src, t_dst, t_src])
         keep = a != b
         a, b = a[keep], b[keep]
         order = np.lexsort((b, a))

@@ -8,7 +8,8 @@ back to the false minimum. The table finds every candidate start once per
 mesh (the pairs whose surfaces both recede from the other finger, see
 :func:`solver.spatial.grasps.surface_minima`, in both finger orders), casts
 their retraction rays, and gives the graph the reverse edges. It is plain
-arrays (cacheable as ``.npz``).
+arrays (cacheable as ``.npz``); :func:`solver.spatial.cage.cage3d` uses it
+by default.
 """
 
 from __future__ import annotations
@@ -22,7 +23,15 @@ from .grasps import surface_minima
 from .receding import pair_points
 from .retraction import RayCaster, retraction_targets
 
-__all__ = ["TunnelTable", "build_tunnel_table"]
+__all__ = ["TunnelTable", "build_tunnel_table", "table_for", "wants_table", "AUTO_TABLE_MAX_FACES"]
+
+AUTO_TABLE_MAX_FACES = 10000
+"""Largest mesh (faces) for which a query builds the tunnel table unless told not to.
+
+The table's pair scan grows with the square of the mesh (about 2 s at
+5,750 faces, 11 s at 11,264 on this project's 2-core machine); above this
+size a query generates tunnels forward unless ``complete_tunnels=True``.
+"""
 
 
 @dataclass
@@ -70,3 +79,15 @@ def build_tunnel_table(space: ContactSpace3D) -> TunnelTable:
     src = np.repeat(ordered, [len(t) for t in targets])
     dst = np.fromiter((x for t in targets for x in t), dtype=np.int64, count=len(src))
     return TunnelTable(src.astype(np.int64), dst)
+
+
+def table_for(space: ContactSpace3D) -> TunnelTable:
+    """The tunnel table of a contact space's mesh, built once and kept on the space."""
+    if space.tunnel_table is None:
+        space.tunnel_table = build_tunnel_table(space)
+    return space.tunnel_table
+
+
+def wants_table(n_faces: int, complete_tunnels: bool | None) -> bool:
+    """Whether a query uses the tunnel table: as asked, or (``None``) up to :data:`AUTO_TABLE_MAX_FACES`."""
+    return n_faces <= AUTO_TABLE_MAX_FACES if complete_tunnels is None else bool(complete_tunnels)

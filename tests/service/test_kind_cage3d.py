@@ -11,7 +11,7 @@ from schemas.cage3d import Cage3DJobRequest, Cage3DResult
 from service.cache import LocalCache
 from service.hashing import canonical_mesh
 from service.kinds import RunContext, get_kind, kinds, load_kinds, request_union
-from service.kinds_spatial import mesh_key
+from service.kinds_spatial import mesh_key, tunnels_key
 from solver.spatial.synthetic import dimpled_slab
 
 
@@ -29,40 +29,37 @@ def test_cage3d_is_registered_and_discriminated() -> None:
     assert get_kind("cage3d").object_kind == "mesh"
 
 
-def test_cage3d_runner_answers_and_caches_the_mesh(tmp_path: Path) -> None:
+def _slab_job(tmp_path: Path, **options):
     slab = dimpled_slab(6.0, 1.0, 0.3, 1.0)
     canon = canonical_mesh(slab.vertices, slab.faces)
     geometry = {"vertices": canon.vertices.tolist(), "faces": canon.faces.tolist()}
-    cache = LocalCache(tmp_path)
     req = Cage3DJobRequest(object_id=canon.id, grasp={"finger1": {"point": (0, 0, 0.2)},
-                                                      "finger2": {"point": (0, 0, -0.2)}}).model_dump(mode="json")
+                                                      "finger2": {"point": (0, 0, -0.2)}},
+                           options=options).model_dump(mode="json")
+    return canon, geometry, req, LocalCache(tmp_path)
+
+
+def test_cage3d_runner_answers_and_caches_the_mesh_and_its_tunnel_table(tmp_path: Path) -> None:
+    canon, geometry, req, cache = _slab_job(tmp_path)
     first = RunContext(canon.id, cache, lambda f: None, {})
     res = get_kind("cage3d").run(first, geometry, req)
     Cage3DResult.model_validate(res)
-    assert res["caged"]
+    assert res["caged"] and res["stats"]["tunnels"] == "complete"
     # The hashing grid moves vertices by at most half a quantum.
     assert res["immobilizing_grasp"]["opening"] == pytest.approx(0.4, abs=4 * canon.quantum)
     assert res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
-    assert first.events == {"cache_miss": ["mesh3d"]}
-    assert cache.get(mesh_key(canon.id)) is not None
+    assert first.events == {"cache_miss": ["mesh3d", "tunnels3d"]}
+    assert cache.get(mesh_key(canon.id)) is not None and cache.get(tunnels_key(canon.id)) is not None
     second = RunContext(canon.id, cache, lambda f: None, {})
     again = get_kind("cage3d").run(second, geometry, req)
-    assert second.events == {"cache_hit": ["mesh3d"]}
+    assert second.events == {"cache_hit": ["mesh3d", "tunnels3d"]}
     assert again["escape_opening"] == res["escape_opening"]
 
 
-def test_cage3d_tunnel_table_is_cached(tmp_path: Path) -> None:
-    slab = dimpled_slab(6.0, 1.0, 0.3, 1.0)
-    canon = canonical_mesh(slab.vertices, slab.faces)
-    geometry = {"vertices": canon.vertices.tolist(), "faces": canon.faces.tolist()}
-    cache = LocalCache(tmp_path)
-    req = Cage3DJobRequest(object_id=canon.id, grasp={"finger1": {"point": (0, 0, 0.2)},
-                                                      "finger2": {"point": (0, 0, -0.2)}},
-                           options={"complete_tunnels": True}).model_dump(mode="json")
-    first = RunContext(canon.id, cache, lambda f: None, {})
-    res = get_kind("cage3d").run(first, geometry, req)
-    assert first.events["cache_miss"] == ["mesh3d", "tunnels3d"]
-    second = RunContext(canon.id, cache, lambda f: None, {})
-    again = get_kind("cage3d").run(second, geometry, req)
-    assert second.events["cache_hit"] == ["mesh3d", "tunnels3d"]
-    assert again["escape_opening"] == res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
+def test_cage3d_forward_tunnels_skip_the_table(tmp_path: Path) -> None:
+    canon, geometry, req, cache = _slab_job(tmp_path, complete_tunnels=False)
+    ctx = RunContext(canon.id, cache, lambda f: None, {})
+    res = get_kind("cage3d").run(ctx, geometry, req)
+    assert ctx.events == {"cache_miss": ["mesh3d"]}
+    assert res["stats"]["tunnels"] == "forward"
+    assert res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)

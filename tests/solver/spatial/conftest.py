@@ -20,6 +20,27 @@ def random_rigid(seed: int) -> np.ndarray:
     return m
 
 
+def c_clamp() -> trimesh.Trimesh:
+    """Two plates joined by a back wall, a cone on each plate's inner face, tip to tip across the gap.
+
+    Fingers on the two tips are a false immobilizing grasp: a local minimum of d in contact
+    space from which both fingers can close straight through the gap (tunnel edges).
+    """
+
+    def box(lo, hi):
+        b = trimesh.creation.box(np.subtract(hi, lo))
+        b.apply_translation(np.add(lo, hi) / 2)
+        return b
+
+    parts = [box((0, 0, 0), (4, 4, 1)), box((0, 0, 3), (4, 4, 4)), box((0, 0, 0), (1, 4, 4))]
+    low = trimesh.creation.cone(0.5, 0.8, sections=8)
+    low.apply_translation((2.5, 2, 1.0))
+    high = trimesh.creation.cone(0.5, 0.8, sections=8)
+    high.apply_transform(trimesh.transformations.rotation_matrix(np.pi, (1, 0, 0)))
+    high.apply_translation((2.5, 2, 3.0))
+    return trimesh.boolean.union(parts + [low, high], engine="manifold")
+
+
 @pytest.fixture(scope="session")
 def slab():
     """The dimpled slab of the closed-form test, untransformed."""

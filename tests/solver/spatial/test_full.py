@@ -11,21 +11,28 @@ from solver.spatial.graph import CagingGraph3D
 from solver.spatial.grasp import place_grasp, squeeze
 from solver.spatial.mesh import load_mesh
 from solver.spatial.synthetic import dimpled_slab, spool
+from solver.spatial.tunnels import table_for
 
+from .conftest import c_clamp
 from .shapes import SPOOL_POLYGONS
 
 STARTS = {
     "h_spool": (lambda: spool(np.asarray(SPOOL_POLYGONS["h_shape"], dtype=float)), ((1.5, 1.0, 0.5), (1.5, 2.0, 0.5))),
     "c_spool": (lambda: spool(np.asarray(SPOOL_POLYGONS["c_shape"], dtype=float)), None),
     "slab": (lambda: dimpled_slab(6.0, 1.0, 0.3, 1.0), ((0, 0, 0.2), (0, 0, -0.2))),
+    "clamp": (c_clamp, None),
 }
 
 
+@pytest.mark.parametrize("complete", [True, False], ids=["tunnel_table", "forward_tunnels"])
 @pytest.mark.parametrize("name", sorted(STARTS))
-def test_lazy_and_full_graph_agree(name):
+def test_lazy_and_full_graph_agree(name, complete):
+    """The whole graph finds its tunnel sources as local minima of all its nodes, without the
+    tunnel table's pair scan, and holds tunnel edges both ways."""
     build, grasp = STARTS[name]
     mesh, _ = load_mesh(build())
-    lazy = CagingGraph3D(ContactSpace3D(mesh))
+    space = ContactSpace3D(mesh)
+    lazy = CagingGraph3D(space, reverse_tunnels=table_for(space).reverse() if complete else None)
     full = FullGraph3D(ContactSpace3D(mesh))
     assert full.n_nodes > 1000
     assert count_nodes(lazy.space) == full.n_nodes

@@ -10,7 +10,6 @@ search climbs the cones and reports a much larger escape opening.
 
 import numpy as np
 import pytest
-import trimesh
 
 from solver.search import best_first, interpret
 from solver.spatial.cage import cage3d
@@ -18,24 +17,14 @@ from solver.spatial.contact import ContactSpace3D
 from solver.spatial.graph import CagingGraph3D
 from solver.spatial.mesh import load_mesh
 
+from .conftest import c_clamp
+
 GAP_TIPS = ((2.5, 2.0, 1.8), (2.5, 2.0, 2.2))
-
-
-def _box(lo, hi):
-    b = trimesh.creation.box(np.subtract(hi, lo))
-    b.apply_translation(np.add(lo, hi) / 2)
-    return b
 
 
 @pytest.fixture(scope="module")
 def clamp():
-    parts = [_box((0, 0, 0), (4, 4, 1)), _box((0, 0, 3), (4, 4, 4)), _box((0, 0, 0), (1, 4, 4))]
-    low = trimesh.creation.cone(0.5, 0.8, sections=8)
-    low.apply_translation((2.5, 2, 1.0))
-    high = trimesh.creation.cone(0.5, 0.8, sections=8)
-    high.apply_transform(trimesh.transformations.rotation_matrix(np.pi, (1, 0, 0)))
-    high.apply_translation((2.5, 2, 3.0))
-    mesh, _ = load_mesh(trimesh.boolean.union(parts + [low, high], engine="manifold"))
+    mesh, _ = load_mesh(c_clamp())
     return mesh
 
 
@@ -104,14 +93,28 @@ def test_tunnel_table_holds_every_false_minimum_and_its_reverse_edges(clamp):
     assert np.array_equal(again.sources, table.sources) and np.array_equal(again.targets, table.targets)
 
 
-def test_tunnel_table_changes_no_answer_where_forward_tunnels_suffice():
+def test_the_table_is_the_default_and_changes_no_answer_where_forward_tunnels_suffice():
     from solver.spatial.synthetic import dimpled_slab
-    from solver.spatial.tunnels import build_tunnel_table
 
     mesh, _ = load_mesh(dimpled_slab(6.0, 1.0, 0.3, 1.0))
-    sp = ContactSpace3D(mesh)
-    table = build_tunnel_table(sp)
     grasp = {"finger1": {"point": (0, 0, 0.2)}, "finger2": {"point": (0, 0, -0.2)}}
-    a = cage3d(mesh, grasp)
-    b = cage3d(mesh, grasp, tunnel_table=table)
-    assert a.escape_opening == pytest.approx(b.escape_opening, rel=1e-12)
+    sp = ContactSpace3D(mesh)
+    complete = cage3d(mesh, grasp, space=sp)
+    assert complete.stats["tunnels"] == "complete" and sp.tunnel_table is not None
+    forward = cage3d(mesh, grasp, complete_tunnels=False)
+    assert forward.stats["tunnels"] == "forward"
+    assert complete.escape_opening == pytest.approx(forward.escape_opening, rel=1e-12)
+    assert cage3d(mesh, grasp, tunnels=False).stats["tunnels"] == "off"
+
+
+def test_the_documented_automatic_limit_is_the_one_applied():
+    from schemas.cage3d import Cage3DOptions
+    from solver.spatial.tunnels import AUTO_TABLE_MAX_FACES, wants_table
+
+    assert f"{AUTO_TABLE_MAX_FACES:,} faces" in Cage3DOptions.model_fields["complete_tunnels"].description
+    from solver.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert f"{AUTO_TABLE_MAX_FACES:,} faces" in " ".join(sub.choices["cage3d"].format_help().split())
+    assert wants_table(AUTO_TABLE_MAX_FACES, None) and not wants_table(AUTO_TABLE_MAX_FACES + 1, None)
+    assert wants_table(10**6, True) and not wants_table(10, False)
