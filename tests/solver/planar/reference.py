@@ -51,6 +51,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
@@ -457,6 +458,15 @@ def contact_space_escape(
     return float(_lowest_escaping(np.unique(d[d >= d[i0, j0]]), lambda c: escapes(float(c))))
 
 
+_AXES = [(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1) if (a, b) != (0, 0)]
+_FAN = [(math.cos(a), math.sin(a)) for a in np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)]
+_PROBES = [(frac, _AXES) for frac in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2)] + [(frac, _FAN) for frac in (0.1, 0.3, 0.9)]
+"""Moves of the two fingers probed around a candidate, as (fraction of each finger's room, directions
+in contact space): close in, a ladder of distances, since a basin can be tiny (a foot just off a
+vertex); farther out, a fan of joint moves, since a descent may need both fingers to move in a
+narrow ratio (d convex on a rectangle whose minimum lies far along a diagonal)."""
+
+
 def immobilizing_by_definition(
     vertices: Sequence[Sequence[float]], rel: float = 1e-9
 ) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -464,8 +474,8 @@ def immobilizing_by_definition(
 
     Candidates are all pairs of vertices and all vertex / perpendicular-foot
     pairs (the only isolated critical points of d, thesis Lemma 2.4.1). A
-    candidate is kept when sampled nearby placements of both fingers (the 8
-    directions of contact space, at several distances that stay on the edges
+    candidate is kept when sampled nearby placements of both fingers
+    (:data:`_PROBES`: directions of contact space at distances that stay on the edges
     touching each finger, so inside the contact-space rectangles around the
     candidate, where d is convex) are never closer, and when each finger's
     straight move toward the other enters the polygon. Without parallel edges
@@ -521,14 +531,11 @@ def immobilizing_by_definition(
             continue
         r1, r2 = room(s1, vi), room(s2, vj)
         ok = True
-        for frac in (1e-6, 1e-3, 0.3):
-            for a in (-1, 0, 1):
-                for b in (-1, 0, 1):
-                    if a == b == 0:
-                        continue
-                    d = float(np.hypot(*(at(s1 + a * frac * r1) - at(s2 + b * frac * r2))))
-                    if d < d0 - tol:
-                        ok = False
+        for frac, directions in _PROBES:
+            for a, b in directions:
+                d = float(np.hypot(*(at(s1 + a * frac * r1) - at(s2 + b * frac * r2))))
+                if d < d0 - tol:
+                    ok = False
         if not ok:
             continue
         u = (p2 - p1) / d0

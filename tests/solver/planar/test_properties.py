@@ -266,12 +266,17 @@ def test_listing_equals_brute_force_on_generic_polygons(v):
     poly, _ = normalize_polygon(v)
     shallow = _tolerance_shallow(poly.vertices, REL * poly.scale)
     brute = [p for p in immobilizing_by_definition(poly.vertices) if not shallow(p)]
-    listed = [(np.asarray(g["finger1"]["point"]), np.asarray(g["finger2"]["point"])) for g in immobilizing_grasps(poly)]
+    grasps = immobilizing_grasps(poly)
+    listed = [(np.asarray(g["finger1"]["point"]), np.asarray(g["finger2"]["point"])) for g in grasps]
+    # A grasp reported as a tie plateau (a foot a rounding distance from an edge's end and the
+    # vertex pair there) counts as found at each of its end points.
+    reported = listed + [(np.asarray(m["finger1"]["point"]), np.asarray(m["finger2"]["point"]))
+                         for g in grasps for m in g.get("plateau", [])]
     listed = [p for p in listed if not shallow(p)]
     # A foot within rounding distance of an edge's end is the same grasp as the vertex
     # pair there (their openings tie within the solver's tolerance): match by position.
     tol = 1e-4 * poly.scale
-    assert _matched(brute, listed, tol), "a squeezing local minimum is missing from the listing"
+    assert _matched(brute, reported, tol), "a squeezing local minimum is missing from the listing"
     assert _matched(listed, brute, tol), "the listing holds a grasp that is not a squeezing local minimum"
 
 
