@@ -5,11 +5,13 @@ synthetic mesh of 45,056 faces (angle_block with every triangle split in
 four, three times: the same solid, so the same answer) it prints, per mesh:
 the lazy query from one immobilizing grasp (a cold contact space:
 placement, squeeze, search, interpretation; best of three; the mesh's
-features, built once per mesh like loading it, are the "prep" column), nodes explored against the
+features, built once per mesh like loading it, are the "prep" column, and
+its tunnel table, built once per mesh where a query uses it by default, the
+"table" column), nodes explored against the
 nodes of the whole graph (counted without building it), polychora evaluated
 against all ``F**2``, the query's peak Python memory (tracemalloc), and side
 by side the baseline that builds the whole graph first (all polychora, CSR
-adjacency, tunnel edges at every local minimum) and then runs the same
+adjacency, tunnel edges of every local minimum both ways) and then runs the same
 search, in a fresh process, with its time and peak resident memory. Every baseline answer is checked
 against the lazy one.
 
@@ -41,6 +43,7 @@ from solver.spatial.grasp import place_grasp, squeeze
 from solver.spatial.grasps import count_nodes, immobilizing_grasps
 from solver.spatial.mesh import load_mesh
 from solver.spatial.synthetic import spool
+from solver.spatial.tunnels import build_tunnel_table, wants_table
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "3d"
 BASELINE_MAX_FACES = 800
@@ -61,7 +64,7 @@ def _grasp(mesh, space):
     best = None
     for p in points:
         for g in immobilizing_grasps(space, near=p, radius=0.04 * space.feat.scale)["grasps"][:6]:
-            res = cage3d(mesh, _spec(g), space=ContactSpace3D(mesh, space.feat), trace=False)
+            res = cage3d(mesh, _spec(g), space=space, trace=False)
             if best is None or (res.caged and not best[1]):
                 best = (g, res.caged)
             if res.caged:
@@ -97,18 +100,24 @@ def _row(name, mesh, grasp, baseline: bool, count: bool):
     t0 = time.perf_counter()
     feat = ContactSpace3D(mesh).feat
     prep_s = time.perf_counter() - t0
+    table, table_s = None, None
+    if wants_table(len(mesh.faces), None):
+        t0 = time.perf_counter()
+        table = build_tunnel_table(ContactSpace3D(mesh, feat))
+        table_s = time.perf_counter() - t0
     times = []
     for _ in range(3):
         t0 = time.perf_counter()
-        res = cage3d(mesh, _spec(grasp), space=ContactSpace3D(mesh, feat), trace=False)
+        res = cage3d(mesh, _spec(grasp), space=ContactSpace3D(mesh, feat), trace=False, tunnel_table=table)
         times.append(time.perf_counter() - t0)
     tracemalloc.start()
-    cage3d(mesh, _spec(grasp), space=ContactSpace3D(mesh, feat), trace=False)
+    cage3d(mesh, _spec(grasp), space=ContactSpace3D(mesh, feat), trace=False, tunnel_table=table)
     lazy_peak = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
     F = len(mesh.faces)
     row = {
-        "mesh": name, "faces": F, "caged": res.caged, "prep_s": prep_s,
+        "mesh": name, "faces": F, "caged": res.caged, "prep_s": prep_s, "table_s": table_s,
+        "tunnels": res.stats["tunnels"],
         "sigma0": res.immobilizing_grasp["opening"] if res.immobilizing_grasp else float("nan"),
         "esc": res.escape_opening, "lazy_s": min(times), "explored": res.stats["nodes_explored"],
         "total": count_nodes(ContactSpace3D(mesh, feat)) if count else None,
@@ -175,10 +184,10 @@ def main() -> None:
         block = load_mesh(DATA / "angle_block.STL")[0]
         cases.append(("angle_block_subdivided_x3", load_mesh(block.subdivide().subdivide().subdivide())[0]))
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
-    head = ("| mesh | faces | prep s | caged | σ0 | σ_esc | query s | nodes explored / total | polychora / F² "
-            "| query MB | baseline s | baseline MB | same answer |")
+    head = ("| mesh | faces | prep s | table s | tunnels | caged | σ0 | σ_esc | query s | nodes explored / total "
+            "| polychora / F² | query MB | baseline s | baseline MB | same answer |")
     print(head)
-    print("|" + "---|" * 13)
+    print("|" + "---|" * 15)
     chosen = {}
     for name, mesh in cases:
         space = ContactSpace3D(mesh)
@@ -188,14 +197,15 @@ def main() -> None:
             g = _grasp(mesh, space)
             chosen[name] = g
         if g is None:
-            print(f"| {name} | {len(mesh.faces)} | no immobilizing grasp found near the probes |" + " |" * 10)
+            print(f"| {name} | {len(mesh.faces)} | no immobilizing grasp found near the probes |" + " |" * 12)
             continue
         F = len(mesh.faces)
         r = _row(name, mesh, g, baseline=F <= BASELINE_MAX_FACES, count=F <= COUNT_MAX_FACES)
         tot = f"{r['explored']} / {_fmt(r['total'], 'd')}"
         if r["total"]:
             tot += f" ({100 * r['explored'] / r['total']:.3f} %)"
-        print(f"| {name} | {F} | {r['prep_s']:.2f} | {r['caged']} | {r['sigma0']:.6g} | {_fmt(r['esc'], '.6g')} "
+        print(f"| {name} | {F} | {r['prep_s']:.2f} | {_fmt(r['table_s'], '.2f')} | {r['tunnels']} | {r['caged']} "
+              f"| {r['sigma0']:.6g} | {_fmt(r['esc'], '.6g')} "
               f"| {r['lazy_s']:.3f} | {tot} | {r['poly']} / {F * F} | {r['lazy_mb']:.1f} | {_fmt(r['base_s'], '.2f')} "
               f"| {_fmt(r['base_mb'], '.0f')} | {_fmt(r['agree'], '')} |", flush=True)
 

@@ -39,6 +39,11 @@ class Receding:
 
     Each method returns candidate pairs: a superset (up to a rounding slack)
     of the pairs passing the exact test, which :func:`confirm` then applies.
+    One place where the slack does not cover rounding: the edge-edge
+    interior test for lines within about ``1e-4`` rad of parallel, whose
+    closest-point parameters are ill-conditioned in any formula; there a pair
+    whose closest point lies within rounding of an edge's end may be judged
+    differently from the exact test (none did on the meshes of the tests).
     It tests, per kind, what is cheap and selective as a matrix:
 
     * vertex-vertex: the row vertex's surface recedes from the column vertex;
