@@ -84,7 +84,7 @@ def test_crater_bipyramid_matches_closed_form(name, seed):
     p1 = centre + side + (za + 0.1 * (zr - za)) * up
     p2 = centre - side - (za + 0.1 * (zr - za)) * up
     res = cage3d(mesh, {"finger1": {"point": p1}, "finger2": {"point": p2}, "snap_tolerance": 0.2 * R})
-    assert res.caged
+    assert res.caged and res.squeezed
     g = res.immobilizing_grasp
     assert g["node_type"] == "VV" and g["opening"] == pytest.approx(sigma0, rel=1e-9)
     assert res.escape_opening == pytest.approx(G, rel=1e-9)
