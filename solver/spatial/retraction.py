@@ -75,6 +75,8 @@ class RayCaster:
 def _free(space: ContactSpace3D, features: np.ndarray, W: np.ndarray) -> np.ndarray:
     """Whether direction ``W[i]`` leaves the surface into free space at ``features[i]``."""
     out = np.zeros(len(features), dtype=bool)
+    if len(features) == 0:
+        return out
     order = np.argsort(features, kind="stable")
     bounds = np.flatnonzero(np.r_[True, features[order][1:] != features[order][:-1], True])
     for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
