@@ -64,33 +64,56 @@ class _Tree:
 
 
 def _basins(n: int, rect_arg: np.ndarray) -> np.ndarray:
-    """Label rectangles by following each one's pointer to the neighbour across its minimum side."""
-    a, b = np.divmod(np.arange(n * n, dtype=np.int64), n)
-    code = rect_arg.ravel()
-    da = np.select([code == 0, code == 1], [-1, 1], 0)
-    db = np.select([code == 2, code == 3], [-1, 1], 0)
-    target = ((a + da) % n) * n + (b + db) % n
-    graph = coo_matrix((np.ones(n * n, dtype=np.int8), (np.arange(n * n), target)), shape=(n * n, n * n))
+    """Label rectangles by following each one's pointer to the neighbour across its minimum side.
+
+    Returns
+    -------
+    (n * n,) int32
+        Basin of each rectangle (flat index ``a * n + b``).
+    """
+    idx = _index_dtype(n)
+    code = rect_arg.reshape(n, n)
+    da = (code == 1).astype(np.int8) - (code == 0).astype(np.int8)
+    db = (code == 3).astype(np.int8) - (code == 2).astype(np.int8)
+    rows = (np.arange(n, dtype=idx)[:, None] + da) % n
+    cols = (np.arange(n, dtype=idx)[None, :] + db) % n
+    del da, db
+    target = (rows * idx(n) + cols).ravel()
+    del rows, cols
+    graph = coo_matrix((np.ones(n * n, dtype=np.int8), (np.arange(n * n, dtype=idx), target)), shape=(n * n, n * n))
+    del target
     _, labels = connected_components(graph, directed=True, connection="weak")
-    return labels.astype(np.int64)
+    return labels.astype(np.int32, copy=False)
+
+
+def _index_dtype(n: int) -> type:
+    """The smallest integer type that holds every flat rectangle index ``a * n + b``."""
+    return np.int32 if n * n < 2**31 else np.int64
 
 
 def _cross_edges(space: ContactSpace, field, labels: np.ndarray, table: MinimaTable):
-    """Edges between different basins, reduced to the lightest per basin pair."""
+    """Edges between different basins, reduced to the lightest per basin pair.
+
+    The neighbours of every rectangle are the flat label array rolled by a
+    row or a column, so no n^2 index arrays are built.
+    """
     n = field.n
-    k, b = np.divmod(np.arange(n * n, dtype=np.int64), n)
+    grid = labels.reshape(n, n)
     lows, highs, weights, saddles = [], [], [], []
     # side1[k, b] joins rectangles (k-1, b) and (k, b); side2[a, k] joins (a, k-1) and (a, k).
-    for side, r1, r2, node_of in (
-        (field.side1, ((k - 1) % n) * n + b, k * n + b, field.side1_node),
-        (field.side2, k * n + (b - 1) % n, k * n + b, field.side2_node),
+    for side, shifted, node_of in (
+        (field.side1, np.roll(grid, 1, axis=0), field.side1_node),
+        (field.side2, np.roll(grid, 1, axis=1), field.side2_node),
     ):
-        l1, l2 = labels[r1], labels[r2]
-        cut = np.flatnonzero(l1 != l2)
-        lows.append(np.minimum(l1[cut], l2[cut]))
-        highs.append(np.maximum(l1[cut], l2[cut]))
+        cut = np.flatnonzero(shifted.ravel() != labels)
+        l1, l2 = shifted.ravel()[cut], labels[cut]
+        del shifted
+        lows.append(np.minimum(l1, l2))
+        highs.append(np.maximum(l1, l2))
         weights.append(side.ravel()[cut])
-        saddles.append(node_of(k[cut], b[cut]))
+        k, b = np.divmod(cut, n)
+        saddles.append(node_of(k, b))
+        del cut, l1, l2, k, b
     if table.tunnel_src.size:
         ls = labels[first_rectangle(space, table.tunnel_src)]
         lt = labels[first_rectangle(space, table.tunnel_dst)]
@@ -100,15 +123,17 @@ def _cross_edges(space: ContactSpace, field, labels: np.ndarray, table: MinimaTa
         highs.append(np.maximum(ls, lt)[keep])
         weights.append(np.linalg.norm(p1 - p2, axis=1)[keep])
         saddles.append(table.tunnel_src[keep])
-    lo, hi = np.concatenate(lows), np.concatenate(highs)
+    lo = np.concatenate(lows).astype(np.int64)
+    hi = np.concatenate(highs).astype(np.int64)
     w, s = np.concatenate(weights), np.concatenate(saddles)
-    # Lightest edge per basin pair: stable sorts by weight, then by pair.
-    by_weight = np.argsort(w, kind="stable")
-    key = lo[by_weight] * (int(labels.max()) + 1) + hi[by_weight]
-    order = by_weight[np.argsort(key, kind="stable")]
-    key = lo[order] * (int(labels.max()) + 1) + hi[order]
+    del lows, highs, weights, saddles
+    # Lightest edge per basin pair (ties: the earlier edge), then all by weight (stable).
+    key = lo * (int(labels.max()) + 1) + hi
+    order = np.lexsort((w, key))
+    key = key[order]
     first = np.ones(order.size, dtype=bool)
     first[1:] = key[1:] != key[:-1]
+    del key
     order = order[first]
     order = order[np.argsort(w[order], kind="stable")]
     return lo[order], hi[order], w[order], s[order]
