@@ -94,7 +94,7 @@ def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray)
     space : ContactSpace3D
     rays : RayCaster
     keys : (k,) int
-        Nodes with ``d > 0``.
+        Nodes; escape nodes (``d <= eps``) have no retraction edges.
 
     Returns
     -------
@@ -110,14 +110,15 @@ def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray)
     fa, fb = keys // nf, keys % nf
     p1, p2, _ = pair_points(feat, fa, fb)
     d = np.linalg.norm(p2 - p1, axis=1)
-    w = (p2 - p1) / d[:, None]
-    # Movers in the order finger 1 then finger 2 of each node.
+    w = (p2 - p1) / np.where(d > 0, d, 1.0)[:, None]
+    # Movers in the order finger 1 then finger 2 of each node; none at escape nodes.
     node = np.r_[np.arange(len(keys)), np.arange(len(keys))]
     finger = np.r_[np.zeros(len(keys), dtype=np.int64), np.ones(len(keys), dtype=np.int64)]
     origin = np.r_[p1, p2]
     direction = np.r_[w, -w]
     moving = np.r_[fa, fb]
-    free = _free(space, moving, direction)
+    free = np.r_[d, d] > space.eps
+    free[free] = _free(space, moving[free], direction[free])
     order = np.lexsort((finger[free], node[free]))
     node, finger, origin, direction = (x[free][order] for x in (node, finger, origin, direction))
     t, face = rays.first_hits(origin, direction)

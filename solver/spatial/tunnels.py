@@ -20,7 +20,6 @@ import numpy as np
 
 from .contact import ContactSpace3D
 from .grasps import surface_minima
-from .receding import pair_points
 from .retraction import RayCaster, retraction_targets
 
 __all__ = ["TunnelTable", "build_tunnel_table", "table_for", "wants_table", "AUTO_TABLE_MAX_FACES"]
@@ -73,8 +72,6 @@ def build_tunnel_table(space: ContactSpace3D) -> TunnelTable:
     nf = space.nf
     keys = np.asarray(surface_minima(space), dtype=np.int64)
     ordered = np.unique(np.r_[keys, (keys % nf) * nf + keys // nf])
-    p1, p2, _ = pair_points(space.feat, ordered // nf, ordered % nf)
-    ordered = ordered[np.linalg.norm(p2 - p1, axis=1) > space.eps]
     targets = retraction_targets(space, RayCaster(space.mesh, space.feat.scale), ordered)
     src = np.repeat(ordered, [len(t) for t in targets])
     dst = np.fromiter((x for t in targets for x in t), dtype=np.int64, count=len(src))
