@@ -1,6 +1,6 @@
 """Benchmark of the 3D two-finger solver (issue 4).
 
-For the meshes in ``../shared/data/3d``, spools of the test polygons and a
+For the meshes in ``tests/data/3d``, spools of the test polygons and a
 synthetic mesh of 45,056 faces (angle_block with every triangle split in
 four, three times: the same solid, so the same answer) it prints, per mesh:
 the lazy query from one immobilizing grasp (a cold contact space:
@@ -30,7 +30,6 @@ import platform
 import resource
 import time
 import tracemalloc
-from pathlib import Path
 
 import numpy as np
 
@@ -44,8 +43,9 @@ from solver.spatial.grasps import count_nodes, immobilizing_grasps
 from solver.spatial.mesh import load_mesh
 from solver.spatial.synthetic import spool
 from solver.spatial.tunnels import build_tunnel_table, wants_table
+from tests.datafiles import DATA_3D
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "3d"
+DATA = DATA_3D
 BASELINE_MAX_FACES = 800
 COUNT_MAX_FACES = 9000
 SPOOLS = {

@@ -110,13 +110,10 @@ def wrench_vertices() -> list[list[float]]:
     """The wrench outline's vertices (the repository's real test outline)."""
     from solver.readers2d import from_file
 
-    here = Path(__file__).resolve().parents[1]
-    for root in (here.parent / "shared" / "data", Path("/work/shared/data")):
-        path = root / "2d" / "wrench.dxf"
-        if path.exists():
-            polygon, _ = from_file(path)
-            return polygon.vertices.tolist()
-    raise FileNotFoundError("wrench.dxf not found beside the repository (shared/data/2d)")
+    from tests.datafiles import WRENCH
+
+    polygon, _ = from_file(WRENCH)
+    return polygon.vertices.tolist()
 
 
 def _check(resp: httpx.Response, result: ScenarioResult, ok: Sequence[int] = (200, 201, 202)) -> bool:

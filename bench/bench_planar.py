@@ -1,7 +1,7 @@
 """Benchmark of the planar two-finger solver (issue 2).
 
 For random star-shaped polygons with concavities and the real outlines in
-``../shared/data/2d`` it prints, per polygon: the per-object table of local
+``tests/data/2d`` it prints, per polygon: the per-object table of local
 minima and tunnel edges, the lazy query (median over a sample of immobilizing
 grasps) with nodes explored against the whole graph, the merge tree's build
 time and peak memory, and side by side the thesis's literal algorithm (whole
@@ -26,13 +26,13 @@ import platform
 import resource
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 from bench.shapes import star_polygon
+from tests.datafiles import DATA_2D
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "2d"
+DATA = DATA_2D
 MERGE_TREE_MAX_N = 5000
 BASELINE_MAX_N = 1000
 SEARCH_CAP = 400_000

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from tests import datafiles
+
 WAIST = [[0, 0], [4, 0], [4, 1], [3, 1], [3, 2], [4, 2], [4, 3], [0, 3], [0, 2], [1, 2], [1, 1], [0, 1]]
 """An I-beam outline: two fingers at its waist, (1, 1.5) and (3, 1.5), are caged."""
 
 WAIST_GRASP = {"finger1": {"point": [1, 1.5]}, "finger2": {"point": [3, 1.5]}}
 
-WRENCH = "/work/shared/data/2d/wrench.dxf"
-MESHES = "/work/shared/data/3d"
-BAD = "/work/shared/data/bad"
+WRENCH = str(datafiles.WRENCH)
+MESHES = str(datafiles.DATA_3D)
+BAD = str(datafiles.DATA_BAD)
 
 
 def wavy(n: int, seed: float = 0.0) -> list[list[float]]:

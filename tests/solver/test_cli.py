@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
+from tests.datafiles import DATA_2D
 from schemas.cage2d import Cage2DResult, CriticalGrasp2D
 from solver.cli import main
 
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "2d"
+DATA = DATA_2D
 U_SHAPE = json.dumps([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
 
 

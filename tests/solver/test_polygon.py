@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.datafiles import DATA_2D
 from solver.errors import GeometryError
 from solver.polygon import normalize_polygon
 from solver.readers2d import from_geojson, from_wkt, read_polygon
 
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "2d"
+DATA = DATA_2D
 U_SHAPE = [(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)]
 
 

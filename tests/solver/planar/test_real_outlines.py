@@ -9,17 +9,17 @@ transforms of the outline.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.datafiles import DATA_2D
 from schemas.cage2d import Cage2DResult
 from solver.planar import build_merge_tree, cage2d
 from solver.polygon import normalize_polygon
 from solver.readers2d import from_file
 
-DATA = Path(__file__).resolve().parents[4] / "shared" / "data" / "2d"
+DATA = DATA_2D
 OUTLINES = {"wrench": ("wrench.dxf", 1), "LM2": ("LM2.dxf", 39)}
 """File and number of holes the reader must report as ignored."""
 

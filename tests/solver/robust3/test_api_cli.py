@@ -8,6 +8,7 @@ from schemas.robust3 import Robust3Result
 from solver.cli import main
 from solver.errors import CagingError, GeometryError, GraspError
 from solver.robust3.api import solve
+from tests.datafiles import WRENCH
 
 from .polygons import HEXAGON, TRIANGLE, TWO_TRIADS
 
@@ -90,20 +91,13 @@ def test_cli_refuses_non_convex_and_bad_arguments(capsys, tmp_path):
 
 
 def test_cli_on_real_data_refuses_the_non_convex_wrench(capsys):
-    from pathlib import Path
-
-    wrench = Path(__file__).resolve().parents[4] / "shared" / "data" / "2d" / "wrench.dxf"
-    if not wrench.exists():
-        pytest.skip("shared data not present")
-    assert main(["robust3", str(wrench), "--triad", "0,1,2", "--json"]) == 2
+    assert main(["robust3", str(WRENCH), "--triad", "0,1,2", "--json"]) == 2
     err = json.loads(capsys.readouterr().out)["error"]
     assert err["code"] == "not_convex" and "vertex" in err["location"]
 
 
 def test_convex_hull_of_real_data_needs_a_union():
-    """The wrench's hull: 37 tiny arc edges and five long ones (real data, ../shared/data)."""
-    from pathlib import Path
-
+    """The wrench's hull: 37 tiny arc edges and five long ones (real data, tests/data)."""
     import numpy as np
     import shapely
     import trimesh
@@ -111,10 +105,7 @@ def test_convex_hull_of_real_data_needs_a_union():
     from solver.polygon import normalize_polygon
     from solver.robust3.geometry import convex_geometry
 
-    wrench = Path(__file__).resolve().parents[4] / "shared" / "data" / "2d" / "wrench.dxf"
-    if not wrench.exists():
-        pytest.skip("shared data not present")
-    outline = trimesh.load(str(wrench)).polygons_full[0]
+    outline = trimesh.load(str(WRENCH)).polygons_full[0]
     hull = np.asarray(shapely.convex_hull(outline).exterior.coords)[:-1]
     geom = convex_geometry(normalize_polygon(hull)[0])
     assert geom.n == 42

@@ -7,9 +7,10 @@ import pytest
 import trimesh
 
 from solver.spatial.mesh import load_mesh
+from tests.datafiles import DATA as DATA_ROOT
 from solver.spatial.synthetic import dimpled_slab
 
-DATA = "/work/shared/data"
+DATA = str(DATA_ROOT)
 
 
 def random_rigid(seed: int) -> np.ndarray:
