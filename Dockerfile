@@ -3,7 +3,7 @@
 # BASE_IMAGE must provide python3 (>= 3.11) with the venv module and a passwd/useradd tool.
 # The default is the registry's slim Python image; scripts/container_smoke.sh builds the same
 # Dockerfile on a Debian base made with debootstrap, where no registry is reachable.
-ARG BASE_IMAGE=docker.io/library/python:3.11-slim-bookworm
+ARG BASE_IMAGE=python:3.11-slim-bookworm
 
 FROM ${BASE_IMAGE} AS builder
 
@@ -19,10 +19,12 @@ ENV PATH=/opt/venv/bin:$PATH
 
 WORKDIR /src
 
-# Dependencies first, in their own layer: a source-only change rebuilds in seconds.
+# Dependencies first, in their own layer, from the lock the README's commands use (exact
+# versions, hashes checked): a source-only change rebuilds in seconds.
+COPY requirements/service.txt ./requirements/service.txt
+RUN pip install --no-cache-dir --require-hashes -r requirements/service.txt
+
 COPY pyproject.toml README.md ./
-RUN python3 -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
-    && pip install --no-cache-dir -r /tmp/requirements.txt
 
 COPY solver ./solver
 COPY schemas ./schemas

@@ -24,7 +24,7 @@ services:
     build:
       context: .
       args:
-        BASE_IMAGE: ${BASE_IMAGE:-docker.io/library/python:3.11-slim-bookworm}
+        BASE_IMAGE: ${BASE_IMAGE:-python:3.11-slim-bookworm}
     environment:
       <<: *caging-env
       CAGING_HOST: 0.0.0.0
@@ -76,7 +76,7 @@ services:
         condition: service_healthy
 
   postgres:
-    image: docker.io/library/postgres:16-bookworm
+    image: postgres:16-bookworm
     restart: unless-stopped
     environment:
       POSTGRES_USER: caging
@@ -91,7 +91,7 @@ services:
       retries: 10
 
   redis:
-    image: docker.io/library/redis:7-bookworm
+    image: redis:7-bookworm
     restart: unless-stopped
     command: ["redis-server", "--save", "", "--appendonly", "no", "--maxmemory", "1gb",
               "--maxmemory-policy", "allkeys-lru"]

@@ -7,15 +7,28 @@ request without the API key is refused (``ignored_auth``).
 
 The default run keeps the example count modest (``EXAMPLES``); the slow run generates many
 more: ``python -m pytest -m slow tests/contract/test_schemathesis.py``.
+
+The schema is the app's own, built in-process at collection time (``test_openapi_snapshot``
+checks that a running ``caging serve`` serves exactly this schema), and the requests go to
+the live server. Loading it from the live server through ``schemathesis.pytest.from_fixture``
+would be simpler, but that path breaks under pytest 9.2 (schemathesis 4.32.5 sets the
+private ``Function._nodeid``, which pytest 9.2 removed: ``AttributeError: 'Function' object
+has no attribute '_nodeid'``).
 """
 
 from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
 
 import pytest
 import schemathesis
 from schemathesis.config import SchemathesisConfig
 
 from bench.servers import LiveService
+from service.app import create_app
+from service.settings import Settings
 
 EXAMPLES = 12
 SLOW_EXAMPLES = 150
@@ -52,24 +65,16 @@ expected-statuses = [{statuses}]
     )
 
 
-def _load(live: LiveService, max_examples: int, seed: int | None) -> schemathesis.schemas.BaseSchema:
-    return schemathesis.openapi.from_url(
-        f"{live.base_url}/openapi.json", config=_config(max_examples, seed), headers={"X-API-Key": live.api_key}
-    )
+def _app_schema() -> dict[str, Any]:
+    """The OpenAPI schema of the app with default settings (its store and cache in a temp dir)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = Settings(database_url=f"sqlite:///{Path(tmp) / 'jobs.sqlite'}", cache_url=str(Path(tmp) / "cache"))
+        return create_app(settings).openapi()
 
 
-@pytest.fixture(scope="module")
-def api_schema(live: LiveService) -> schemathesis.schemas.BaseSchema:
-    return _load(live, EXAMPLES, SEED)
-
-
-@pytest.fixture(scope="module")
-def api_schema_slow(live: LiveService) -> schemathesis.schemas.BaseSchema:
-    return _load(live, SLOW_EXAMPLES, None)
-
-
-schema = schemathesis.pytest.from_fixture("api_schema")
-schema_slow = schemathesis.pytest.from_fixture("api_schema_slow")
+APP_SCHEMA = _app_schema()
+schema = schemathesis.openapi.from_dict(APP_SCHEMA, config=_config(EXAMPLES, SEED))
+schema_slow = schemathesis.openapi.from_dict(APP_SCHEMA, config=_config(SLOW_EXAMPLES, None))
 
 
 @schema.parametrize()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -26,6 +27,8 @@ def test_container_smoke_script_passes() -> None:
         capture_output=True,
         text=True,
         timeout=1700,
+        # The job check needs httpx: the interpreter running the tests has it.
+        env={**os.environ, "CAGING_SMOKE_PYTHON": sys.executable},
     )
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     assert "PASS" in proc.stdout
