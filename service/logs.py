@@ -9,9 +9,11 @@ import sys
 import time
 from typing import Any
 
-__all__ = ["request_id_var", "JsonFormatter", "configure_logging"]
+__all__ = ["REQUEST_ID_SCOPE_KEY", "request_id_var", "JsonFormatter", "configure_logging"]
 
 request_id_var: contextvars.ContextVar[str | None] = contextvars.ContextVar("request_id", default=None)
+REQUEST_ID_SCOPE_KEY = "caging.request_id"
+"""Where the request id is kept in the ASGI scope, for code that runs outside the request's context."""
 
 _STANDARD = set(vars(logging.makeLogRecord({}))) | {"message", "asctime"}
 

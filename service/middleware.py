@@ -8,7 +8,7 @@ import time
 import uuid
 from typing import Any
 
-from .logs import request_id_var
+from .logs import REQUEST_ID_SCOPE_KEY, request_id_var
 from .metrics import Metrics
 
 __all__ = ["BodyLimitMiddleware", "RequestContextMiddleware"]
@@ -96,6 +96,10 @@ class RequestContextMiddleware:
                     rid = candidate
         rid = rid or uuid.uuid4().hex
         token = request_id_var.set(rid)
+        # The handler of unexpected errors runs outside this middleware (Starlette's
+        # ServerErrorMiddleware is outermost), after the context variable is reset: it reads
+        # the id from the scope instead.
+        scope[REQUEST_ID_SCOPE_KEY] = rid
         status = {"code": 500}
         t0 = time.perf_counter()
 

@@ -1,7 +1,8 @@
 """Object registration: parse, check limits, canonicalise, store per tenant.
 
 Inputs: a polygon vertex list, a GeoJSON polygon, an inline mesh, or an
-uploaded file (STL, OBJ, PLY meshes; DXF, SVG outlines). Size limits are
+uploaded file (STL, OBJ, PLY meshes; GeoJSON, JSON, WKT, DXF, SVG outlines; the
+format from the declared type, else the extension, else the content). Size limits are
 checked on the raw input before any geometry work, so an oversized object
 costs almost nothing to refuse.
 """
@@ -11,13 +12,14 @@ from __future__ import annotations
 import io
 import threading
 from collections import OrderedDict
-from pathlib import PurePath
 from typing import Any
 
 import numpy as np
 
 from schemas.objects import GeoJSONInput, MeshInput, ObjectOut, PolygonInput
 from solver.errors import GeometryError
+from solver.formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
+from solver.readers2d import outline_ring
 
 from .errors import LimitExceeded, NotFound, ServiceError
 from .hashing import CanonicalObject, canonical_mesh, canonical_polygon
@@ -26,8 +28,6 @@ from .store import Store
 
 __all__ = ["MESH_FORMATS", "OUTLINE_FORMATS", "ObjectService"]
 
-MESH_FORMATS = ("stl", "obj", "ply")
-OUTLINE_FORMATS = ("dxf", "svg")
 
 
 class ObjectService:
@@ -74,14 +74,15 @@ class ObjectService:
 
     def canonical_from_file(self, filename: str, data: bytes, fmt: str | None = None, part: int | None = None) -> CanonicalObject:
         """Canonicalise an uploaded mesh or outline file."""
-        ext = (fmt or PurePath(filename or "").suffix.lstrip(".")).lower()
+        ext = resolve_format(filename, data, fmt)
         if ext in MESH_FORMATS:
             return self._mesh_file(data, ext)
         if ext in OUTLINE_FORMATS:
-            return self._outline_file(data, ext, part)
+            return self._outline_file(data, ext, part, filename or "the upload")
+        told = f"{ext!r}" if ext else "a format that neither its name nor its content tells"
         raise ServiceError(
             "unsupported_format",
-            f"cannot read {ext or 'a file without extension'!r}; send one of {', '.join(MESH_FORMATS + OUTLINE_FORMATS)}",
+            f"cannot read {told}; send one of {', '.join(MESH_FORMATS + OUTLINE_FORMATS)}",
             {"field": "file"},
             status=415,
         )
@@ -102,27 +103,10 @@ class ObjectService:
         self._check_vertices(len(np.unique(vertices, axis=0)))
         return canonical_mesh(vertices, faces)
 
-    def _outline_file(self, data: bytes, ext: str, part: int | None) -> CanonicalObject:
-        import trimesh
-
-        try:
-            path = trimesh.load_path(io.BytesIO(data), file_type=ext)
-        except Exception as exc:  # trimesh raises many types for malformed drawings
-            raise GeometryError("unreadable_file", f"cannot read the {ext.upper()} drawing: {exc}") from None
-        polys = sorted(getattr(path, "polygons_full", None) or [], key=lambda p: -p.area)
-        if not polys:
-            raise GeometryError("no_closed_outline", f"the {ext.upper()} drawing holds no closed outline")
-        if part is None and len(polys) > 1:
-            areas = ", ".join(f"{i}: area {p.area:.4g}" for i, p in enumerate(polys))
-            raise GeometryError("several_parts", f"the drawing holds {len(polys)} outlines; choose one with part ({areas})",
-                                {"parts": len(polys)})
-        index = part or 0
-        if not 0 <= index < len(polys):
-            raise GeometryError("bad_part", f"part {index} does not exist; the drawing holds {len(polys)}", {"part": index})
-        chosen = polys[index]
-        ring = np.asarray(chosen.exterior.coords)[:, :2]
+    def _outline_file(self, data: bytes, ext: str, part: int | None, name: str) -> CanonicalObject:
+        ring, holes = outline_ring(data, ext, part, name)
         self._check_vertices(len(ring))
-        return canonical_polygon(ring, holes=len(chosen.interiors))
+        return canonical_polygon(ring, holes=holes)
 
     # storage -----------------------------------------------------------------
     def save(self, tenant: str, obj: CanonicalObject) -> tuple[ObjectOut, bool]:

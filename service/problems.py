@@ -39,7 +39,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from solver.errors import CagingError
 
 from .errors import ServiceError
-from .logs import request_id_var
+from .logs import REQUEST_ID_SCOPE_KEY, request_id_var
 
 __all__ = ["PROBLEM_JSON", "problem_response", "install_handlers", "PROBLEM_RESPONSES"]
 
@@ -68,12 +68,20 @@ def problem_response(
         "detail": detail,
         "code": code,
         "instance": request.url.path if request is not None else None,
-        "request_id": request_id_var.get(),
+        "request_id": request_id(request),
     }
     if location:
         body["location"] = location
     body.update(extra)
     return JSONResponse(_json_safe(body), status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+def request_id(request: Request | None) -> str | None:
+    """The request's id: from the request's context, else from its scope (see the middleware)."""
+    rid = request_id_var.get()
+    if rid is None and request is not None:
+        rid = request.scope.get(REQUEST_ID_SCOPE_KEY)
+    return rid
 
 
 def _json_safe(value: Any) -> Any:
@@ -125,8 +133,11 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def _bug(request: Request, exc: Exception) -> JSONResponse:
-        log.exception("unhandled error", extra={"path": request.url.path})
-        return problem_response(request, 500, "internal_error", "an internal error occurred; it has been logged")
+        rid = request_id(request)
+        log.exception("unhandled error", extra={"path": request.url.path, "request_id": rid})
+        headers = {"x-request-id": rid} if rid else None
+        return problem_response(request, 500, "internal_error", "an internal error occurred; it has been logged",
+                                headers=headers)
 
 
 def _allowed_methods(request: Request) -> list[str]:
