@@ -121,12 +121,12 @@ def _from_bytes(data: bytes, file_type: str) -> trimesh.Trimesh:
 def _as_single(loaded: Any, where: str) -> trimesh.Trimesh:
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise GeometryError("empty_mesh", f"{where}: no triangles found")
-    v = np.asarray(loaded.vertices, dtype=float)
-    bad = np.argwhere(~np.isfinite(v))
-    if len(bad):
-        i = int(bad[0, 0])
-        raise GeometryError("non_finite", f"{where}: vertex {i} has a non-finite coordinate", {"vertex": i})
-    return trimesh.Trimesh(vertices=v, faces=np.asarray(loaded.faces, dtype=np.int64), process=False)
+    # trimesh's readers check neither shapes nor indices (a vertex line missing a coordinate
+    # gives (n, 2) vertices, a NaN read as a face index -2**31): the array checks decide.
+    try:
+        return _from_arrays(loaded.vertices, loaded.faces)
+    except GeometryError as exc:
+        raise GeometryError(exc.code, f"{where}: {exc.message}", exc.location) from None
 
 
 def _point(mesh: trimesh.Trimesh, i: int) -> list[float]:
