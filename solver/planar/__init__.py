@@ -17,17 +17,33 @@ report      JSON-ready grasp and polygon descriptions
 cli         the grasps2d / cage2d / demo subcommands
 """
 
-from .cage import CageResult, cage2d
-from .contact import ContactSpace
-from .listing import critical_points, immobilizing_grasps
-from .mergetree import MergeTree, build_merge_tree
+from __future__ import annotations
 
-__all__ = [
-    "CageResult",
-    "ContactSpace",
-    "MergeTree",
-    "build_merge_tree",
-    "cage2d",
-    "critical_points",
-    "immobilizing_grasps",
-]
+import importlib
+from typing import Any
+
+# The public names load their modules on first use (PEP 562), so ``caging --help`` and the
+# CLI's other subcommands do not pay for scipy and the merge tree.
+_EXPORTS = {
+    "CageResult": "cage",
+    "cage2d": "cage",
+    "ContactSpace": "contact",
+    "critical_points": "listing",
+    "immobilizing_grasps": "listing",
+    "MergeTree": "mergetree",
+    "build_merge_tree": "mergetree",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

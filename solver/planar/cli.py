@@ -9,7 +9,6 @@ from typing import Any
 
 from ..cli import parse_floats
 from ..errors import GraspError
-from ..readers2d import read_polygon
 
 __all__ = ["register"]
 
@@ -65,6 +64,7 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
+    from ..readers2d import read_polygon
     from .cage import cage2d
 
     poly, report = read_polygon(args.file, part=args.part)
@@ -77,6 +77,7 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasps2d(args: argparse.Namespace) -> int:
+    from ..readers2d import read_polygon
     from .listing import critical_points, immobilizing_grasps
     from .mergetree import build_merge_tree
 
@@ -99,6 +100,7 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    from ..readers2d import read_polygon
     from .cage import cage2d
     from .mergetree import build_merge_tree
 

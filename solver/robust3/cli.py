@@ -7,8 +7,6 @@ import json
 from typing import Any
 
 from ..errors import GraspError
-from ..readers2d import read_polygon
-from .api import solve
 
 __all__ = ["register"]
 
@@ -56,6 +54,9 @@ def _print(res: dict[str, Any]) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
+    from ..readers2d import read_polygon
+    from .api import solve
+
     poly, _ = read_polygon(args.file, part=args.part)
     request: dict[str, Any] = {
         "polygon": poly.vertices.tolist(),

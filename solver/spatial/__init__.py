@@ -17,8 +17,31 @@ synthetic  spools, dimpled slabs, large test meshes
 api        ``solve(request) -> dict`` for the service and the CLI
 """
 
-from .cage import Cage3DResult, cage3d
-from .contact import ContactSpace3D
-from .mesh import MeshReport, load_mesh
+from __future__ import annotations
 
-__all__ = ["Cage3DResult", "ContactSpace3D", "MeshReport", "cage3d", "load_mesh"]
+import importlib
+from typing import Any
+
+# The public names load their modules on first use (PEP 562), so the CLI's other
+# subcommands do not pay for trimesh.
+_EXPORTS = {
+    "Cage3DResult": "cage",
+    "cage3d": "cage",
+    "ContactSpace3D": "contact",
+    "MeshReport": "mesh",
+    "load_mesh": "mesh",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
