@@ -29,7 +29,9 @@ _UPLOAD_SCHEMA = {
     "type": "object",
     "required": ["file"],
     "properties": {
-        "file": {"type": "string", "format": "binary", "description": f"A {', '.join(MESH_FORMATS + OUTLINE_FORMATS)} file."},
+        "file": {"type": "string", "format": "binary", "description": (
+            f"A mesh ({', '.join(MESH_FORMATS)}) or an outline ({', '.join(OUTLINE_FORMATS)}) file; its format is "
+            "the declared `format`, else its extension, else told from its content.")},
         "format": {"type": "string", "enum": list(MESH_FORMATS + OUTLINE_FORMATS), "description": "Overrides the file extension."},
         "part": {"type": "integer", "minimum": 0, "description": "Which outline of a drawing with several (by decreasing area)."},
     },
