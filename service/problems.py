@@ -16,6 +16,8 @@ unauthorized               401     missing or unknown API key
 not_found                  404     no such resource for this tenant
 method_not_allowed         405
 job_not_finished           409     a rendering of a job that has no result yet
+no_rendering               404     a drawing the job's kind does not have
+unknown_view               422     ``render.svg?view=`` names no view of the kind
 rate_limited               429     per-tenant rate limit (with Retry-After)
 database_unavailable       503     the job store cannot be reached
 cache_unavailable          503     the cache (Redis) cannot be reached

@@ -14,9 +14,10 @@ from pydantic import TypeAdapter
 from schemas.jobs import Job, JobList, JobStatus
 
 from ..deps import ServicesDep, Tenant
-from ..errors import Conflict, NotFound
+from ..errors import Conflict, NotFound, ServiceError
 from ..jobs import to_job
-from ..kinds import get_kind, request_union
+from ..kinds import request_union
+from ..render import GLB_VIEWS, svg_views
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response
 from .strict import strict_body
@@ -93,23 +94,55 @@ def make_router() -> APIRouter:
         row = await services.jobs.cancel(tenant, job_id)
         return json_response(to_job(row).model_dump(mode="json"))
 
+    async def _drawing(job_id: str, services: Any, tenant: str, views: Any, view: str | None, fmt: str) -> Any:
+        row = await services.jobs.get(tenant, job_id)
+        if row["status"] != "succeeded":
+            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
+        kind_views = views(row["kind"])
+        if not kind_views:
+            raise NotFound("no_rendering", f"job kind {row['kind']!r} has no {fmt} drawing", {"job_id": job_id})
+        name = view or next(iter(kind_views))
+        if name not in kind_views:
+            raise ServiceError("unknown_view", f"job kind {row['kind']!r} has the views {', '.join(kind_views)}, not {name!r}",
+                               {"field": "view"})
+        obj = await to_thread.run_sync(services.objects.get, tenant, row["object_id"])
+        return await to_thread.run_sync(kind_views[name], obj["geometry"], row["request"], row["result"])
+
     @router.get(
         "/{job_id}/render.svg",
         name="render",
         summary="Draw a job's answer (SVG)",
+        description=(
+            "Views by kind (the first is the default): cage2d and grasps2d `plane` (the polygon and the grasps) and "
+            "`contact_space` (the torus (s1, s2): contours of d, caging sets, closed list, tunnel edges); "
+            "cage3d `projection` (the mesh from two sides with fingers, punctures and escape point); "
+            "robust3 `regions` (bounding lines, regions, placement regions of the most robust shape, slices of H)."
+        ),
         response_class=Response,
         responses={200: {"content": {"image/svg+xml": {}}, "description": "The drawing."}, 404: _NOT_FOUND,
                    409: PROBLEM_RESPONSES[422] | {"description": "The job has no result yet."}},
     )
-    async def render_job(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
-        row = await services.jobs.get(tenant, job_id)
-        if row["status"] != "succeeded":
-            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
-        kind = get_kind(row["kind"])
-        if kind.render is None:
-            raise NotFound("no_rendering", f"job kind {kind.name!r} has no drawing", {"job_id": job_id})
-        obj = await to_thread.run_sync(services.objects.get, tenant, row["object_id"])
-        svg: Any = await to_thread.run_sync(kind.render, obj["geometry"], row["request"], row["result"])
+    async def render_job(
+        job_id: str,
+        services: ServicesDep,
+        tenant: Tenant,
+        view: Annotated[str | None, Query(max_length=32, description="Which drawing (default: the kind's first view).")] = None,
+    ) -> Response:
+        svg = await _drawing(job_id, services, tenant, svg_views, view, "SVG")
         return Response(svg, media_type="image/svg+xml")
+
+    @router.get(
+        "/{job_id}/render.glb",
+        name="render_glb",
+        summary="A job's answer as a 3D scene (binary glTF)",
+        description="cage3d: the mesh (node `object`) with the fingers of the grasp, punctures, start and escape point.",
+        response_class=Response,
+        responses={200: {"content": {"model/gltf-binary": {}}, "description": "The scene."}, 404: _NOT_FOUND,
+                   409: PROBLEM_RESPONSES[422] | {"description": "The job has no result yet."}},
+    )
+    async def render_job_glb(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+        glb = await _drawing(job_id, services, tenant, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {},
+                             None, "glTF")
+        return Response(glb, media_type="model/gltf-binary")
 
     return router

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..cli import parse_floats
+from ..drawing.files import add_drawing_options, write_planar
 from ..errors import GraspError
 from ..readers2d import read_polygon
 
@@ -69,6 +70,7 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
 
     poly, report = read_polygon(args.file, part=args.part)
     res = cage2d(poly, _grasp_from_args(args), report=report, trace=True).to_dict()
+    write_planar(args, poly, res)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -83,6 +85,7 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
     poly, report = read_polygon(args.file, part=args.part)
     tree = build_merge_tree(poly)
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
+    write_planar(args, poly, {"grasps": grasps})
     if args.json:
         print(json.dumps({"grasps": grasps, "stats": {"nodes_explored": 0, "nodes_total": tree.nodes_total,
                                                       "tunnel_edges": 0, "elapsed_s": tree.elapsed_s,
@@ -130,11 +133,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
     p.add_argument("--snap", type=float, default=None, help="largest snapping distance for --grasp (object units)")
+    add_drawing_options(p)
     p.set_defaults(handler=_cmd_cage2d)
 
     p = sub.add_parser("grasps2d", help="all immobilizing grasps of a polygon, with escape openings")
     _common(p)
     p.add_argument("--all-critical", action="store_true", help="list every critical point (minima, saddles, maxima)")
+    add_drawing_options(p)
     p.set_defaults(handler=_cmd_grasps2d)
 
     p = sub.add_parser("demo", help="solve the bundled wrench outline and print its cages")

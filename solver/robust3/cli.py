@@ -6,6 +6,7 @@ import argparse
 import json
 from typing import Any
 
+from ..drawing.files import add_drawing_options, write_robust3
 from ..errors import GraspError
 from ..readers2d import read_polygon
 from .api import solve
@@ -64,6 +65,7 @@ def _cmd(args: argparse.Namespace) -> int:
         "grid": None if args.resolution == 0 else {"resolution": args.resolution},
     }
     res = solve(request)
+    write_robust3(args, res)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -88,4 +90,5 @@ def register(sub: Any) -> None:
     p.add_argument("--resolution", type=int, default=32, help="grid samples per axis for H (0: skip H)")
     p.add_argument("--part", type=int, default=None, help="which outline of a multi-part drawing")
     p.add_argument("--json", action="store_true", help="print the full JSON result")
+    add_drawing_options(p)
     p.set_defaults(handler=_cmd)

@@ -7,6 +7,7 @@ import json
 from typing import Any
 
 from ..cli import parse_floats
+from ..drawing.files import add_drawing_options, write_mesh
 
 __all__ = ["register"]
 
@@ -46,6 +47,10 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
     res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
                  "options": {"tunnels": not args.no_tunnels, "trace": args.json,
                              "complete_tunnels": args.tunnel_table}})
+    if args.svg or args.glb:
+        from .mesh import load_mesh
+
+        write_mesh(args, load_mesh(args.mesh, repair=args.repair)[0], res)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -86,6 +91,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     table.add_argument("--forward-tunnels", dest="tunnel_table", action="store_const", const=False,
                        help="generate tunnel edges only from the nodes the search expands (no table)")
     p.add_argument("--json", action="store_true", help="print the Cage3DResult JSON (with the closed-list trace)")
+    add_drawing_options(p, glb=True)
     p.set_defaults(handler=_cmd_cage3d)
     q = sub.add_parser("grasps3d", help="immobilizing two-finger grasps of a mesh (all, or near a point)")
     q.add_argument("mesh")

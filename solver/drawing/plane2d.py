@@ -1,0 +1,155 @@
+"""SVG drawings of planar answers, for a person to check a result at a glance.
+
+The polygon is filled grey; the start placement is blue, the immobilizing
+grasp it closes onto green, each caging set's puncture grasp orange (hover
+for its opening limit), the escape point red. The y axis points up. When the
+grasp is small against the object, a second panel zooms onto it.
+"""
+
+from __future__ import annotations
+
+from html import escape
+from typing import Any, Sequence
+
+import numpy as np
+
+__all__ = ["render_cage2d", "render_grasps2d"]
+
+_COLORS = {"start": "#1f77b4", "grasp": "#2ca02c", "puncture": "#ff7f0e", "escape": "#d62728"}
+_WIDTH = 640.0
+_ZOOM_BELOW = 0.15
+"""Add a zoom panel when the drawn grasps span less than this fraction of the object."""
+
+
+class _Panel:
+    """Maps a window of object coordinates onto a ``_WIDTH``-wide strip with y up."""
+
+    def __init__(self, lo: np.ndarray, hi: np.ndarray, top: float, clip_id: str):
+        self.lo, self.hi = lo, hi
+        self.k = _WIDTH / float(hi[0] - lo[0])
+        self.top = top
+        self.h = float(hi[1] - lo[1]) * self.k
+        self.r = 4.0
+        self.clip_id = clip_id
+        self.parts: list[str] = []
+
+    def xy(self, p: Sequence[float]) -> tuple[float, float]:
+        return (float(p[0]) - self.lo[0]) * self.k, self.top + (self.hi[1] - float(p[1])) * self.k
+
+    def polygon(self, vertices: np.ndarray) -> None:
+        pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (self.xy(v) for v in vertices))
+        self.parts.append(f'<polygon points="{pts}" fill="#d9d9d9" stroke="#333" stroke-width="1.2"/>')
+
+    def fingers(self, p1: Sequence[float], p2: Sequence[float], color: str, label: str, dash: bool = False, scale: float = 1.0) -> None:
+        (x1, y1), (x2, y2) = self.xy(p1), self.xy(p2)
+        style = ' stroke-dasharray="5,3"' if dash else ""
+        r = self.r * scale
+        self.parts.append(
+            f'<g><title>{escape(label)}</title><line x1="{x1:.2f}" y1="{y1:.2f}" x2="{x2:.2f}" y2="{y2:.2f}" '
+            f'stroke="{color}" stroke-width="1.5"{style}/>'
+            f'<circle cx="{x1:.2f}" cy="{y1:.2f}" r="{r:.2f}" fill="{color}"/>'
+            f'<circle cx="{x2:.2f}" cy="{y2:.2f}" r="{r:.2f}" fill="none" stroke="{color}" stroke-width="1.5"/></g>'
+        )
+
+    def cross(self, p: Sequence[float], color: str, label: str) -> None:
+        x, y = self.xy(p)
+        r = 6.0
+        self.parts.append(
+            f'<g><title>{escape(label)}</title><path d="M{x - r:.2f},{y - r:.2f}L{x + r:.2f},{y + r:.2f}'
+            f'M{x - r:.2f},{y + r:.2f}L{x + r:.2f},{y - r:.2f}" stroke="{color}" stroke-width="2.5"/></g>'
+        )
+
+    def svg(self) -> str:
+        return (
+            f'<clipPath id="{self.clip_id}"><rect x="0" y="{self.top:.2f}" width="{_WIDTH:.2f}" height="{self.h:.2f}"/></clipPath>'
+            f'<g clip-path="url(#{self.clip_id})">' + "".join(self.parts) + "</g>"
+            f'<rect x="0.5" y="{self.top + 0.5:.2f}" width="{_WIDTH - 1:.2f}" height="{self.h - 1:.2f}" fill="none" stroke="#bbb"/>'
+        )
+
+
+def _window(points: np.ndarray, pad: float, min_span: float) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre = (lo + hi) / 2
+    half = max(float((hi - lo).max()) / 2 + pad, min_span / 2)
+    return centre - half, centre + half
+
+
+def _document(panels: list[_Panel], lines: list[tuple[str, str]]) -> str:
+    y = panels[-1].top + panels[-1].h + 20
+    text = []
+    for s, color in lines:
+        text.append(f'<text x="8" y="{y:.1f}" font-family="sans-serif" font-size="12" fill="{color}" xml:space="preserve">{escape(s)}</text>')
+        y += 16
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{_WIDTH:.0f}" height="{y:.0f}" viewBox="0 0 {_WIDTH:.2f} {y:.2f}">'
+        f'<rect width="100%" height="100%" fill="white"/>' + "".join(p.svg() for p in panels) + "".join(text) + "</svg>"
+    )
+
+
+def _panels(v: np.ndarray, marks: list[Sequence[float]], draw: Any) -> list[_Panel]:
+    span = float((v.max(axis=0) - v.min(axis=0)).max())
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    pad = 0.06 * span
+    full = _Panel(np.array([lo[0] - pad, lo[1] - pad]), np.array([hi[0] + pad, hi[1] + pad]), 0.0, "full")
+    panels = [full]
+    if marks:
+        pts = np.asarray(marks, dtype=float)
+        extent = float((pts.max(axis=0) - pts.min(axis=0)).max())
+        if extent < _ZOOM_BELOW * span:
+            zlo, zhi = _window(pts, max(extent, span * 1e-3), span * 0.02)
+            panels.append(_Panel(zlo, zhi, full.h + 8, "zoom"))
+    for p in panels:
+        p.polygon(v)
+        draw(p)
+    return panels
+
+
+def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
+    """SVG of a ``Cage2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
+    v = np.asarray(vertices, dtype=float)
+    sets = result.get("caging_sets", [])
+    grasp, start, esc = result.get("immobilizing_grasp"), result.get("start"), result.get("escape_point")
+    marks: list[Sequence[float]] = []
+    for g in [start, grasp] + [cs["puncture"] for cs in sets]:
+        if g:
+            marks += [g["finger1"]["point"], g["finger2"]["point"]]
+
+    def draw(p: _Panel) -> None:
+        for cs in sets:
+            pu = cs["puncture"]
+            p.fingers(pu["finger1"]["point"], pu["finger2"]["point"], _COLORS["puncture"],
+                      f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}", dash=True)
+        if start:
+            p.fingers(start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4)
+        if grasp:
+            p.fingers(grasp["finger1"]["point"], grasp["finger2"]["point"], _COLORS["grasp"],
+                      f"immobilizing grasp, opening {grasp['opening']:.6g}", scale=0.8)
+        if esc:
+            p.cross(esc["finger1"]["point"], _COLORS["escape"], "escape point")
+
+    panels = _panels(v, marks, draw)
+    sigma = result.get("escape_opening")
+    limits = ", ".join(f"{cs['kind']} < {cs['max_opening']:.4g}" for cs in sets) or "none"
+    lines = [
+        (f"caged: {result.get('caged')}    escape opening: {'none' if sigma is None else f'{sigma:.6g}'}    caging sets: {limits}", "#000"),
+        ("blue: start placement (filled dot = finger 1)    green: immobilizing grasp", "#333"),
+        ("orange dashed: puncture grasps (hover for openings)    red x: escape point", "#333"),
+    ]
+    if len(panels) > 1:
+        lines.append(("lower panel: zoom onto the grasp", "#333"))
+    return _document(panels, lines)
+
+
+def render_grasps2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
+    """SVG of a ``Grasps2DResult`` dict: every immobilizing grasp with its escape opening."""
+    v = np.asarray(vertices, dtype=float)
+    grasps = result.get("grasps", [])
+
+    def draw(p: _Panel) -> None:
+        for i, g in enumerate(grasps):
+            esc = g.get("escape_opening")
+            p.fingers(g["finger1"]["point"], g["finger2"]["point"], _COLORS["grasp"],
+                      f"grasp {i}: opening {g['opening']:.6g}, escape {'none' if esc is None else f'{esc:.6g}'}", scale=0.8)
+
+    panels = _panels(v, [], draw)
+    return _document(panels, [(f"{len(grasps)} immobilizing grasps (green; hover for openings and escape openings)", "#000")])

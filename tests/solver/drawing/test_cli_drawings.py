@@ -1,0 +1,48 @@
+"""``--svg`` and ``--glb`` of the CLI write the drawings next to the usual answer."""
+
+from __future__ import annotations
+
+import io
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import trimesh
+
+from solver.cli import main
+from tests.datafiles import DATA_3D, WRENCH
+
+NS = "{http://www.w3.org/2000/svg}"
+
+
+def test_cage2d_svg_holds_plane_and_contact_space(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "cage.svg"
+    assert main(["cage2d", str(WRENCH), "--grasp", "4.27,4.80,4.24,5.08", "--svg", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    root = ET.fromstring(out.read_text())
+    inner = root.findall(f"{NS}svg")
+    assert len(inner) == 2
+    titles = [t.text or "" for t in root.iter(f"{NS}title")]
+    assert "contact space of the polygon and two fingers" in titles
+    assert sum("caging set: opening below" in t for t in titles) == len(res["caging_sets"])
+
+
+def test_grasps2d_svg(tmp_path: Path) -> None:
+    out = tmp_path / "grasps.svg"
+    assert main(["grasps2d", str(WRENCH), "--svg", str(out)]) == 0
+    assert ET.fromstring(out.read_text()) is not None
+
+
+def test_cage3d_svg_and_glb(tmp_path: Path) -> None:
+    svg, glb = tmp_path / "m.svg", tmp_path / "m.glb"
+    assert main(["cage3d", str(DATA_3D / "angle_block.STL"), "--grasp=-0.3345,0.079,-1.03073,-0.0769381,0.206178,-1.03073",
+                 "--svg", str(svg), "--glb", str(glb)]) == 0
+    assert ET.fromstring(svg.read_text()) is not None
+    scene = trimesh.load(io.BytesIO(glb.read_bytes()), file_type="glb")
+    assert {"object", "grasp_finger1", "grasp_finger2"} <= set(scene.geometry)
+
+
+def test_robust3_svg(tmp_path: Path) -> None:
+    out = tmp_path / "r3.svg"
+    assert main(["robust3", "[[0,0],[4,0],[2,3]]", "--triad", "0,1,2", "--resolution", "12", "--svg", str(out)]) == 0
+    assert "bounding line b2" in out.read_text()
