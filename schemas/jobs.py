@@ -23,6 +23,7 @@ __all__ = [
     "Cage2DJobRequest",
     "Grasps2DJobRequest",
     "Job",
+    "JobProgress",
     "JobList",
 ]
 
@@ -91,6 +92,22 @@ class Grasps2DJobRequest(JobRequestBase):
     )
 
 
+class JobProgress(BaseModel):
+    """What a job is doing, updated while it runs."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    phase: str = Field(
+        description=(
+            "queued; running (started, nothing more said yet); building <what> (a per-object table missing "
+            "from the cache, e.g. building merge_tree, building tunnels3d); search (a best-first search); finished."
+        ),
+        examples=["search"],
+    )
+    fraction: float | None = Field(default=None, ge=0, le=1, description="Share done, when known (1 when finished).")
+    nodes_explored: int | None = Field(default=None, ge=0, description="Nodes the running search has closed so far.")
+
+
 class Job(BaseModel):
     """A job and, once finished, its result or problem."""
 
@@ -99,7 +116,7 @@ class Job(BaseModel):
     id: str = Field(description="Derived from the tenant, the canonical request and the solver version.")
     kind: str = Field(examples=["cage2d"])
     status: JobStatus
-    progress: float = Field(ge=0, le=1, description="Fraction done (0 queued, 1 finished).")
+    progress: JobProgress
     object_id: str
     attempts: int = Field(ge=0, description="Times the job was handed to a worker.")
     created_at: float

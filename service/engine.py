@@ -22,6 +22,7 @@ Durability rules
 from __future__ import annotations
 
 import asyncio
+import json
 import logging
 import time
 from typing import Any
@@ -214,7 +215,8 @@ class JobEngine:
                 },
             )
             return
-        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, status="queued", progress=0.0))
+        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, status="queued", progress=0.0,
+                                                                 progress_detail=None))
         await self.submit(job)
 
     async def _finish(self, job_id: str, kind: str, status: str, result: Any = None, problem: dict[str, Any] | None = None) -> None:
@@ -235,8 +237,13 @@ class JobEngine:
         job_id = msg.get("job_id")
         if not isinstance(job_id, str):
             return
-        values: dict[str, Any] = {"status": "running", "progress": min(max(float(msg.get("progress", 0.0)), 0.0), 0.99)}
+        values: dict[str, Any] = {"status": "running"}
+        if msg.get("progress") is not None:
+            values["progress"] = min(max(float(msg["progress"]), 0.0), 0.99)
+        if "phase" in msg or "nodes" in msg:
+            values["progress_detail"] = json.dumps({"phase": msg.get("phase"), "nodes": msg.get("nodes")})
         if "started_at" in msg:
+            values["progress_detail"] = None  # a new attempt: what the last one said is stale
             values["started_at"] = float(msg["started_at"])
             if job_id in self._futures:
                 self._running_since[job_id] = time.monotonic()

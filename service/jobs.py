@@ -18,7 +18,7 @@ from typing import Any
 from anyio import to_thread
 from pydantic import BaseModel
 
-from schemas.jobs import Job, JobList
+from schemas.jobs import Job, JobList, JobProgress
 from solver import SOLVER_VERSION
 
 from .engine import JobEngine
@@ -27,7 +27,7 @@ from .kinds import get_kind
 from .objects import ObjectService
 from .store import Store
 
-__all__ = ["job_id_for", "canonical_request", "JobService", "to_job"]
+__all__ = ["job_id_for", "canonical_request", "JobService", "to_job", "job_progress"]
 
 
 def canonical_request(request: BaseModel, object_id: str) -> dict[str, Any]:
@@ -49,6 +49,19 @@ _REQUEUE_CODES = {"cancelled", "worker_lost", "job_crashed"}
 _JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "worker_lost": 500, "object_missing": 500}
 
 
+def job_progress(row: dict[str, Any]) -> JobProgress:
+    """The ``progress`` of a stored job: its status, or what its worker last reported."""
+    detail = row.get("progress_detail") or {}
+    if row["status"] == "queued":
+        return JobProgress(phase="queued", fraction=0.0)
+    if row["status"] in ("succeeded", "failed", "cancelled"):
+        return JobProgress(phase="finished", fraction=1.0 if row["status"] == "succeeded" else None,
+                           nodes_explored=detail.get("nodes"))
+    fraction = float(row["progress"])
+    return JobProgress(phase=detail.get("phase") or "running", fraction=fraction if fraction > 0 else None,
+                       nodes_explored=detail.get("nodes"))
+
+
 def to_job(row: dict[str, Any]) -> Job:
     """The API view of a stored job."""
     problem = None
@@ -64,7 +77,7 @@ def to_job(row: dict[str, Any]) -> Job:
             "location": p.get("location"),
         }
     return Job(
-        id=row["id"], kind=row["kind"], status=row["status"], progress=row["progress"], object_id=row["object_id"],
+        id=row["id"], kind=row["kind"], status=row["status"], progress=job_progress(row), object_id=row["object_id"],
         attempts=row["attempts"], created_at=row["created_at"], updated_at=row["updated_at"], request=row["request"],
         result=row["result"], problem=problem,
     )
@@ -107,7 +120,8 @@ class JobService:
         elif job["status"] in ("cancelled", "failed") and (job["problem"] or {}).get("code") in _REQUEUE_CODES:
             requeued = await to_thread.run_sync(
                 lambda: self.store.update_job(
-                    job["id"], only_if=(job["status"],), status="queued", progress=0.0, problem=None, result=None, crashes=0
+                    job["id"], only_if=(job["status"],), status="queued", progress=0.0, progress_detail=None, problem=None, result=None,
+                    crashes=0
                 )
             )
             if requeued:

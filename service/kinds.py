@@ -24,7 +24,9 @@ How to add a kind (the 3D and robust3 families do exactly this)
    The runner executes on a Dask worker inside a sandbox child process with
    the job's wall-clock and memory limits; use ``ctx.cache`` for anything
    derived from the object alone (keyed by ``ctx.object_id``) and
-   ``ctx.progress(fraction)`` to report progress. Raise
+   ``ctx.progress(fraction)`` to report progress (a search reports its
+   nodes by itself through :mod:`solver.progress`, and ``ctx.miss(what)``
+   sets the phase to ``building <what>``). Raise
    :class:`solver.errors.CagingError` for bad input: it becomes the job's
    problem with the error's ``code``.
 3. Add the module path to :data:`KIND_MODULES` below. The API process and
@@ -42,6 +44,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Annotated, Any, Callable, Literal, Union
 
 from pydantic import BaseModel, Field
+
+from solver.progress import report
 
 if TYPE_CHECKING:
     from .cache import Cache
@@ -79,8 +83,9 @@ class RunContext:
         self.events.setdefault("cache_hit", []).append(what)
 
     def miss(self, what: str) -> None:
-        """Record a cache miss of ``what``."""
+        """Record a cache miss of ``what``; the runner builds it next, and the job's phase says so."""
         self.events.setdefault("cache_miss", []).append(what)
+        report(phase=f"building {what}")
 
 
 @dataclass(frozen=True)

@@ -64,8 +64,8 @@ def _child(fn: Callable[[Callable[[float], None]], Any], wfd: int, memory_bytes:
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         out = os.fdopen(wfd, "w", buffering=1)
 
-        def progress(fraction: float) -> None:
-            out.write(json.dumps({"progress": float(fraction)}) + "\n")
+        def progress(fraction: float | None, **detail: Any) -> None:
+            out.write(json.dumps({"progress": None if fraction is None else float(fraction), **detail}) + "\n")
 
         try:
             result = fn(progress)
@@ -98,19 +98,24 @@ def run_sandboxed(
     memory_mb: int,
     on_progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
+    on_report: Callable[[dict[str, Any]], None] | None = None,
 ) -> SandboxOutcome:
     """Run ``fn(progress)`` in a forked child.
 
     Parameters
     ----------
     fn : callable
-        Takes a ``progress(fraction)`` callback, returns a JSON-able value.
+        Takes a ``progress(fraction, **detail)`` callback (``fraction`` may be
+        None; ``detail``: JSON-able fields such as ``phase`` and ``nodes``),
+        returns a JSON-able value.
     timeout_s : float
         Wall-clock limit.
     memory_mb : int
         Address space the child may add to what it inherits.
     on_progress, should_stop : callable, optional
-        Progress sink and a cancellation check, polled about 20 times a second.
+        Progress sink (the fractions) and a cancellation check, polled about 20 times a second.
+    on_report : callable, optional
+        Gets every progress message whole (``{"progress": fraction or None, **detail}``).
 
     Returns
     -------
@@ -149,8 +154,10 @@ def run_sandboxed(
                 line, buf = buf.split(b"\n", 1)
                 msg = json.loads(line)
                 if "progress" in msg:
-                    if on_progress is not None:
+                    if on_progress is not None and msg["progress"] is not None:
                         on_progress(msg["progress"])
+                    if on_report is not None:
+                        on_report(msg)
                 else:
                     final = msg
     finally:

@@ -50,6 +50,7 @@ jobs = sa.Table(
     sa.Column("request", sa.Text, nullable=False),
     sa.Column("status", sa.String(16), nullable=False),
     sa.Column("progress", sa.Float, nullable=False, default=0.0),
+    sa.Column("progress_detail", sa.Text),
     sa.Column("attempts", sa.Integer, nullable=False, default=0),
     sa.Column("crashes", sa.Integer, nullable=False, default=0),
     sa.Column("result", sa.Text),
@@ -85,6 +86,7 @@ def _job_row(row: Any) -> dict[str, Any]:
     d["request"] = json.loads(d["request"])
     d["result"] = json.loads(d["result"]) if d["result"] else None
     d["problem"] = json.loads(d["problem"]) if d["problem"] else None
+    d["progress_detail"] = json.loads(d["progress_detail"]) if d.get("progress_detail") else None
     return d
 
 
@@ -121,7 +123,18 @@ class Store:
                 _meta.create_all(self.engine)
             except (IntegrityError, ProgrammingError):
                 _meta.create_all(self.engine)  # a concurrent replica was creating them; check again
+            self._add_progress_detail()
             self._schema_ready = True
+
+    def _add_progress_detail(self) -> None:
+        """Add the ``progress_detail`` column to a job table made before it existed."""
+        columns = {c["name"] for c in sa.inspect(self.engine).get_columns("caging_jobs")}
+        if "progress_detail" not in columns:
+            try:
+                with self.engine.begin() as conn:
+                    conn.execute(sa.text("ALTER TABLE caging_jobs ADD COLUMN progress_detail TEXT"))
+            except (OperationalError, ProgrammingError):
+                pass  # a concurrent replica added it first
 
     @_guarded
     def ping(self) -> None:

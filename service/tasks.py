@@ -16,10 +16,12 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from solver.progress import reporting
+
 from .cache import key, make_cache
 from .kinds import RunContext, get_kind
 
-__all__ = ["TOPIC", "run_job", "cancel_key"]
+__all__ = ["TOPIC", "run_job", "cancel_key", "ProgressRelay"]
 
 TOPIC = "caging-jobs"
 
@@ -36,6 +38,32 @@ def _emit(msg: dict[str, Any]) -> None:
         get_worker().log_event(TOPIC, msg)
     except ValueError:
         pass  # not on a Dask worker (direct calls in tests): nobody to tell
+
+
+class ProgressRelay:
+    """Passes :mod:`solver.progress` reports of a job to its sandbox's progress pipe.
+
+    Holds the whole state (phase, nodes) so that every message is complete; a
+    new phase or fraction goes out at once, node counts at most every
+    :data:`NODES_EVERY_S` seconds (a search reports hundreds per second).
+    """
+
+    NODES_EVERY_S = 0.5
+
+    def __init__(self, send: Any):
+        self.send = send
+        self.phase: str | None = None
+        self.nodes: int | None = None
+        self.last = 0.0
+
+    def __call__(self, *, phase: str | None, fraction: float | None, nodes: int | None) -> None:
+        changed = fraction is not None or (phase is not None and phase != self.phase)
+        self.phase = phase or self.phase
+        self.nodes = nodes if nodes is not None else self.nodes
+        now = time.monotonic()
+        if changed or now - self.last >= self.NODES_EVERY_S:
+            self.last = now
+            self.send(fraction, phase=self.phase, nodes=self.nodes)
 
 
 def run_job(payload: dict[str, Any]) -> dict[str, Any]:
@@ -58,7 +86,8 @@ def run_job(payload: dict[str, Any]) -> dict[str, Any]:
 
     def body(progress: Any) -> dict[str, Any]:
         ctx = RunContext(payload["object_id"], make_cache(cache_url), progress, {})
-        result = kind.run(ctx, payload["geometry"], payload["request"])
+        with reporting(ProgressRelay(progress)):
+            result = kind.run(ctx, payload["geometry"], payload["request"])
         return {"result": result, "events": ctx.events}
 
     def stop() -> bool:
@@ -71,8 +100,8 @@ def run_job(payload: dict[str, Any]) -> dict[str, Any]:
         body,
         timeout_s=float(payload["timeout_s"]),
         memory_mb=int(payload["memory_mb"]),
-        on_progress=lambda f: _emit({"job_id": job_id, "status": "running", "progress": f}),
         should_stop=stop,
+        on_report=lambda msg: _emit({**msg, "job_id": job_id, "status": "running"}),
     )
     elapsed = time.time() - started
     if outcome["status"] == "ok":

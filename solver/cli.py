@@ -12,6 +12,7 @@ import sys
 from typing import Callable, Sequence
 
 from .errors import CagingError, GraspError
+from .progress_bar import progress_bar
 
 __all__ = ["main", "build_parser", "parse_floats"]
 
@@ -54,7 +55,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
     try:
-        return handler(args)
+        with progress_bar(args.command, quiet=bool(getattr(args, "json", False))):
+            return handler(args)
     except CagingError as exc:
         if getattr(args, "json", False):
             print(json.dumps({"error": exc.to_dict()}, indent=2))

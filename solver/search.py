@@ -24,6 +24,8 @@ import heapq
 from dataclasses import dataclass, field
 from typing import Generic, Hashable, Iterable, Protocol, TypeVar
 
+from . import progress
+
 __all__ = ["CagingGraph", "ClosedList", "Puncture", "Interpretation", "best_first", "interpret"]
 
 N = TypeVar("N", bound=Hashable)
@@ -135,12 +137,17 @@ def best_first(graph: CagingGraph[N], start: N, max_nodes: int | None = None) ->
     heap: list[tuple[float, int, N, int]] = [(value(start), counter, start, -1)]
     opened = {start}
     limit = max_nodes if max_nodes is not None else -1
+    listener = progress.sink()
+    if listener is not None:
+        listener(phase="search", fraction=None, nodes=0)
     while heap:
         d, _, node, parent = pop(heap)
         idx = len(nodes)
         nodes.append(node)
         values.append(d)
         parents.append(parent)
+        if listener is not None and idx % progress.NODE_REPORT_EVERY == 0:
+            listener(phase=None, fraction=None, nodes=idx)
         if is_escape(node):
             closed.escaped = True
             break
@@ -151,6 +158,8 @@ def best_first(graph: CagingGraph[N], start: N, max_nodes: int | None = None) ->
                 opened.add(nb)
                 counter += 1
                 push(heap, (value(nb), counter, nb, idx))
+    if listener is not None:
+        listener(phase=None, fraction=None, nodes=len(nodes))
     return closed
 
 

@@ -31,6 +31,7 @@ package_name_override: {PACKAGE}
 project_name_override: caging-client
 content_type_overrides:
   image/svg+xml: text/plain
+  model/gltf-binary: application/octet-stream
 """
 
 
