@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import logging
 from contextlib import asynccontextmanager
+from pathlib import Path
 from typing import Any, AsyncIterator
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.routing import APIRoute
+from fastapi.staticfiles import StaticFiles
 from pydantic import TypeAdapter
 
 from schemas.objects import ObjectCreate
@@ -32,6 +34,9 @@ from .settings import Settings, get_settings
 __all__ = ["create_app", "operation_id"]
 
 log = logging.getLogger("caging.api")
+
+VIEWER_DIR = Path(__file__).with_name("viewer")
+"""The viewer's static files, served at ``/viewer`` (the page calls the public API with the key typed in)."""
 
 
 def operation_id(route: APIRoute) -> str:
@@ -87,6 +92,7 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
     app.include_router(jobs.make_router())
     app.include_router(cage2d.router)
     app.include_router(ops.router)
+    app.mount("/viewer", StaticFiles(directory=VIEWER_DIR, html=True), name="viewer")
     origins = settings.cors_list()
     if origins:
         app.add_middleware(CORSMiddleware, allow_origins=origins, allow_methods=["GET", "POST", "DELETE"],
