@@ -55,8 +55,11 @@ def job_progress(row: dict[str, Any]) -> JobProgress:
     if row["status"] == "queued":
         return JobProgress(phase="queued", fraction=0.0)
     if row["status"] in ("succeeded", "failed", "cancelled"):
+        # A finished search's own count is authoritative (the last report may be throttled away).
+        stats = (row.get("result") or {}).get("stats") or {}
+        nodes = stats.get("nodes_explored", detail.get("nodes"))
         return JobProgress(phase="finished", fraction=1.0 if row["status"] == "succeeded" else None,
-                           nodes_explored=detail.get("nodes"))
+                           nodes_explored=nodes if isinstance(nodes, int) else None)
     fraction = float(row["progress"])
     return JobProgress(phase=detail.get("phase") or "running", fraction=fraction if fraction > 0 else None,
                        nodes_explored=detail.get("nodes"))

@@ -43,7 +43,7 @@ async def test_cage2d_job_lifecycle_matches_library(api: Api) -> None:
     assert r.headers["location"] == f"/v1/jobs/{r.json()['id']}"
     assert r.json()["status"] in ("queued", "running", "succeeded")
     job = await finished(api, r.headers["location"])
-    assert job["status"] == "succeeded" and job["progress"] == {"phase": "finished", "fraction": 1.0, "nodes_explored": None} and job["attempts"] == 1
+    assert job["status"] == "succeeded" and job["progress"] == {"phase": "finished", "fraction": 1.0, "nodes_explored": 0} and job["attempts"] == 1
     res = job["result"]
     direct = cage2d(normalize_polygon(WAIST)[0], WAIST_GRASP).to_dict()
     assert res["caged"] is True and direct["caged"] is True

@@ -52,8 +52,9 @@ def test_progress_by_status() -> None:
     assert job_progress(row).model_dump() == {"phase": "search", "fraction": None, "nodes_explored": 4096}
     assert job_progress({**row, "progress": 0.5}).fraction == 0.5
     assert job_progress({**row, "status": "queued"}).phase == "queued"
-    done = job_progress({**row, "status": "succeeded", "progress": 1.0})
-    assert (done.phase, done.fraction, done.nodes_explored) == ("finished", 1.0, 4096)
+    done = job_progress({**row, "status": "succeeded", "progress": 1.0, "result": {"stats": {"nodes_explored": 4100}}})
+    assert (done.phase, done.fraction, done.nodes_explored) == ("finished", 1.0, 4100)
+    assert job_progress({**row, "status": "failed", "result": None}).nodes_explored == 4096
     assert job_progress({"status": "running", "progress": 0.0, "progress_detail": None}).phase == "running"
 
 
@@ -87,4 +88,5 @@ async def test_a_running_job_shows_its_phase(api: Api) -> None:
         await asyncio.sleep(0.05)
     # The merge tree is missing from the cache and takes seconds to build at 2,400 vertices.
     assert "building merge_tree" in phases, phases
-    assert job["status"] == "succeeded" and job["progress"] == {"phase": "finished", "fraction": 1.0, "nodes_explored": None}
+    # A finished job counts the nodes from its own result (a merge-tree lookup explores none).
+    assert job["status"] == "succeeded" and job["progress"] == {"phase": "finished", "fraction": 1.0, "nodes_explored": 0}
