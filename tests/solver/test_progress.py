@@ -82,6 +82,19 @@ def test_no_bar_when_quiet_or_quick(monkeypatch: pytest.MonkeyPatch, quiet: bool
     assert text == ""
 
 
+def test_output_redirected_to_a_file_stays_there(monkeypatch: pytest.MonkeyPatch) -> None:
+    master, tty = _on_pty(monkeypatch)
+    out = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", out)
+    with progress_bar("grasps2d"):
+        time.sleep(1.4)
+        print("the answer")
+    tty.flush()
+    shown = _drain(master)
+    os.close(master)
+    assert out.getvalue() == "the answer\n" and "the answer" not in shown and "grasps2d" in shown
+
+
 def test_no_bar_off_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
     buf = io.StringIO()
     monkeypatch.setattr(sys, "stderr", buf)
