@@ -1,7 +1,8 @@
 """Every drawing of a job's answer, by job kind and view.
 
 ``GET /v1/jobs/{id}/render.svg?view=...`` looks the job's kind up in
-:data:`SVG_VIEWS` (the first view is the default) and
+:data:`SVG_VIEWS` (the first view is the default; a kind not listed there
+offers the drawing it registered, ``JobKind.render``, as ``default``) and
 ``GET /v1/jobs/{id}/render.glb`` in :data:`GLB_VIEWS`. The drawings
 themselves are in :mod:`solver.drawing` (the CLI makes the same files); this
 module only turns a stored object and result into their arguments.
@@ -10,6 +11,8 @@ module only turns a stored object and result into their arguments.
 from __future__ import annotations
 
 from typing import Any, Callable
+
+from .kinds import get_kind
 
 __all__ = ["SVG_VIEWS", "GLB_VIEWS", "svg_views"]
 
@@ -29,16 +32,15 @@ def _mesh(geometry: dict[str, Any]) -> Any:
     return trimesh.Trimesh(geometry["vertices"], geometry["faces"], process=False)
 
 
-def _plane_cage2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
-    from solver.drawing.plane2d import render_cage2d
+def _own(kind: str) -> Renderer:
+    """The drawing a kind registered itself (``JobKind.render``)."""
 
-    return render_cage2d(geometry["vertices"], result)
+    def render(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> Any:
+        own = get_kind(kind).render
+        assert own is not None
+        return own(geometry, request, result)
 
-
-def _plane_grasps2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
-    from solver.drawing.plane2d import render_grasps2d
-
-    return render_grasps2d(geometry["vertices"], result)
+    return render
 
 
 def _contact_cage2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
@@ -72,8 +74,8 @@ def _regions_robust3(geometry: dict[str, Any], request: dict[str, Any], result: 
 
 
 SVG_VIEWS: dict[str, dict[str, Renderer]] = {
-    "cage2d": {"plane": _plane_cage2d, "contact_space": _contact_cage2d},
-    "grasps2d": {"plane": _plane_grasps2d, "contact_space": _contact_grasps2d},
+    "cage2d": {"plane": _own("cage2d"), "contact_space": _contact_cage2d},
+    "grasps2d": {"plane": _own("grasps2d"), "contact_space": _contact_grasps2d},
     "cage3d": {"projection": _projection_cage3d},
     "robust3": {"regions": _regions_robust3},
 }
@@ -84,5 +86,8 @@ GLB_VIEWS: dict[str, Renderer] = {"cage3d": _glb_cage3d}
 
 
 def svg_views(kind: str) -> dict[str, Renderer]:
-    """The SVG views of a job kind (empty for a kind without drawings)."""
-    return SVG_VIEWS.get(kind, {})
+    """The SVG views of a job kind: those listed here, else its own drawing as ``default`` (or none)."""
+    if kind in SVG_VIEWS:
+        return SVG_VIEWS[kind]
+    own = get_kind(kind).render
+    return {} if own is None else {"default": own}

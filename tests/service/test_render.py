@@ -13,7 +13,6 @@ from solver.spatial.synthetic import crater_bipyramid
 from .conftest import A, Api
 from .shapes import WAIST, WAIST_GRASP
 
-pytestmark = pytest.mark.anyio
 NS = "{http://www.w3.org/2000/svg}"
 
 
@@ -32,6 +31,7 @@ async def _svg(api: Api, job_id: str, view: str | None = None) -> ET.Element:
     return ET.fromstring(r.text)
 
 
+@pytest.mark.anyio
 async def test_planar_views_and_refusals(api: Api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": WAIST}, headers=A)
     oid = r.json()["id"]
@@ -51,6 +51,7 @@ async def test_planar_views_and_refusals(api: Api) -> None:
     assert sum((t.text or "").startswith("grasp ") for t in torus.iter(f"{NS}title")) == len(listing["result"]["grasps"])
 
 
+@pytest.mark.anyio
 async def test_mesh_scene_and_projection(api: Api) -> None:
     mesh = crater_bipyramid(7, 9, 1.0, 2.0, 1.0, 2.0, (0.0, 0.13, 0.37))
     r = await api.client.post("/v1/objects", json={"type": "mesh", "vertices": mesh.vertices.tolist(), "faces": mesh.faces.tolist()},
@@ -67,6 +68,7 @@ async def test_mesh_scene_and_projection(api: Api) -> None:
     assert len(scene.geometry["object"].faces) == len(mesh.faces)
 
 
+@pytest.mark.anyio
 async def test_robust3_regions(api: Api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": [[0, 0], [4, 0], [2, 3]]}, headers=A)
     job = await _done(api, {"kind": "robust3", "object_id": r.json()["id"], "triads": [[0, 1, 2]], "grid": {"resolution": 16}})
@@ -74,3 +76,15 @@ async def test_robust3_regions(api: Api) -> None:
     titles = [t.text or "" for t in root.iter(f"{NS}title")]
     assert sum(t.startswith("bounding line b") for t in titles) == 3
     assert any(t.startswith("H at sigma3") for t in titles) == (job["result"]["h"]["samples_inside"] > 0)
+
+
+def test_a_kind_not_listed_offers_its_own_drawing(monkeypatch: pytest.MonkeyPatch) -> None:
+    from types import SimpleNamespace
+
+    import service.render as render
+
+    own = lambda geometry, request, result: "<svg/>"  # noqa: E731
+    monkeypatch.setattr(render, "get_kind", lambda name: SimpleNamespace(render=own if name == "drawn" else None))
+    assert render.svg_views("drawn") == {"default": own}
+    assert render.svg_views("undrawn") == {}
+    assert list(render.svg_views("cage2d")) == ["plane", "contact_space"]
