@@ -37,7 +37,7 @@ from .svg import PALETTE, SvgDoc, fmt, mask_outlines, path_d
 
 __all__ = ["distance_grid", "edge_of", "caging_set_rectangles", "tunnel_chords", "zoom_window", "contact_space_svg"]
 
-TUNNEL_TABLE_MAX_VERTICES = 2000
+TUNNEL_TABLE_MAX_VERTICES = 1000
 """Above this neither the per-object table of tunnel edges nor the distance field
 (both O(n^2)) is built for a drawing: no tunnel edges, no shaded caging sets."""
 

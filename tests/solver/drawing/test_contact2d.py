@@ -134,3 +134,16 @@ def test_grasp_listing_on_the_torus(wrench) -> None:
     titles = [t.text or "" for t in root.iter(f"{NS}title")]
     # Every grasp appears once on the whole torus (and again in no zoom: a listing has no caging set).
     assert sum(t.startswith("grasp ") for t in titles) == len(grasps)
+
+
+def test_large_polygons_leave_out_the_quadratic_tables(wrench, monkeypatch: pytest.MonkeyPatch) -> None:
+    import solver.drawing.contact2d as contact2d
+
+    poly, grasps, _, _ = wrench
+    res = _answer(poly, grasps[1])
+    monkeypatch.setattr(contact2d, "TUNNEL_TABLE_MAX_VERTICES", poly.n - 1)
+    svg = contact_space_svg(poly, res)
+    titles = [t.text or "" for t in ET.fromstring(svg).iter(f"{NS}title")]
+    assert "tunnel edges and caging sets not drawn" in svg
+    assert not any("caging set: opening below" in t or t.endswith("tunnel edges") for t in titles)
+    assert any(t.startswith("immobilizing grasp") for t in titles)
