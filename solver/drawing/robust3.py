@@ -6,7 +6,8 @@ beside their edges, and the placement regions of f1 (red), f2 (green) and f3
 (blue) for the most robust shape (the centre of ``H``'s inscribed ball), or
 for the shape the answer's ``placement`` names. Right: slices of ``H`` at
 fixed ``sigma3`` (``sigma1`` across, ``sigma2`` up), re-sampled on a grid
-over the answer's bounds (sampled), with the most robust shape marked.
+over the answer's bounds and again over ``H``'s bounding box (sampled), with
+the most robust shape marked.
 """
 
 from __future__ import annotations
@@ -87,10 +88,15 @@ def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | Non
     from ..robust3.shape_space import sample_h
 
     grid = sample_h(union, SLICE_RESOLUTION, np.asarray(h["bounds"], float))
-    inside = grid.inside
-    if not inside.any():
+    if not grid.inside.any():
         doc.text(left + 8, top + 20, "H is empty on this grid", size=12, color="#a00")
         return "H empty"
+    # Sample again over H's own bounding box (one step of margin) so that the slices show it large.
+    idx = np.argwhere(grid.inside)
+    lo_i, hi_i = np.maximum(idx.min(axis=0) - 1, 0), np.minimum(idx.max(axis=0) + 1, SLICE_RESOLUTION - 1)
+    tight = np.array([[grid.axes[k, lo_i[k]], grid.axes[k, hi_i[k]]] for k in range(3)])
+    grid = sample_h(union, SLICE_RESOLUTION, tight)
+    inside = grid.inside
     z_idx = np.nonzero(inside.any(axis=(0, 1)))[0]
     picks = {int(z_idx[int(round(q * (len(z_idx) - 1)))]) for q in (0.1, 0.5, 0.9)}
     if centre is not None:
@@ -118,7 +124,7 @@ def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | Non
             doc.group("most robust shape (ball centre)", [f'<circle cx="{fmt(cx)}" cy="{fmt(cy)}" r="4" fill="#000"/>'])
         doc.text(px0 + inner / 2, py0 + inner + 13, f"sigma3 = {grid.axes[2, iz]:.3g}; sigma1 {ax0[0]:.3g}..{ax0[-1]:.3g} across", size=9, anchor="middle")
         doc.text(px0 - 6, py0 + inner / 2, f"sigma2 {ax1[0]:.3g}..{ax1[-1]:.3g}", size=9, anchor="middle", rotate=-90)
-    return f"{len(picks_sorted)} slices of H at fixed sigma3, re-sampled on {SLICE_RESOLUTION}^3 over the answer's bounds"
+    return f"{len(picks_sorted)} slices of H at fixed sigma3, re-sampled on {SLICE_RESOLUTION}^3 over H's bounding box"
 
 
 def robust3_svg(result: dict[str, Any], size: float = 440.0) -> str:
