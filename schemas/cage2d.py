@@ -133,7 +133,18 @@ class PolygonReport(_Model):
 class Cage2DResult(_Model):
     """Caging sets around one immobilizing grasp of a polygon."""
 
-    caged: bool = Field(description="False when the start squeezes to an escape: no squeezing cage exists there.")
+    caged: bool = Field(
+        description="The start placement is caged at its own opening: its opening is below the escape opening of "
+        "the grasp it squeezes onto (the bottleneck from the start exceeds its opening). False when the fingers "
+        "can escape from the start, or when squeezing lets them meet."
+    )
+    grasp_caged: bool = Field(
+        description="The immobilizing grasp the start squeezes onto has a squeezing cage (whatever the start's opening).",
+    )
+    caged_below: float | None = Field(
+        description="The opening below which the squeeze from the start is inside the cage (the grasp's escape "
+        "opening); null when the grasp is not caged. The start is caged iff start.opening < caged_below.",
+    )
     start: Grasp2D = Field(description="The placement as given, snapped onto the boundary.")
     squeezed: bool = Field(description="True when the start was not an immobilizing grasp and was squeezed onto one.")
     immobilizing_grasp: Grasp2D | None

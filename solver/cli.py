@@ -9,11 +9,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from .errors import CagingError, GraspError
 
-__all__ = ["main", "build_parser", "parse_floats"]
+__all__ = ["main", "build_parser", "parse_floats", "start_verdict"]
 
 
 def parse_floats(text: str, count: int, what: str) -> list[float]:
@@ -31,6 +31,15 @@ def parse_floats(text: str, count: int, what: str) -> list[float]:
     if len(vals) != count:
         raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
     return vals
+
+
+def start_verdict(res: dict[str, Any]) -> str:
+    """The text line saying whether a ``cage2d``/``cage3d`` result's start is caged at its own opening."""
+    opening = res["start"]["opening"]
+    if res["caged"]:
+        return f"start caged: its opening {opening:.6g} is below the escape opening {res['caged_below']:.6g}"
+    return (f"start NOT caged at its own opening {opening:.6g}: it closes into the cage once the opening is "
+            f"below {res['caged_below']:.6g}")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -19,7 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..polygon import NormalizationReport, Polygon
-from ..result import CageAnswer
+from ..result import CageAnswer, judge_start
 from ..search import Interpretation, best_first, interpret
 from .contact import ContactSpace
 from .extent import caging_extent
@@ -196,8 +196,14 @@ def cage2d(
     rects = _rectangles_per_set(space, closed, interp)
     sets = caging_sets_from(space, levels, saddles, grasps, rects)
     escaped = interp.escape_index is not None
+    grasp_caged = escaped and bool(sets)
+    caged, caged_below, note = judge_start(start["opening"], grasp_caged, interp.escape_opening, space.eps)
+    if note:
+        notes.append(note)
     return CageResult(
-        caged=escaped and bool(sets),
+        caged=caged,
+        grasp_caged=grasp_caged,
+        caged_below=caged_below,
         start=start,
         squeezed=squeezed,
         immobilizing_grasp=node_grasp(space, node),

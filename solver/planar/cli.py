@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..cli import parse_floats
+from ..cli import parse_floats, start_verdict
 from ..errors import GraspError
 from ..readers2d import read_polygon
 
@@ -48,8 +48,11 @@ def _fmt_point(p: Any) -> str:
 def _print_cage(res: dict[str, Any]) -> None:
     for note in res["notes"]:
         print(f"note: {note}")
+    s = res["start"]
+    print(f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
+          f"opening {s['opening']:.6g}")
     g = res["immobilizing_grasp"]
-    if not res["caged"] or g is None:
+    if not res["grasp_caged"] or g is None:
         print("not caged: squeezing from this placement lets the fingers meet")
         return
     print(f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
@@ -60,6 +63,7 @@ def _print_cage(res: dict[str, Any]) -> None:
               f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
               f"{len(c['grasps'])} immobilizing grasp(s)")
     print(f"escape opening: {res['escape_opening']:.6g}")
+    print(start_verdict(res))
     st = res["stats"]
     print(f"nodes explored: {st['nodes_explored']}, tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.2f} ms")
 

@@ -26,6 +26,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
 from ..polygon import NormalizationReport, Polygon
+from ..result import judge_start
 from .cage import CageResult, caging_sets_from
 from .classify import feasibility
 from .contact import ContactSpace, first_rectangle, node_geometry
@@ -363,7 +364,7 @@ class MergeTree:
             stats["elapsed_s"] = time.perf_counter() - t0
             return CageResult(False, start, squeezed, None, None,
                               node_grasp(space, node) if space.is_escape(node) else None, [], [], stats,
-                              polygon_report(self.poly, report), notes)
+                              polygon=polygon_report(self.poly, report), notes=notes)
         if squeezed:
             notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
         sets, esc = self._walk(node)
@@ -376,8 +377,12 @@ class MergeTree:
             for c in caging:
                 c["extent"] = None
         stats["elapsed_s"] = time.perf_counter() - t0
+        grasp_caged = esc is not None and bool(caging)
+        caged, caged_below, note = judge_start(start["opening"], grasp_caged, esc, space.eps)
+        if note:
+            notes.append(note)
         return CageResult(
-            caged=esc is not None and bool(caging), start=start, squeezed=squeezed,
+            caged=caged, grasp_caged=grasp_caged, caged_below=caged_below, start=start, squeezed=squeezed,
             immobilizing_grasp=node_grasp(space, node), escape_opening=esc, escape_point=None,
             caging_sets=caging, trace=[], stats=stats, polygon=polygon_report(self.poly, report), notes=notes,
         )

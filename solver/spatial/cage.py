@@ -26,7 +26,7 @@ from typing import Any, Mapping
 
 import trimesh
 
-from ..result import CageAnswer
+from ..result import CageAnswer, judge_start
 from ..search import Interpretation, best_first, interpret
 from .contact import ContactSpace3D
 from .graph import CagingGraph3D
@@ -143,7 +143,7 @@ def cage3d(
                      "the object is not caged there")
         return Cage3DResult(False, start, squeezed, None, None,
                             node_grasp(space, node) if space.is_escape(node) else None, [], [],
-                            stats(len(path)), mesh_report, notes)
+                            stats(len(path)), mesh=mesh_report, notes=notes)
     if squeezed:
         notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
     closed = best_first(graph, node, max_nodes=max_nodes)
@@ -165,15 +165,21 @@ def cage3d(
     escaped = interp.escape_index is not None
     if not escaped:
         notes.append(f"the search stopped after {len(closed.nodes)} nodes without reaching an escape")
-    caged = escaped and bool(sets)
+    grasp_caged = escaped and bool(sets)
     if escaped and not sets:
         notes.append("the escape opening equals the grasp's own opening: no squeezing cage holds here")
+    escape_opening = interp.escape_opening if escaped else None
+    caged, caged_below, note = judge_start(start["opening"], grasp_caged, escape_opening, space.eps)
+    if note:
+        notes.append(note)
     return Cage3DResult(
         caged=caged,
+        grasp_caged=grasp_caged,
+        caged_below=caged_below,
         start=start,
         squeezed=squeezed,
         immobilizing_grasp=_classified(graph, node),
-        escape_opening=interp.escape_opening if escaped else None,
+        escape_opening=escape_opening,
         escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
         caging_sets=sets,
         trace=_trace(graph, closed, interp) if trace else [],

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from ..cli import parse_floats
+from ..cli import parse_floats, start_verdict
 
 __all__ = ["register"]
 
@@ -18,6 +18,9 @@ def _p(p: Any) -> str:
 def _print_cage(res: dict[str, Any]) -> None:
     for note in res["notes"]:
         print(f"note: {note}")
+    s = res["start"]
+    print(f"start: finger 1 {_p(s['finger1']['point'])}, finger 2 {_p(s['finger2']['point'])}, "
+          f"opening {s['opening']:.6g}")
     g = res["immobilizing_grasp"]
     if g is None:
         print("not caged: squeezing from this placement lets the fingers meet")
@@ -30,7 +33,9 @@ def _print_cage(res: dict[str, Any]) -> None:
               f"{_p(p['finger1']['point'])} / {_p(p['finger2']['point'])} ({p['critical']['type']}), "
               f"{len(c['grasps'])} immobilizing grasp(s)")
     if res["escape_opening"] is not None:
-        print(f"escape opening: {res['escape_opening']:.6g}" + ("" if res["caged"] else " (not caged)"))
+        print(f"escape opening: {res['escape_opening']:.6g}" + ("" if res["grasp_caged"] else " (not caged)"))
+    if res["grasp_caged"]:
+        print(start_verdict(res))
     st = res["stats"]
     print(f"nodes explored: {st['nodes_explored']}, polychora: {st['polychora_evaluated']}, "
           f"tunnel edges: {st['tunnel_edges']} ({st['tunnels']}), {st['elapsed_s'] * 1e3:.1f} ms")
