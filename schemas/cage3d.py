@@ -23,11 +23,14 @@ __all__ = [
     "SolveStats3D",
     "MeshReport",
     "Cage3DResult",
+    "ListedGrasp3D",
     "Grasps3DResult",
     "FingerSpec3D",
     "GraspSpec3D",
     "Cage3DOptions",
     "Cage3DJobRequest",
+    "Grasps3DOptions",
+    "Grasps3DJobRequest",
 ]
 
 NodeType3D = Literal["VV", "VE", "EV", "VF", "FV", "EE"]
@@ -149,17 +152,37 @@ class Cage3DResult(_Model):
         return self
 
 
+class ListedGrasp3D(Grasp3D):
+    """A listed immobilizing grasp with what a ``cage3d`` query from it would answer."""
+
+    escape_opening: float | None = Field(
+        default=None,
+        description="sigma_esc of the grasp (the same search as cage3d); null when not searched or when the "
+        "search stopped at options.max_nodes.",
+    )
+    caged: bool | None = Field(
+        default=None,
+        description="The grasp is a squeezing cage (escape_opening above its own opening); null when unknown.",
+    )
+
+
 class ListingStats(_Model):
     candidates_kept: int
     elapsed_s: float
+    searches: int = Field(default=0, description="Escape searches run (grasps answered by another's search need none).")
+    nodes_explored: int = Field(default=0, description="Nodes closed by those searches, in total.")
+    tunnels: Literal["complete", "forward", "off"] = Field(
+        default="off", description="Tunnel edges the escape searches used (off: no search ran)."
+    )
 
 
 class Grasps3DResult(_Model):
-    """Immobilizing grasps of a mesh (all, or near a point), one per plateau."""
+    """Immobilizing grasps of a mesh (all, or with a finger near a point), one per plateau."""
 
-    grasps: list[Grasp3D]
+    grasps: list[ListedGrasp3D]
     stats: ListingStats
     mesh: MeshReport | None = None
+    notes: list[str] = Field(default_factory=list)
 
 
 class FingerSpec3D(_Model):
@@ -205,3 +228,33 @@ class Cage3DJobRequest(JobRequestBase):
     kind: Literal["cage3d"] = "cage3d"
     grasp: GraspSpec3D
     options: Cage3DOptions = Field(default_factory=Cage3DOptions)
+
+
+class Grasps3DOptions(_Model):
+    complete_tunnels: bool | None = Field(
+        default=None, description="As in Cage3DOptions: the tunnel table for the escape searches."
+    )
+    max_nodes: int | None = Field(
+        default=None, gt=0, le=10_000_000, description="Cap of each escape search (null escape_opening beyond it)."
+    )
+
+
+class Grasps3DJobRequest(JobRequestBase):
+    """Immobilizing grasps of a mesh (all, or with a finger near a point), each with its escape opening."""
+
+    kind: Literal["grasps3d"] = "grasps3d"
+    near: tuple[float, float, float] | None = Field(
+        default=None, description="Only grasps with a finger within radius of this point (mesh coordinates)."
+    )
+    radius: float | None = Field(
+        default=None, gt=0, description="With near; default 5 % of the mesh's bounding-box diagonal."
+    )
+    escapes: bool = Field(default=True, description="Search each grasp's escape opening and whether it cages.")
+    caging_only: bool = Field(default=False, description="List only the grasps that are squeezing cages.")
+    options: Grasps3DOptions = Field(default_factory=Grasps3DOptions)
+
+    @model_validator(mode="after")
+    def _radius_needs_near(self) -> "Grasps3DJobRequest":
+        if self.radius is not None and self.near is None:
+            raise ValueError("radius needs near")
+        return self

@@ -1,4 +1,4 @@
-"""Job kind ``cage3d``: two-finger caging of a closed triangle mesh (thesis chapter 3).
+"""Job kinds ``cage3d`` and ``grasps3d``: two-finger caging of a closed triangle mesh (thesis chapter 3).
 
 The object is the canonical mesh of :func:`service.hashing.canonical_mesh`.
 What the solver derives from the object alone — the validated, merged mesh
@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from schemas.cage3d import Cage3DJobRequest, Cage3DResult
+from schemas.cage3d import Cage3DJobRequest, Cage3DResult, Grasps3DJobRequest, Grasps3DResult
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
 from .kinds import JobKind, RunContext, grasp_spec, register
 
-__all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d"]
+__all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d", "run_grasps3d"]
 
 
 def mesh_key(object_id: str) -> str:
@@ -92,6 +92,39 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     return res.to_dict()
 
 
+def run_grasps3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Immobilizing grasps with escape openings (see :class:`schemas.cage3d.Grasps3DJobRequest`)."""
+    from solver.spatial.contact import ContactSpace3D
+    from solver.spatial.listing import list_grasps
+    from solver.spatial.tunnels import wants_table
+
+    mesh, report = mesh_for(ctx, geometry)
+    space = ContactSpace3D(mesh)
+    ctx.progress(0.1)
+    options = request.get("options") or {}
+    wanted = options.get("complete_tunnels")
+    searching = bool(request.get("escapes", True)) or bool(request.get("caging_only", False))
+    table = tunnels_for(ctx, space) if searching and wants_table(len(mesh.faces), wanted) else None
+    ctx.progress(0.4)
+    out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
+                      escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),
+                      complete_tunnels=wanted, tunnel_table=table, max_nodes=options.get("max_nodes"))
+    out["mesh"] = report
+    ctx.progress(1.0)
+    return out
+
+
+register(
+    JobKind(
+        name="grasps3d",
+        request_model=Grasps3DJobRequest,
+        result_model=Grasps3DResult,
+        object_kind="mesh",
+        run=run_grasps3d,
+        summary="Immobilizing two-finger grasps of a closed triangle mesh (all, or with a finger near a point), "
+        "each with its escape opening and whether it cages",
+    )
+)
 register(
     JobKind(
         name="cage3d",

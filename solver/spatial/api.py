@@ -8,7 +8,9 @@ Used by the CLI and the service's ``cage3d`` job kind. Requests:
     :func:`solver.spatial.cage.cage3d`.
 ``{"mesh": ..., "operation": "grasps", "near": [x, y, z], "radius": r}``
     Immobilizing grasps (a ``Grasps3DResult`` dict); without ``near``, all
-    of them (meshes up to :data:`solver.spatial.grasps.MAX_FACES_ALL` faces).
+    of them (meshes up to :data:`solver.spatial.grasps.MAX_FACES_ALL` faces),
+    each with its escape opening and whether it cages (``"escapes": false``
+    skips the searches; ``"caging_only": true`` keeps the caging ones).
 
 Optional keys: ``repair`` (bool), ``file_type``, ``options`` (``tunnels``,
 ``trace``, ``max_nodes``, ``complete_tunnels``: use the mesh's whole tunnel
@@ -32,13 +34,14 @@ from typing import Any, Mapping
 from ..errors import CagingError
 from .cage import cage3d
 from .contact import ContactSpace3D
-from .grasps import immobilizing_grasps
+from .listing import list_grasps
 from .mesh import load_mesh
 
 __all__ = ["solve"]
 
 
-def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None) -> dict[str, Any]:
+def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
+          tunnel_table: Any = None, table_option: str = "complete_tunnels=true") -> dict[str, Any]:
     """Answer one request (see the module docstring).
 
     Parameters
@@ -46,6 +49,10 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None) -> di
     request : mapping
     space : ContactSpace3D, optional
         A contact space of the same mesh to reuse.
+    tunnel_table : TunnelTable, optional
+        The mesh's tunnel table when the caller keeps it (a cache).
+    table_option : str, optional
+        How the caller asks for the table, named in the forward-tunnel note.
 
     Returns
     -------
@@ -59,16 +66,20 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None) -> di
                              repair=bool(request.get("repair", False)))
     space = space if space is not None else ContactSpace3D(mesh)
     operation = request.get("operation", "cage")
+    options = dict(request.get("options") or {})
     if operation == "grasps":
-        out = immobilizing_grasps(space, near=request.get("near"), radius=request.get("radius"))
+        out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
+                          escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),
+                          complete_tunnels=options.get("complete_tunnels"), max_nodes=options.get("max_nodes"),
+                          table_option=table_option, tunnel_table=tunnel_table)
         out["mesh"] = report.to_dict()
         return out
     if operation != "cage":
         raise CagingError("bad_request", f"unknown operation {operation!r} (use 'cage' or 'grasps')")
     if "grasp" not in request:
         raise CagingError("bad_request", "a cage request needs 'grasp'")
-    options = dict(request.get("options") or {})
     res = cage3d(mesh, request["grasp"], tunnels=bool(options.get("tunnels", True)),
                  trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), space=space,
-                 mesh_report=report.to_dict(), complete_tunnels=options.get("complete_tunnels"))
+                 mesh_report=report.to_dict(), complete_tunnels=options.get("complete_tunnels"),
+                 tunnel_table=tunnel_table, table_option=table_option)
     return res.to_dict()

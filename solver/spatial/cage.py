@@ -34,7 +34,7 @@ from .grasp import place_grasp, squeeze
 from .report import node_grasp, placement_grasp
 from .tunnels import AUTO_TABLE_MAX_FACES, TunnelTable, table_for, wants_table
 
-__all__ = ["Cage3DResult", "cage3d"]
+__all__ = ["Cage3DResult", "cage3d", "caging_graph", "grasp_escape"]
 
 
 @dataclass
@@ -70,6 +70,53 @@ def _trace(graph: CagingGraph3D, closed, interp: Interpretation) -> list[dict[st
     return out
 
 
+def caging_graph(space: ContactSpace3D, *, tunnels: bool = True, complete_tunnels: bool | None = None,
+                 tunnel_table: TunnelTable | None = None,
+                 table_option: str = "complete_tunnels=true") -> tuple[CagingGraph3D, str, list[str]]:
+    """The lazy caging graph a query searches, with or without the mesh's tunnel table.
+
+    Parameters are those of :func:`cage3d`.
+
+    Returns
+    -------
+    graph : CagingGraph3D
+    mode : {"complete", "forward", "off"}
+        The tunnel edges the graph follows (``stats.tunnels``).
+    notes : list of str
+        Says so when the table was skipped for the mesh's size.
+    """
+    notes: list[str] = []
+    complete = tunnels and wants_table(space.feat.n_faces, complete_tunnels)
+    if tunnels and not complete and complete_tunnels is None:
+        notes.append(f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
+                     f"faces); {table_option} builds the mesh's tunnel table, which may find a lower way out")
+    if complete and tunnel_table is None:
+        tunnel_table = table_for(space)
+    graph = CagingGraph3D(space, tunnels=tunnels, reverse_tunnels=tunnel_table.reverse() if complete else None)
+    return graph, ("complete" if complete else ("forward" if tunnels else "off")), notes
+
+
+def grasp_escape(graph: CagingGraph3D, node: int, max_nodes: int | None = None) -> tuple[float | None, bool]:
+    """Escape opening of one immobilizing node, and whether it is a squeezing cage.
+
+    The same search and reading as :func:`cage3d` (a puncture at the grasp's
+    own opening is a plateau sliding away, not a cage).
+
+    Returns
+    -------
+    escape_opening : float or None
+        None when the search stopped at ``max_nodes`` without an escape.
+    caged : bool
+    """
+    closed = best_first(graph, node, max_nodes=max_nodes)
+    if not closed.escaped:
+        return None, False
+    interp = interpret(closed, graph, graph.space.eps)
+    d0 = graph.space.value(node)
+    caged = any(p.level > d0 + graph.space.eps for p in interp.punctures)
+    return float(interp.escape_opening), caged
+
+
 def cage3d(
     mesh: trimesh.Trimesh,
     grasp: Mapping[str, Any],
@@ -81,6 +128,7 @@ def cage3d(
     mesh_report: dict[str, Any] | None = None,
     complete_tunnels: bool | None = None,
     tunnel_table: TunnelTable | None = None,
+    table_option: str = "complete_tunnels=true",
 ) -> Cage3DResult:
     """Caging sets of a mesh around a target grasp, by lazy best-first search.
 
@@ -113,6 +161,9 @@ def cage3d(
         faces, forward above (a note says so).
     tunnel_table : TunnelTable, optional
         The mesh's table when it is cached elsewhere (the service).
+    table_option : str, optional
+        How the caller asks for the table, named in the forward-tunnel note
+        (the CLI says ``--tunnel-table``).
 
     Returns
     -------
@@ -120,14 +171,8 @@ def cage3d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace3D(mesh)
-    notes: list[str] = []
-    complete = tunnels and wants_table(space.feat.n_faces, complete_tunnels)
-    if tunnels and not complete and complete_tunnels is None:
-        notes.append(f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
-                     "faces); complete_tunnels=true builds the mesh's tunnel table, which may find a lower way out")
-    if complete and tunnel_table is None:
-        tunnel_table = table_for(space)
-    graph = CagingGraph3D(space, tunnels=tunnels, reverse_tunnels=tunnel_table.reverse() if complete else None)
+    graph, mode, notes = caging_graph(space, tunnels=tunnels, complete_tunnels=complete_tunnels,
+                                      tunnel_table=tunnel_table, table_option=table_option)
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)
@@ -136,7 +181,7 @@ def cage3d(
     def stats(explored: int) -> dict[str, Any]:
         return {"nodes_explored": explored, "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
                 "polychora_evaluated": space.polychora_evaluated, "elapsed_s": time.perf_counter() - t0,
-                "method": "search", "tunnels": "complete" if complete else ("forward" if tunnels else "off")}
+                "method": "search", "tunnels": mode}
 
     if space.is_escape(node) or not graph.is_immobilizing(node):
         notes.append("squeezing from this placement lets the fingers meet or slide apart: "

@@ -7,6 +7,7 @@ import json
 from typing import Any
 
 from ..cli import parse_floats, start_verdict
+from ..errors import GraspError
 
 __all__ = ["register"]
 
@@ -50,7 +51,7 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
         grasp["snap_tolerance"] = args.snap
     res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
                  "options": {"tunnels": not args.no_tunnels, "trace": args.json,
-                             "complete_tunnels": args.tunnel_table}})
+                             "complete_tunnels": args.tunnel_table}}, table_option="--tunnel-table")
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -61,18 +62,28 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
 def _cmd_grasps3d(args: argparse.Namespace) -> int:
     from .api import solve
 
-    request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair}
+    request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair,
+                               "escapes": not args.no_escapes, "caging_only": args.caging,
+                               "options": {"complete_tunnels": args.tunnel_table}}
+    if args.radius is not None and args.near is None:
+        raise GraspError("bad_grasp", "--radius needs --near")
     if args.near is not None:
         request["near"] = parse_floats(args.near, 3, "--near")
         request["radius"] = args.radius
-    res = solve(request)
+    res = solve(request, table_option="--tunnel-table")
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
+    for note in res["notes"]:
+        print(f"note: {note}")
     for g in res["grasps"]:
+        esc = g["escape_opening"]
+        verdict = "" if g["caged"] is None else ("  caged" if g["caged"] else "  not caged")
         print(f"{g['opening']:.6g}  {g['node_type']}  {_p(g['finger1']['point'])}  {_p(g['finger2']['point'])}"
+              + (f"  escape {esc:.6g}" if esc is not None else "") + verdict
               + (f"  (plateau of {g['plateau_size']})" if g["plateau_size"] > 1 else ""))
-    print(f"{len(res['grasps'])} immobilizing grasp(s), {res['stats']['elapsed_s']:.2f} s")
+    what = "caging immobilizing grasp(s)" if args.caging else "immobilizing grasp(s)"
+    print(f"{len(res['grasps'])} {what}, {res['stats']['elapsed_s']:.2f} s")
     return 0
 
 
@@ -96,6 +107,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("mesh")
     q.add_argument("--near", default=None, help="x,y,z: only grasps with a finger near this point")
     q.add_argument("--radius", type=float, default=None, help="with --near (default 5%% of the size)")
+    q.add_argument("--caging", action="store_true", help="only the grasps that are squeezing cages")
+    q.add_argument("--no-escapes", action="store_true",
+                   help="skip each grasp's escape search (faster; no escape opening, no caged verdict)")
+    q.add_argument("--tunnel-table", dest="tunnel_table", action="store_const", const=True, default=None,
+                   help="use the mesh's tunnel table for the escape searches whatever its size")
     q.add_argument("--repair", action="store_true")
     q.add_argument("--json", action="store_true")
     q.set_defaults(handler=_cmd_grasps3d)

@@ -255,16 +255,18 @@ def group_plateaus(space: ContactSpace3D, keys: list[int]) -> list[list[int]]:
 
 
 def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = None,
-                        radius: float | None = None) -> dict[str, Any]:
+                        radius: float | None = None, with_keys: bool = False) -> dict[str, Any]:
     """Immobilizing grasps, one per plateau, sorted by opening.
 
     Parameters
     ----------
     space : ContactSpace3D
     near : (3,) float, optional
-        Only grasps with a finger on a feature within ``radius`` of this point.
+        Only grasps with a finger (its contact point) within ``radius`` of this point.
     radius : float, optional
         Default: 5 % of the mesh's size.
+    with_keys : bool, optional
+        Add ``"keys"``: the node key of each listed grasp (same order).
 
     Returns
     -------
@@ -288,15 +290,22 @@ def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = No
     else:
         p = np.asarray(near, dtype=float).reshape(3)
         r = 0.05 * feat.scale if radius is None else float(radius)
-        keys = immobilizing_nodes(space, _features_near(feat, p, r))
+        # The feature prefilter is a superset (a finger on a feature is never nearer than the feature);
+        # the listing promises a finger within r, so keep exactly those nodes.
+        keys = [k for k in immobilizing_nodes(space, _features_near(feat, p, r))
+                if min(float(np.linalg.norm(x - p)) for x in space.points(k)) <= r]
     groups = group_plateaus(space, keys)
     out = []
     for g in groups:
         item = node_grasp(space, g[0])
         item["plateau_size"] = len(g)
-        out.append(item)
-    out.sort(key=lambda x: x["opening"])
-    return {"grasps": out, "stats": {"candidates_kept": len(keys), "elapsed_s": time.perf_counter() - t0}}
+        out.append((item, g[0]))
+    out.sort(key=lambda x: x[0]["opening"])
+    result: dict[str, Any] = {"grasps": [item for item, _ in out],
+                              "stats": {"candidates_kept": len(keys), "elapsed_s": time.perf_counter() - t0}}
+    if with_keys:
+        result["keys"] = [k for _, k in out]
+    return result
 
 
 def _features_near(feat: Features, p: np.ndarray, r: float) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -63,3 +64,29 @@ def test_cage3d_forward_tunnels_skip_the_table(tmp_path: Path) -> None:
     assert ctx.events == {"cache_miss": ["mesh3d"]}
     assert res["stats"]["tunnels"] == "forward"
     assert res["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
+
+
+def test_grasps3d_kind_lists_grasps_with_escape_openings(tmp_path: Path) -> None:
+    """Issue 16 item 11: the listing as a job kind, each grasp with its escape opening, filterable."""
+    from schemas.cage3d import Grasps3DJobRequest, Grasps3DResult
+
+    canon, geometry, _, cache = _slab_job(tmp_path)
+    ta = TypeAdapter(request_union())
+    assert isinstance(ta.validate_python({"kind": "grasps3d", "object_id": canon.id}), Grasps3DJobRequest)
+    assert get_kind("grasps3d").object_kind == "mesh"
+    req = Grasps3DJobRequest(object_id=canon.id).model_dump(mode="json")
+    ctx = RunContext(canon.id, cache, lambda f: None, {})
+    res = get_kind("grasps3d").run(ctx, geometry, req)
+    Grasps3DResult.model_validate(res)
+    apex = [g for g in res["grasps"] if g["opening"] == pytest.approx(0.4, abs=4 * canon.quantum)]
+    assert len(apex) == 1 and apex[0]["caged"]
+    assert apex[0]["escape_opening"] == pytest.approx(1.0, abs=4 * canon.quantum)
+    only = get_kind("grasps3d").run(RunContext(canon.id, cache, lambda f: None, {}), geometry,
+                                    Grasps3DJobRequest(object_id=canon.id, caging_only=True).model_dump(mode="json"))
+    assert only["grasps"] == [g for g in res["grasps"] if g["caged"]]
+    near = Grasps3DJobRequest(object_id=canon.id, near=(0, 0, 0.2), radius=0.05, escapes=False)
+    listed = get_kind("grasps3d").run(RunContext(canon.id, cache, lambda f: None, {}), geometry,
+                                      near.model_dump(mode="json"))
+    assert listed["grasps"] and all(g["caged"] is None for g in listed["grasps"])
+    for g in listed["grasps"]:
+        assert min(math.dist(g[f]["point"], (0, 0, 0.2)) for f in ("finger1", "finger2")) <= 0.05
