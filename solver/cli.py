@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import re
 import sys
 from typing import Any, Callable, Sequence
 
 from .errors import CagingError, GraspError
 
-__all__ = ["main", "build_parser", "parse_floats", "start_verdict"]
+__all__ = ["main", "build_parser", "parse_floats", "positive_float", "join_negative_values", "start_verdict"]
 
 
 def parse_floats(text: str, count: int, what: str) -> list[float]:
@@ -31,6 +33,46 @@ def parse_floats(text: str, count: int, what: str) -> list[float]:
     if len(vals) != count:
         raise GraspError("bad_grasp", f"{what} must be {count} comma-separated numbers, got {len(vals)}")
     return vals
+
+
+def positive_float(text: str) -> float:
+    """An ``argparse`` type: a finite number above zero (``--snap``, ``--radius``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return value
+
+
+_NEGATIVE_LIST = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:,\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)*$")
+"""A comma-separated list of numbers whose first is negative, e.g. ``-0.3,0.07,-0.4``."""
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """Rewrite ``--opt -1,2,3`` as ``--opt=-1,2,3``.
+
+    argparse takes a token that starts with ``-`` for an option unless it is a
+    single negative number, so a coordinate list that starts with a negative
+    number needed the ``=`` form. No option of ``caging`` starts with a digit,
+    so a token that is a list of numbers is always a value.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok == "--":
+            out.extend(argv[i:])
+            break
+        if (tok.startswith("--") and "=" not in tok and i + 1 < len(argv)
+                and _NEGATIVE_LIST.match(argv[i + 1])):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
 
 
 def start_verdict(res: dict[str, Any]) -> str:
@@ -60,7 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``caging`` console script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
     handler: Callable[[argparse.Namespace], int] = args.handler
     try:
         return handler(args)

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..cli import parse_floats, start_verdict
+from ..cli import parse_floats, positive_float, start_verdict
 from ..errors import GraspError
 from ..readers2d import read_polygon
 
@@ -133,7 +133,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--grasp", help="finger points x1,y1,x2,y2 (snapped onto the boundary)")
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
-    p.add_argument("--snap", type=float, default=None, help="largest snapping distance for --grasp (object units)")
+    p.add_argument("--snap", type=positive_float, default=None, help="largest snapping distance for --grasp (object units)")
     p.set_defaults(handler=_cmd_cage2d)
 
     p = sub.add_parser("grasps2d", help="all immobilizing grasps of a polygon, with escape openings")

@@ -29,19 +29,21 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from ..errors import CagingError
 from .cage import cage3d
 from .contact import ContactSpace3D
 from .listing import list_grasps
 from .mesh import load_mesh
+from .tunnels import wants_table
 
 __all__ = ["solve"]
 
 
 def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
-          tunnel_table: Any = None, table_option: str = "complete_tunnels=true") -> dict[str, Any]:
+          tunnel_table: Any = None, table_source: Callable[[ContactSpace3D], Any] | None = None,
+          table_option: str = "complete_tunnels=true") -> dict[str, Any]:
     """Answer one request (see the module docstring).
 
     Parameters
@@ -51,6 +53,10 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
         A contact space of the same mesh to reuse.
     tunnel_table : TunnelTable, optional
         The mesh's tunnel table when the caller keeps it (a cache).
+    table_source : callable, optional
+        ``table_source(space) -> TunnelTable``, called when the request uses
+        the table and none was given (the CLI's per-user disk cache,
+        :func:`solver.spatial.table_cache.cached_table`).
     table_option : str, optional
         How the caller asks for the table, named in the forward-tunnel note.
 
@@ -67,6 +73,10 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
     space = space if space is not None else ContactSpace3D(mesh)
     operation = request.get("operation", "cage")
     options = dict(request.get("options") or {})
+    searches = operation != "grasps" or bool(request.get("escapes", True)) or bool(request.get("caging_only"))
+    if (tunnel_table is None and table_source is not None and searches and bool(options.get("tunnels", True))
+            and wants_table(space.feat.n_faces, options.get("complete_tunnels"))):
+        tunnel_table = table_source(space)
     if operation == "grasps":
         out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
                           escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),

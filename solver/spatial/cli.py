@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from ..cli import parse_floats, start_verdict
+from ..cli import parse_floats, positive_float, start_verdict
 from ..errors import GraspError
 
 __all__ = ["register"]
@@ -44,6 +44,7 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 def _cmd_cage3d(args: argparse.Namespace) -> int:
     from .api import solve
+    from .table_cache import cached_table
 
     x1, y1, z1, x2, y2, z2 = parse_floats(args.grasp, 6, "--grasp")
     grasp: dict[str, Any] = {"finger1": {"point": (x1, y1, z1)}, "finger2": {"point": (x2, y2, z2)}}
@@ -51,7 +52,8 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
         grasp["snap_tolerance"] = args.snap
     res = solve({"mesh": args.mesh, "grasp": grasp, "repair": args.repair,
                  "options": {"tunnels": not args.no_tunnels, "trace": args.json,
-                             "complete_tunnels": args.tunnel_table}}, table_option="--tunnel-table")
+                             "complete_tunnels": args.tunnel_table}},
+                table_source=cached_table, table_option="--tunnel-table")
     if args.json:
         print(json.dumps(res, indent=2))
     else:
@@ -61,6 +63,7 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
 
 def _cmd_grasps3d(args: argparse.Namespace) -> int:
     from .api import solve
+    from .table_cache import cached_table
 
     request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair,
                                "escapes": not args.no_escapes, "caging_only": args.caging,
@@ -70,7 +73,7 @@ def _cmd_grasps3d(args: argparse.Namespace) -> int:
     if args.near is not None:
         request["near"] = parse_floats(args.near, 3, "--near")
         request["radius"] = args.radius
-    res = solve(request, table_option="--tunnel-table")
+    res = solve(request, table_source=cached_table, table_option="--tunnel-table")
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
@@ -92,7 +95,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("cage3d", help="two-finger caging sets of a closed triangle mesh around a grasp")
     p.add_argument("mesh", help="STL, OBJ, PLY or OFF file")
     p.add_argument("--grasp", required=True, help="x1,y1,z1,x2,y2,z2: the two finger points (snapped to the surface)")
-    p.add_argument("--snap", type=float, default=None, help="largest snapping distance (default 0.1%% of the size)")
+    p.add_argument("--snap", type=positive_float, default=None, help="largest snapping distance (default 0.1%% of the size)")
     p.add_argument("--repair", action="store_true", help="merge vertices, fix winding and inversion, and report it")
     p.add_argument("--no-tunnels", action="store_true", help="ignore tunnel edges (to show they matter)")
     table = p.add_mutually_exclusive_group()
@@ -106,7 +109,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     q = sub.add_parser("grasps3d", help="immobilizing two-finger grasps of a mesh (all, or near a point)")
     q.add_argument("mesh")
     q.add_argument("--near", default=None, help="x,y,z: only grasps with a finger near this point")
-    q.add_argument("--radius", type=float, default=None, help="with --near (default 5%% of the size)")
+    q.add_argument("--radius", type=positive_float, default=None, help="with --near (default 5%% of the size)")
     q.add_argument("--caging", action="store_true", help="only the grasps that are squeezing cages")
     q.add_argument("--no-escapes", action="store_true",
                    help="skip each grasp's escape search (faster; no escape opening, no caged verdict)")

@@ -15,7 +15,7 @@ BLOCK = f"{DATA}/3d/angle_block.STL"
 
 
 def _a_caged_grasp():
-    listing = solve({"mesh": BLOCK, "operation": "grasps", "near": [-0.6, 0.1, -0.1], "radius": 0.3})
+    listing = solve({"mesh": BLOCK, "operation": "grasps", "near": [-0.3, 0.08, -0.4], "radius": 0.1})
     Grasps3DResult.model_validate(listing)
     for g in listing["grasps"]:
         res = solve({"mesh": BLOCK, "grasp": {"finger1": {"point": g["finger1"]["point"]},

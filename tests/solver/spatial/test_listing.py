@@ -19,8 +19,8 @@ from solver.spatial.contact import ContactSpace3D
 from solver.spatial.grasps import immobilizing_grasps
 from solver.spatial.listing import list_grasps
 
-NEAR = np.array([-0.6, 0.1, -0.1])
-RADIUS = 0.3
+NEAR = np.array([-0.3, 0.08, -0.4])
+RADIUS = 0.1
 
 
 def _finger_distance(g: dict, p: np.ndarray) -> float:
@@ -34,6 +34,7 @@ def _key(g: dict) -> tuple:
 def test_near_filters_by_finger_position(angle_block):
     space = ContactSpace3D(angle_block)
     near = immobilizing_grasps(space, near=NEAR, radius=RADIUS)["grasps"]
+    assert near  # a long edge of a far grasp passes within RADIUS too: that one must not be listed
     assert all(_finger_distance(g, NEAR) <= RADIUS for g in near)
     everything = immobilizing_grasps(space)["grasps"]
     expected = {_key(g) for g in everything if _finger_distance(g, NEAR) <= RADIUS}
