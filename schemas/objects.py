@@ -35,8 +35,8 @@ class PolygonInput(_Model):
 
     type: Literal["polygon"] = "polygon"
     vertices: list[tuple[float, float]] = Field(
-        min_length=3,
-        description="Outer ring (x, y) vertices.",
+        description="Outer ring (x, y) vertices; fewer than 3 distinct ones are refused with too_few_vertices "
+        "(the library's check and code).",
         examples=[[[0, 0], [4, 0], [4, 3], [0, 3]]],
     )
 
@@ -55,8 +55,11 @@ class MeshInput(_Model):
     """A closed triangle mesh given inline (files go through the multipart upload)."""
 
     type: Literal["mesh"] = "mesh"
-    vertices: list[tuple[float, float, float]] = Field(min_length=4, description="(x, y, z) vertices.")
-    faces: list[tuple[int, int, int]] = Field(min_length=4, description="Triangles as vertex indices.")
+    vertices: list[tuple[float, float, float]] = Field(description="(x, y, z) vertices.")
+    faces: list[tuple[int, int, int]] = Field(
+        description="Triangles as vertex indices; the mesh must be closed (not_watertight otherwise: the "
+        "library's checks and codes)."
+    )
 
 
 ObjectCreate = Annotated[Union[PolygonInput, GeoJSONInput, MeshInput], Field(discriminator="type")]

@@ -195,26 +195,34 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
     Raises
     ------
     GeometryError
-        ``bad_faces``, ``mesh_not_watertight``, ``mesh_not_volume``.
+        ``bad_faces``, ``bad_face_index``, or the library's mesh defects
+        (:func:`solver.spatial.mesh.validate_mesh`: ``not_watertight``,
+        ``non_manifold_edge``, ``inconsistent_winding``, ``non_positive_volume``,
+        ``cavity``, ``degenerate_face``), with the same locations.
     """
     import trimesh
+
+    from solver.spatial.mesh import validate_mesh
+    from solver.tolerance import TOL
 
     v = _as_points(vertices, 3)
     try:
         f = np.asarray(faces, dtype=np.int64)
     except (TypeError, ValueError, OverflowError) as exc:
         raise GeometryError("bad_faces", f"faces are not integers: {exc}") from None
-    if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 4:
-        raise GeometryError("bad_faces", f"expected at least 4 triangles (m, 3), got shape {f.shape}")
+    if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] == 0:
+        raise GeometryError("bad_faces", f"expected triangles as an (m, 3) array, got shape {f.shape}")
     bad = np.flatnonzero((f < 0).any(axis=1) | (f >= v.shape[0]).any(axis=1))
     if bad.size:
-        raise GeometryError("bad_faces", f"face {int(bad[0])} refers to a vertex that does not exist", {"face": int(bad[0])})
+        raise GeometryError("bad_face_index", f"face {int(bad[0])} refers to a vertex that does not exist "
+                            f"({v.shape[0]} vertices)", {"face": int(bad[0])})
     n_in, m_in = v.shape[0], f.shape[0]
     # Merge before snapping: snapping first could split the two noisy copies
     # of one vertex into neighbouring grid cells and open the mesh.
     mesh = trimesh.Trimesh(v, f, process=False, validate=False)
     mesh.merge_vertices(merge_tex=True, merge_norm=True)
-    mesh.update_faces(mesh.nondegenerate_faces())
+    # The library's repairs (solver.spatial.mesh, repair=True), with its tolerance.
+    mesh.update_faces(mesh.nondegenerate_faces(height=TOL.length(mesh.scale)))
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
     changes: list[dict[str, Any]] = []
@@ -222,22 +230,16 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
         changes.append({"kind": "vertices_merged", "before": n_in, "after": len(mesh.vertices)})
     if len(mesh.faces) != m_in:
         changes.append({"kind": "faces_removed", "before": m_in, "after": len(mesh.faces)})
-    if not mesh.is_watertight:
-        open_edges = _open_edges(mesh)
-        raise GeometryError(
-            "mesh_not_watertight",
-            f"the mesh is not closed: {open_edges} edges do not have exactly two faces",
-            {"open_edges": open_edges},
-        )
     winding_was = bool(mesh.is_winding_consistent)
     trimesh.repair.fix_winding(mesh)
-    if mesh.volume < 0:
+    if mesh.is_watertight and mesh.volume < 0:
         mesh.invert()
         changes.append({"kind": "orientation_reversed"})
     if not winding_was:
         changes.append({"kind": "winding_fixed"})
-    if not mesh.is_volume:
-        raise GeometryError("mesh_not_volume", "the mesh does not bound a volume (check for self-intersections or inner shells)")
+    # The library's own checks, so that a mesh is refused with the same code by the
+    # library, the CLI and the API (not_watertight, non_manifold_edge, cavity, ...).
+    validate_mesh(mesh)
     q = quantum_for(np.asarray(mesh.vertices), "mesh")
     mesh = trimesh.Trimesh(_snap(np.asarray(mesh.vertices), q, float32=True), np.asarray(mesh.faces), process=False, validate=False)
     if len(mesh.nondegenerate_faces()) != len(mesh.faces):
@@ -258,13 +260,6 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
         {"name": "volume", "passed": True, "detail": f"volume {float(mesh.volume):.6g}"},
     ]
     return CanonicalObject("mesh", cv, cf.astype(np.int64), q, changes, [], checks)
-
-
-def _open_edges(mesh: Any) -> int:
-    import trimesh
-
-    groups = trimesh.grouping.group_rows(mesh.edges_sorted, require_count=2)
-    return int(len(mesh.edges_sorted) - 2 * len(groups))
 
 
 def object_id(obj: CanonicalObject) -> str:

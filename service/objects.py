@@ -46,6 +46,9 @@ class ObjectService:
     def _check_vertices(self, n: int) -> None:
         self._check("vertex_limit", "vertices", "max_vertices", n)
 
+    def _check_mesh_vertices(self, n: int) -> None:
+        self._check("vertex_limit", "vertices", "max_mesh_vertices", n)
+
     def _check_faces(self, m: int) -> None:
         self._check("face_limit", "faces", "max_faces", m)
 
@@ -68,8 +71,8 @@ class ObjectService:
             ring, holes = _geojson_ring(body.geojson)
             self._check_vertices(len(ring))
             return canonical_polygon(ring, holes=holes)
-        self._check_vertices(len(body.vertices))
         self._check_faces(len(body.faces))
+        self._check_mesh_vertices(len(body.vertices))
         return canonical_mesh(body.vertices, body.faces)
 
     def canonical_from_file(self, filename: str, data: bytes, fmt: str | None = None, part: int | None = None) -> CanonicalObject:
@@ -96,10 +99,10 @@ class ObjectService:
         vertices = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))))
         faces = np.asarray(getattr(loaded, "faces", np.empty((0, 3))))
         if vertices.size == 0 or faces.size == 0:
-            raise GeometryError("unreadable_file", f"the {ext.upper()} file holds no triangles")
+            raise GeometryError("empty_mesh", f"the {ext.upper()} file holds no triangles")
         self._check_faces(len(faces))
         # STL repeats each vertex per triangle; the limit is on distinct vertices.
-        self._check_vertices(len(np.unique(vertices, axis=0)))
+        self._check_mesh_vertices(len(np.unique(vertices, axis=0)))
         return canonical_mesh(vertices, faces)
 
     def _outline_file(self, data: bytes, ext: str, part: int | None) -> CanonicalObject:

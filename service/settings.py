@@ -40,8 +40,13 @@ class Settings(BaseSettings):
     )
     anonymous_tenant: str = Field(default="public", description="Tenant of unauthenticated requests.")
     max_body_bytes: int = Field(default=8 * 1024 * 1024, description="Largest request body (413 above).")
-    max_vertices: int = Field(default=5000, description="Largest polygon or mesh vertex count (422 above).")
-    max_faces: int = Field(default=50000, description="Largest mesh face count (422 above).")
+    max_vertices: int = Field(default=5000, ge=3, description="Largest polygon vertex count (422 above).")
+    max_faces: int = Field(default=50000, ge=4, description="Largest mesh face count (422 above).")
+    max_mesh_vertices: int = Field(
+        default=30000, ge=4,
+        description="Largest mesh vertex count, distinct vertices (422 above); a closed mesh of F faces has about "
+        "F / 2 vertices, so the default admits every mesh within max_faces.",
+    )
     rate_limit_per_s: float = Field(default=200.0, description="Sustained requests per second per tenant (429 above).")
     rate_burst: int = Field(default=400, description="Burst size of the per-tenant token bucket.")
     job_timeout_s: float = Field(default=120.0, description="Wall-clock limit of one job attempt.")

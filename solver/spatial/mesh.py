@@ -71,19 +71,19 @@ def _from_arrays(vertices: Any, faces: Any) -> trimesh.Trimesh:
         v = np.asarray(vertices, dtype=float)
         f = np.asarray(faces)
     except (TypeError, ValueError) as exc:
-        raise GeometryError("bad_arrays", f"vertices and faces must be numeric arrays: {exc}") from exc
+        raise GeometryError("bad_coordinates", f"vertices and faces must be numeric arrays: {exc}") from exc
     if v.ndim != 2 or v.shape[1] != 3:
-        raise GeometryError("bad_arrays", f"vertices must have shape (n, 3), got {v.shape}")
+        raise GeometryError("bad_coordinates", f"vertices must have shape (n, 3), got {v.shape}")
     if f.ndim != 2 or f.shape[1] != 3:
-        raise GeometryError("bad_arrays", f"faces must have shape (m, 3), got {f.shape}")
+        raise GeometryError("bad_faces", f"faces must have shape (m, 3), got {f.shape}")
     if not np.issubdtype(f.dtype, np.integer):
         if not np.all(np.isfinite(f)) or np.any(f != np.round(f)):
-            raise GeometryError("bad_arrays", "face indices must be integers")
+            raise GeometryError("bad_faces", "face indices must be integers")
         f = f.astype(np.int64)
     bad = np.argwhere(~np.isfinite(v))
     if len(bad):
         i = int(bad[0, 0])
-        raise GeometryError("non_finite", f"vertex {i} has a non-finite coordinate", {"vertex": i})
+        raise GeometryError("non_finite_coordinate", f"vertex {i} has a non-finite coordinate", {"vertex": i})
     if len(f) and (f.min() < 0 or f.max() >= len(v)):
         k = int(np.argwhere((f < 0) | (f >= len(v)))[0, 0])
         raise GeometryError(
@@ -99,11 +99,11 @@ def _from_file(source: str | os.PathLike, file_type: str | None) -> trimesh.Trim
         raise GeometryError("unsupported_format",
                             f"{path}: unsupported mesh format {ext!r} (use {', '.join(_FORMATS)})")
     if not os.path.exists(path):
-        raise GeometryError("not_found", f"{path}: no such file")
+        raise GeometryError("file_not_found", f"{path}: no such file")
     try:
         loaded = trimesh.load(path, file_type=ext, process=False, force="mesh")
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise GeometryError("unreadable", f"{path}: cannot read as {ext}: {exc}") from exc
+        raise GeometryError("unreadable_file", f"{path}: cannot read as {ext}: {exc}") from exc
     return _as_single(loaded, path)
 
 
@@ -114,7 +114,7 @@ def _from_bytes(data: bytes, file_type: str) -> trimesh.Trimesh:
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=ext, process=False, force="mesh")
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise GeometryError("unreadable", f"cannot read the data as {ext}: {exc}") from exc
+        raise GeometryError("unreadable_file", f"cannot read the data as {ext}: {exc}") from exc
     return _as_single(loaded, "<data>")
 
 
@@ -125,7 +125,7 @@ def _as_single(loaded: Any, where: str) -> trimesh.Trimesh:
     bad = np.argwhere(~np.isfinite(v))
     if len(bad):
         i = int(bad[0, 0])
-        raise GeometryError("non_finite", f"{where}: vertex {i} has a non-finite coordinate", {"vertex": i})
+        raise GeometryError("non_finite_coordinate", f"{where}: vertex {i} has a non-finite coordinate", {"vertex": i})
     return trimesh.Trimesh(vertices=v, faces=np.asarray(loaded.faces, dtype=np.int64), process=False)
 
 
@@ -287,7 +287,7 @@ def load_mesh(
         mesh = _from_arrays(source.vertices, source.faces)
     elif isinstance(source, Mapping):
         if "vertices" not in source or "faces" not in source:
-            raise GeometryError("bad_arrays", "a mesh mapping needs 'vertices' and 'faces'")
+            raise GeometryError("bad_coordinates", "a mesh mapping needs 'vertices' and 'faces'")
         mesh = _from_arrays(source["vertices"], source["faces"])
     elif isinstance(source, (bytes, bytearray)):
         if file_type is None:

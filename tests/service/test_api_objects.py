@@ -101,14 +101,14 @@ async def test_mesh_same_id_across_formats_and_permutations(api: Api, name: str)
     assert len(ids) == 1, ids
 
 
-@pytest.mark.parametrize("name, code", [("soup.stl", "mesh_not_watertight"), ("not_convex.obj", "mesh_not_watertight"),
-                                        ("teapot.stl", "mesh_not_watertight")])
+@pytest.mark.parametrize("name, code", [("soup.stl", "not_watertight"), ("not_convex.obj", "non_manifold_edge"),
+                                        ("teapot.stl", "not_watertight"), ("bunny.ply", "not_watertight")])
 async def test_bad_meshes_refused_with_code(api: Api, name: str, code: str) -> None:
     data = Path(f"{BAD}/{name}").read_bytes()
     r = await api.client.post("/v1/objects", files={"file": (name, data)}, headers=A)
     assert r.status_code == 422, r.text
     body = r.json()
-    assert body["code"] == code and body["location"]["open_edges"] > 0
+    assert body["code"] == code and len(body["location"]["edge"]) == 2
 
 
 async def test_non_finite_and_invalid_polygons(api: Api) -> None:
@@ -125,7 +125,7 @@ async def test_non_finite_and_invalid_polygons(api: Api) -> None:
     r = await api.client.post("/v1/objects", files={"file": ("x.step", b"solid")}, headers=A)
     assert r.status_code == 415 and r.json()["code"] == "unsupported_format"
     r = await api.client.post("/v1/objects", files={"file": ("x.stl", b"garbage that is no stl")}, headers=A)
-    assert r.status_code == 422 and r.json()["code"] in ("unreadable_file", "bad_faces")
+    assert r.status_code == 422 and r.json()["code"] in ("unreadable_file", "empty_mesh")
     r = await api.client.post("/v1/objects", content=b"x", headers=A | {"content-type": "text/plain"})
     assert r.status_code == 415 and r.json()["code"] == "unsupported_media_type"
 
@@ -138,7 +138,7 @@ async def test_overflowing_coordinates_are_a_problem_not_a_500(api: Api) -> None
 async def test_mesh_inline_bad_faces(api: Api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
                                                      "faces": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 9]]}, headers=A)
-    assert r.status_code == 422 and r.json()["code"] == "bad_faces" and r.json()["location"] == {"face": 3}
+    assert r.status_code == 422 and r.json()["code"] == "bad_face_index" and r.json()["location"] == {"face": 3}
 
 
 async def test_stl_bytes_roundtrip_of_ascii_and_binary(api: Api) -> None:

@@ -83,12 +83,13 @@ def test_mesh_canonical_form_sorted_and_outward() -> None:
     assert trimesh.Trimesh(v, f, process=False).volume == pytest.approx(6.0)
 
 
-@pytest.mark.parametrize("name", ["soup.stl", "not_convex.obj", "bunny.ply", "teapot.stl"])
-def test_bad_meshes_refused(name: str) -> None:
+@pytest.mark.parametrize("name, code", [("soup.stl", "not_watertight"), ("not_convex.obj", "non_manifold_edge"),
+                                        ("bunny.ply", "not_watertight"), ("teapot.stl", "not_watertight")])
+def test_bad_meshes_refused(name: str, code: str) -> None:
     m = trimesh.load(f"{BAD}/{name}", process=False, force="mesh")
     with pytest.raises(GeometryError) as e:
         canonical_mesh(m.vertices, m.faces)
-    assert e.value.code == "mesh_not_watertight" and e.value.location["open_edges"] > 0
+    assert e.value.code == code and len(e.value.location["edge"]) == 2
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in Path(MESHES).iterdir()))

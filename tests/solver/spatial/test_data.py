@@ -22,10 +22,12 @@ def _first_grasps(sp, mesh):
     for ray in np.vstack([np.eye(3), np.array([[1, 1, 1], [1, -1, 1], [-1, 1, 1], [1, 1, -1]]) / np.sqrt(3)]):
         hits, _, _ = mesh.ray.intersects_location([c - 2 * sp.feat.scale * ray], [ray])
         points.extend(hits)
-    for p in points:
-        found = immobilizing_grasps(sp, near=p, radius=0.04 * sp.feat.scale)["grasps"]
-        if found:
-            return found
+    # The listing keeps grasps with a finger (not merely a feature) within the radius: widen it until one is found.
+    for radius in (0.04, 0.12, 0.3):
+        for p in points:
+            found = immobilizing_grasps(sp, near=p, radius=radius * sp.feat.scale)["grasps"]
+            if found:
+                return found
     return []
 
 

@@ -106,10 +106,10 @@ def test_cavity_is_refused():
 @pytest.mark.parametrize(
     "vertices, faces, code",
     [
-        ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], "non_finite"),
+        ([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], [[0, 1, 2]], "non_finite_coordinate"),
         ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 3]], "bad_face_index"),
-        ([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]], "bad_arrays"),
-        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1.5, 2]], "bad_arrays"),
+        ([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]], "bad_coordinates"),
+        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1.5, 2]], "bad_faces"),
     ],
 )
 def test_bad_arrays(vertices, faces, code):
@@ -123,13 +123,13 @@ def test_unreadable_and_unsupported(tmp_path):
     junk.write_bytes(b"this is not an stl")
     with pytest.raises(GeometryError) as info:
         load_mesh(junk)
-    assert info.value.code in ("unreadable", "empty_mesh")
+    assert info.value.code in ("unreadable_file", "empty_mesh")
     with pytest.raises(GeometryError) as info:
         load_mesh(os.fspath(tmp_path / "x.step"))
     assert info.value.code == "unsupported_format"
     with pytest.raises(GeometryError) as info:
         load_mesh(os.fspath(tmp_path / "missing.stl"))
-    assert info.value.code == "not_found"
+    assert info.value.code == "file_not_found"
 
 
 def test_bytes_round_trip():
