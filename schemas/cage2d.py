@@ -7,7 +7,7 @@ HTTP API: the solver's ``to_dict()`` output validates against
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -30,9 +30,19 @@ __all__ = [
 
 NodeType = Literal["VV", "VE", "EV"]
 
+MAX_COORD = 1e100
+"""Largest coordinate magnitude anywhere in a request (the service refuses objects beyond it too)."""
+
+MAX_INDEX = 100_000_000
+"""Largest feature index a request may name."""
+
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)]
+"""A finite coordinate of at most 1e100 in magnitude."""
+
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # No NaN or infinity in any number of a request or a result.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class FeatureRef(_Model):
@@ -176,12 +186,23 @@ class Grasps2DResult(_Model):
 
 
 class FingerSpec(_Model):
-    """One finger of a target grasp: a point, an arc-length value, or a feature."""
+    """One finger of a target grasp: a point, an arc-length value, or a feature.
 
-    point: tuple[float, float] | None = None
-    s: float | None = None
-    vertex: int | None = Field(default=None, ge=0)
-    edge: int | None = Field(default=None, ge=0)
+    Indices number the vertices and edges of the object's canonical polygon
+    (``GET /v1/objects/{id}``; the object's ``report.index_map`` maps input vertex
+    indices onto it); an index beyond them is refused at submit with
+    ``bad_feature_index``.
+    """
+
+    point: tuple[Coord, Coord] | None = Field(
+        default=None, description="Finger point, snapped onto the boundary; finite, |x| <= 1e100."
+    )
+    s: float | None = Field(
+        default=None, ge=-MAX_COORD, le=MAX_COORD,
+        description="Arc length from vertex 0 of the canonical polygon, counter-clockwise (taken modulo the perimeter).",
+    )
+    vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
+    edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "FingerSpec":
@@ -197,5 +218,6 @@ class GraspSpec2D(_Model):
     finger1: FingerSpec
     finger2: FingerSpec
     snap_tolerance: float | None = Field(
-        default=None, gt=0, description="Largest distance a point may be snapped onto the boundary (object units)."
+        default=None, gt=0, le=MAX_COORD,
+        description="Largest distance a point may be snapped onto the boundary (object units), in (0, 1e100].",
     )

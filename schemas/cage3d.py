@@ -7,7 +7,7 @@ library's ``to_dict()`` results and the HTTP API, shaped like
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -34,11 +34,26 @@ __all__ = [
 ]
 
 NodeType3D = Literal["VV", "VE", "EV", "VF", "FV", "EE"]
+
+MAX_COORD = 1e100
+"""Largest coordinate magnitude anywhere in a request (the service refuses objects beyond it too)."""
+
+MAX_INDEX = 100_000_000
+"""Largest feature index a request may name (far above any mesh the limits admit)."""
+
+MAX_NODES = 10_000_000
+"""Largest node cap of a search."""
+
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)]
+"""A finite coordinate of at most 1e100 in magnitude."""
+
+Weight = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)]
 Region = Literal["empty", "connected", "disconnected"]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # No NaN or infinity in any number of a request or a result.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class FeatureRef3D(_Model):
@@ -186,33 +201,54 @@ class Grasps3DResult(_Model):
 
 
 class FingerSpec3D(_Model):
-    """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``)."""
+    """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``).
 
-    point: tuple[float, float, float] | None = None
-    vertex: int | None = Field(default=None, ge=0)
-    edge: int | None = Field(default=None, ge=0)
-    face: int | None = Field(default=None, ge=0)
-    t: float | None = Field(default=None, gt=0, lt=1, description="Position along the edge.")
-    barycentric: tuple[float, float, float] | None = None
+    Indices number the features of the object's canonical mesh (``GET /v1/objects/{id}``:
+    its vertices, its faces, and its edges as the sorted unique vertex pairs); an index
+    beyond them is refused at submit with ``bad_feature_index``. ``t`` goes only with
+    ``edge`` and ``barycentric`` only with ``face``: any other combination is refused
+    (``invalid_request``), never ignored.
+    """
+
+    point: tuple[Coord, Coord, Coord] | None = Field(
+        default=None, description="Finger point, snapped onto the surface; finite, |x| <= 1e100."
+    )
+    vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
+    edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index.")
+    face: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Face index.")
+    t: float | None = Field(default=None, gt=0, lt=1, description="With edge only: position along it, in (0, 1).")
+    barycentric: tuple[Weight, Weight, Weight] | None = Field(
+        default=None, description="With face only: three weights in (0, 1) summing to 1 (within 1e-6)."
+    )
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "FingerSpec3D":
         given = [k for k in ("point", "vertex", "edge", "face") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of point, vertex, edge, face (got {given or 'none'})")
+        if self.t is not None and self.edge is None:
+            raise ValueError(f"t goes with edge only (got t with {given[0]})")
+        if self.barycentric is not None and self.face is None:
+            raise ValueError(f"barycentric goes with face only (got barycentric with {given[0]})")
+        if self.barycentric is not None and abs(sum(self.barycentric) - 1.0) > 1e-6:
+            raise ValueError(f"barycentric weights must sum to 1 (they sum to {sum(self.barycentric):.9g})")
         return self
 
 
 class GraspSpec3D(_Model):
     finger1: FingerSpec3D
     finger2: FingerSpec3D
-    snap_tolerance: float | None = Field(default=None, gt=0, description="Largest snapping distance (object units).")
+    snap_tolerance: float | None = Field(
+        default=None, gt=0, le=MAX_COORD, description="Largest snapping distance (object units), in (0, 1e100]."
+    )
 
 
 class Cage3DOptions(_Model):
     tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
     trace: bool = Field(default=True, description="Include the closed list.")
-    max_nodes: int | None = Field(default=None, gt=0, description="Stop the search after this many nodes.")
+    max_nodes: int | None = Field(
+        default=None, gt=0, le=MAX_NODES, description="Stop the search after this many nodes (1 to 10,000,000)."
+    )
     complete_tunnels: bool | None = Field(
         default=None,
         description="Use the mesh's tunnel table (all tunnel edges, built once per object and cached) so the search "
@@ -235,7 +271,7 @@ class Grasps3DOptions(_Model):
         default=None, description="As in Cage3DOptions: the tunnel table for the escape searches."
     )
     max_nodes: int | None = Field(
-        default=None, gt=0, le=10_000_000, description="Cap of each escape search (null escape_opening beyond it)."
+        default=None, gt=0, le=MAX_NODES, description="Cap of each escape search (null escape_opening beyond it)."
     )
 
 
@@ -243,11 +279,12 @@ class Grasps3DJobRequest(JobRequestBase):
     """Immobilizing grasps of a mesh (all, or with a finger near a point), each with its escape opening."""
 
     kind: Literal["grasps3d"] = "grasps3d"
-    near: tuple[float, float, float] | None = Field(
+    near: tuple[Coord, Coord, Coord] | None = Field(
         default=None, description="Only grasps with a finger within radius of this point (mesh coordinates)."
     )
     radius: float | None = Field(
-        default=None, gt=0, description="With near; default 5 % of the mesh's bounding-box diagonal."
+        default=None, gt=0, le=MAX_COORD, allow_inf_nan=False,
+        description="With near, in (0, 1e100]; default 5 % of the mesh's bounding-box diagonal.",
     )
     escapes: bool = Field(default=True, description="Search each grasp's escape opening and whether it cages.")
     caging_only: bool = Field(default=False, description="List only the grasps that are squeezing cages.")

@@ -30,13 +30,29 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+# Coordinates and face indices of an object are bounded by the geometry checks the
+# library, the CLI and the API share (so that one defect gets one code everywhere,
+# solver.errors.CODES), not by the schema: NaN or infinity -> non_finite_coordinate,
+# |x| > 1e100 -> coordinate_out_of_range, a face index outside [0, n) -> bad_face_index.
+# The schema states the ranges (JSON Schema minimum/maximum) for generated clients.
+def _bounded_items(**bounds: float) -> Any:
+    """``json_schema_extra`` that adds ``bounds`` to each number of a list of tuples."""
+
+    def extra(schema: dict[str, Any]) -> None:
+        for item in schema.get("items", {}).get("prefixItems", []):
+            item.update(bounds)
+
+    return extra
+
+
 class PolygonInput(_Model):
     """A simple polygon as a vertex list, in either orientation, closed or not."""
 
     type: Literal["polygon"] = "polygon"
     vertices: list[tuple[float, float]] = Field(
-        description="Outer ring (x, y) vertices; fewer than 3 distinct ones are refused with too_few_vertices "
-        "(the library's check and code).",
+        description="Outer ring (x, y) vertices, finite, |x| <= 1e100 (non_finite_coordinate, "
+        "coordinate_out_of_range); fewer than 3 distinct ones are refused with too_few_vertices.",
+        json_schema_extra=_bounded_items(minimum=-1e100, maximum=1e100),
         examples=[[[0, 0], [4, 0], [4, 3], [0, 3]]],
     )
 
@@ -55,10 +71,14 @@ class MeshInput(_Model):
     """A closed triangle mesh given inline (files go through the multipart upload)."""
 
     type: Literal["mesh"] = "mesh"
-    vertices: list[tuple[float, float, float]] = Field(description="(x, y, z) vertices.")
+    vertices: list[tuple[float, float, float]] = Field(
+        description="(x, y, z) vertices, finite, |x| <= 1e100 (non_finite_coordinate, coordinate_out_of_range).",
+        json_schema_extra=_bounded_items(minimum=-1e100, maximum=1e100),
+    )
     faces: list[tuple[int, int, int]] = Field(
-        description="Triangles as vertex indices; the mesh must be closed (not_watertight otherwise: the "
-        "library's checks and codes)."
+        description="Triangles as vertex indices in [0, len(vertices)) (bad_face_index); the mesh must be closed "
+        "(not_watertight otherwise: the library's checks and codes).",
+        json_schema_extra=_bounded_items(minimum=0),
     )
 
 
@@ -85,8 +105,9 @@ class ObjectReport(_Model):
         default_factory=list,
         description="For every input vertex, its index in the canonical geometry (None if removed).",
     )
-    holes_ignored: int = 0
-    quantum: float = Field(description="Grid step (object units) the coordinates were rounded to before hashing.")
+    holes_ignored: int = Field(default=0, ge=0)
+    quantum: float = Field(gt=0, allow_inf_nan=False,
+                           description="Grid step (object units) the coordinates were rounded to before hashing.")
 
 
 class ObjectGeometry(_Model):
@@ -101,8 +122,8 @@ class ObjectOut(_Model):
 
     id: str = Field(description="Content hash of the canonical geometry.", examples=["ob_3f2a9c..."])
     kind: Literal["polygon", "mesh"]
-    n_vertices: int
-    n_faces: int | None = None
-    created_at: float = Field(description="Unix time the tenant first registered it.")
+    n_vertices: int = Field(ge=3)
+    n_faces: int | None = Field(default=None, ge=4)
+    created_at: float = Field(ge=0, allow_inf_nan=False, description="Unix time the tenant first registered it.")
     report: ObjectReport
     geometry: ObjectGeometry

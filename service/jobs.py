@@ -94,6 +94,8 @@ class JobService:
                 f"job kind {kind.name!r} needs a {kind.object_kind}, object {object_id} is a {obj['kind']}",
                 {"field": "object_id"},
             )
+        if kind.check is not None:
+            kind.check(obj["geometry"], request.model_dump(mode="json"))
         return obj
 
     async def create(self, tenant: str, request: Any) -> tuple[dict[str, Any], bool]:

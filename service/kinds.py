@@ -46,7 +46,8 @@ from pydantic import BaseModel, Field
 if TYPE_CHECKING:
     from .cache import Cache
 
-__all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds", "grasp_spec"]
+__all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds", "grasp_spec",
+           "check_feature_indices"]
 
 KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
 """Modules that register job kinds when imported. Add yours here."""
@@ -103,6 +104,12 @@ class JobKind:
         One line for the API documentation.
     render : callable, optional
         ``render(geometry, request, result) -> str`` (an SVG document).
+    check : callable, optional
+        ``check(geometry, request) -> None``, run at submit (in the API
+        process, before the job is stored): refuses with a
+        :class:`solver.errors.CagingError` what the object alone already
+        rules out (feature indices out of range), so that it costs a 422, not
+        a job.
     """
 
     name: str
@@ -112,6 +119,7 @@ class JobKind:
     run: Callable[[RunContext, dict[str, Any], dict[str, Any]], dict[str, Any]]
     summary: str
     render: Callable[[dict[str, Any], dict[str, Any], dict[str, Any]], str] | None = None
+    check: Callable[[dict[str, Any], dict[str, Any]], None] | None = None
 
 
 _REGISTRY: dict[str, JobKind] = {}
@@ -176,3 +184,27 @@ def grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:
     if grasp.get("snap_tolerance") is not None:
         out["snap_tolerance"] = grasp["snap_tolerance"]
     return out
+
+
+def check_feature_indices(grasp: dict[str, Any], counts: dict[str, int], field: str = "grasp") -> None:
+    """Refuse finger feature references outside the object (``bad_feature_index``, with the field).
+
+    Parameters
+    ----------
+    grasp : dict
+        A dumped two-finger grasp request.
+    counts : dict
+        Number of each feature kind of the canonical object, e.g.
+        ``{"vertex": n, "edge": n}`` for a polygon.
+    """
+    from solver.errors import GraspError
+
+    for k, finger in enumerate(("finger1", "finger2"), start=1):
+        spec = grasp.get(finger) or {}
+        for kind, n in counts.items():
+            index = spec.get(kind)
+            if index is not None and not 0 <= int(index) < n:
+                raise GraspError("bad_feature_index",
+                                 f"{field}.{finger}.{kind}: {kind} {index} does not exist (the object has {n}, "
+                                 f"numbered 0 to {n - 1} in its canonical geometry)",
+                                 {"field": f"{field}.{finger}.{kind}", "finger": k, kind: int(index), "count": n})

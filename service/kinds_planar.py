@@ -19,7 +19,7 @@ from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
 from .errors import ServiceUnavailable
-from .kinds import JobKind, RunContext, grasp_spec, register
+from .kinds import JobKind, RunContext, check_feature_indices, grasp_spec, register
 
 __all__ = ["merge_tree_key", "load_tree", "tree_from_bytes", "tree_for", "run_cage2d", "run_grasps2d", "grasps_result"]
 
@@ -112,6 +112,12 @@ def grasps_result(tree: Any, elapsed_s: float) -> dict[str, Any]:
     }
 
 
+def check_cage2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: the grasp's vertex and edge indices exist on the canonical polygon."""
+    n = len(geometry["vertices"])
+    check_feature_indices(request["grasp"], {"vertex": n, "edge": n})
+
+
 def _render_cage2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from .render2d import render_cage2d
 
@@ -132,6 +138,7 @@ register(
         object_kind="polygon",
         run=run_cage2d,
         summary="Caging sets, punctures and escape opening around a two-finger grasp of a polygon.",
+        check=check_cage2d,
         render=_render_cage2d,
     )
 )

@@ -18,7 +18,7 @@ from schemas.cage3d import Cage3DJobRequest, Cage3DResult, Grasps3DJobRequest, G
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
-from .kinds import JobKind, RunContext, grasp_spec, register
+from .kinds import JobKind, RunContext, check_feature_indices, grasp_spec, register
 
 __all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d", "run_grasps3d"]
 
@@ -92,6 +92,18 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     return res.to_dict()
 
 
+def mesh_feature_counts(geometry: dict[str, Any]) -> dict[str, int]:
+    """Vertices, edges and faces of a canonical (closed, merged) mesh, numbered as the solver numbers them."""
+    faces = np.asarray(geometry["faces"], dtype=np.int64)
+    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    return {"vertex": len(geometry["vertices"]), "edge": len(np.unique(edges, axis=0)), "face": len(faces)}
+
+
+def check_cage3d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: the grasp's vertex, edge and face indices exist on the mesh."""
+    check_feature_indices(request["grasp"], mesh_feature_counts(geometry))
+
+
 def run_grasps3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """Immobilizing grasps with escape openings (see :class:`schemas.cage3d.Grasps3DJobRequest`)."""
     from solver.spatial.contact import ContactSpace3D
@@ -133,5 +145,6 @@ register(
         object_kind="mesh",
         run=run_cage3d,
         summary="Two-finger caging sets, punctures and escape opening of a closed triangle mesh around a grasp",
+        check=check_cage3d,
     )
 )

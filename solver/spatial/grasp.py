@@ -73,6 +73,14 @@ def _finger(space: ContactSpace3D, spec: Mapping[str, Any], finger: int, snap: f
         raise GraspError("bad_grasp", f"finger {finger}: give exactly one of point, vertex, edge, face (got {given})",
                          {"finger": finger})
     kind = given[0]
+    # A companion field of another kind would be silently ignored: refuse it instead.
+    unknown = sorted(set(spec) - {"point", "vertex", "edge", "face", "t", "barycentric"})
+    if unknown:
+        raise GraspError("bad_grasp", f"finger {finger}: unknown field(s) {unknown}", {"finger": finger})
+    for extra, owner in (("t", "edge"), ("barycentric", "face")):
+        if spec.get(extra) is not None and kind != owner:
+            raise GraspError("bad_grasp", f"finger {finger}: {extra} goes with {owner} only, not with {kind}",
+                             {"finger": finger, "field": extra})
     if kind == "point":
         try:
             p = np.asarray(spec["point"], dtype=float).reshape(3)
