@@ -46,7 +46,14 @@ class _Model(BaseModel):
 
 
 class FeatureRef(_Model):
-    """A boundary feature of the normalised polygon."""
+    """A boundary feature of the normalised polygon.
+
+    Numbering: over the API, the object's canonical polygon (``GET /v1/objects/{id}``:
+    normalised and rotated to start at its lexicographically smallest vertex;
+    ``report.index_map`` sends each input vertex to it). From the library and the CLI,
+    the polygon as ``normalize_polygon`` left it (``polygon.index_map`` of the result),
+    which keeps the input's start vertex. The two differ by the start rotation.
+    """
 
     kind: Literal["vertex", "edge"] = Field(description="Vertex or edge of the normalised polygon.")
     index: int = Field(ge=0, description="Vertex i, or edge i from vertex i to vertex i+1.")

@@ -57,7 +57,14 @@ class _Model(BaseModel):
 
 
 class FeatureRef3D(_Model):
-    """A feature of the validated mesh (indices after vertex merging)."""
+    """A feature of the validated mesh (indices after vertex merging).
+
+    Numbering: over the API, the object's canonical mesh (``GET /v1/objects/{id}``:
+    vertices sorted, faces sorted, edges the sorted unique vertex pairs). From the
+    library and the CLI, the file's mesh after coincident vertices are merged (and
+    ``--repair``), in the file's order. The two differ whenever the file's order is not
+    the canonical one; give points to refer to the same place in both.
+    """
 
     kind: Literal["vertex", "edge", "face"]
     index: int = Field(ge=0, description="Vertex, unique edge (sorted endpoints) or face index.")
