@@ -96,7 +96,7 @@ def caging_graph(space: ContactSpace3D, *, tunnels: bool = True, complete_tunnel
     return graph, ("complete" if complete else ("forward" if tunnels else "off")), notes
 
 
-def grasp_escape(graph: CagingGraph3D, node: int, max_nodes: int | None = None) -> tuple[float | None, bool]:
+def grasp_escape(graph: CagingGraph3D, node: int, max_nodes: int | None = None) -> tuple[float | None, bool, int]:
     """Escape opening of one immobilizing node, and whether it is a squeezing cage.
 
     The same search and reading as :func:`cage3d` (a puncture at the grasp's
@@ -107,14 +107,16 @@ def grasp_escape(graph: CagingGraph3D, node: int, max_nodes: int | None = None) 
     escape_opening : float or None
         None when the search stopped at ``max_nodes`` without an escape.
     caged : bool
+    explored : int
+        Nodes the search closed.
     """
     closed = best_first(graph, node, max_nodes=max_nodes)
     if not closed.escaped:
-        return None, False
+        return None, False, len(closed.nodes)
     interp = interpret(closed, graph, graph.space.eps)
     d0 = graph.space.value(node)
     caged = any(p.level > d0 + graph.space.eps for p in interp.punctures)
-    return float(interp.escape_opening), caged
+    return float(interp.escape_opening), caged, len(closed.nodes)
 
 
 def cage3d(

@@ -6,11 +6,8 @@ by the same search and reading as :func:`solver.spatial.cage.cage3d` (so a
 ``cage3d`` call on a listed grasp gives the same answer), sharing one caging
 graph and contact space over the whole listing.
 
-Searches are shared where the answer is implied: the bottleneck opening is
-an ultrametric, so when the search from grasp A closes another listed grasp
-B while its running maximum m is still below A's escape opening, B reaches
-A below that level and B's escape opening equals A's. Such B are answered
-without a search of their own (``stats.searches`` counts the searches run).
+One search per listed grasp (``stats.searches``); the graph's polychoron
+minima and tunnel edges are computed once and shared by all of them.
 """
 
 from __future__ import annotations
@@ -18,8 +15,7 @@ from __future__ import annotations
 import time
 from typing import Any, Sequence
 
-from ..search import best_first, interpret
-from .cage import caging_graph
+from .cage import caging_graph, grasp_escape
 from .contact import ContactSpace3D
 from .grasps import immobilizing_grasps
 
@@ -79,31 +75,14 @@ def list_grasps(
         graph, mode, notes = caging_graph(space, complete_tunnels=complete_tunnels, tunnel_table=tunnel_table,
                                           table_option=table_option)
         stats["tunnels"] = mode
-        eps = space.eps
-        by_key = dict(zip(keys, grasps))
-        answered: dict[int, tuple[float | None, bool | None]] = {}
-        for key in by_key:
-            if key in answered:
-                continue
-            closed = best_first(graph, key, max_nodes=max_nodes)
+        unknown = False
+        for key, g in zip(keys, grasps):
+            esc, caged, explored = grasp_escape(graph, key, max_nodes=max_nodes)
             stats["searches"] += 1
-            stats["nodes_explored"] += len(closed.nodes)
-            if not closed.escaped:
-                answered[key] = (None, None)
-                continue
-            interp = interpret(closed, graph, eps)
-            esc = float(interp.escape_opening)
-            answered[key] = (esc, any(p.level > space.value(key) + eps for p in interp.punctures))
-            running = -float("inf")
-            for node, d in zip(closed.nodes, closed.values):
-                running = max(running, d)
-                if running >= esc - eps:
-                    break
-                if node in by_key and node not in answered:
-                    answered[node] = (esc, esc > space.value(node) + eps)
-        for key, g in by_key.items():
-            g["escape_opening"], g["caged"] = answered[key]
-        if any(esc is None for esc, _ in answered.values()):
+            stats["nodes_explored"] += explored
+            g["escape_opening"], g["caged"] = esc, (caged if esc is not None else None)
+            unknown |= esc is None
+        if unknown:
             notes.append(f"some searches stopped after {max_nodes} nodes: their escape opening is unknown (null)")
     if caging_only:
         grasps = [g for g in grasps if g["caged"]]

@@ -5,8 +5,8 @@
   finger within it is listed.
 * Each listed grasp carries its escape opening and whether it cages, equal
   to what ``cage3d`` answers from that grasp; ``caging_only`` keeps exactly
-  the caging ones; the shared-search shortcut gives the same answers as one
-  search per grasp.
+  the caging ones; the shared graph gives the same answers as a fresh search
+  per grasp.
 """
 
 from __future__ import annotations
@@ -59,13 +59,13 @@ def test_listed_escapes_equal_cage3d(angle_block):
     assert [_key(g) for g in only] == [_key(g) for g in caging]
 
 
-def test_shared_searches_equal_one_search_per_grasp(angle_block):
+def test_shared_graph_equals_one_search_per_grasp(angle_block):
+    listed = list_grasps(ContactSpace3D(angle_block))["grasps"]
     space = ContactSpace3D(angle_block)
     out = immobilizing_grasps(space, with_keys=True)
-    graph, _, _ = caging_graph(space)
-    listed = list_grasps(space)["grasps"]
     for key, g in zip(out["keys"], listed):
-        esc, caged = grasp_escape(graph, key)
+        graph, _, _ = caging_graph(space)  # a fresh graph per grasp: nothing carried between searches
+        esc, caged, _ = grasp_escape(graph, key)
         assert esc == pytest.approx(g["escape_opening"], abs=space.eps)
         assert caged == g["caged"]
 
