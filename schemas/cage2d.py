@@ -7,7 +7,7 @@ HTTP API: the solver's ``to_dict()`` output validates against
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -30,13 +30,30 @@ __all__ = [
 
 NodeType = Literal["VV", "VE", "EV"]
 
+MAX_COORD = 1e100
+"""Largest coordinate magnitude anywhere in a request (the service refuses objects beyond it too)."""
+
+MAX_INDEX = 100_000_000
+"""Largest feature index a request may name."""
+
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)]
+"""A finite coordinate of at most 1e100 in magnitude."""
+
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # No NaN or infinity in any number of a request or a result.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class FeatureRef(_Model):
-    """A boundary feature of the normalised polygon."""
+    """A boundary feature of the normalised polygon.
+
+    Numbering: over the API, the object's canonical polygon (``GET /v1/objects/{id}``:
+    normalised and rotated to start at its lexicographically smallest vertex;
+    ``report.index_map`` sends each input vertex to it). From the library and the CLI,
+    the polygon as ``normalize_polygon`` left it (``polygon.index_map`` of the result),
+    which keeps the input's start vertex. The two differ by the start rotation.
+    """
 
     kind: Literal["vertex", "edge"] = Field(description="Vertex or edge of the normalised polygon.")
     index: int = Field(ge=0, description="Vertex i, or edge i from vertex i to vertex i+1.")
@@ -133,7 +150,18 @@ class PolygonReport(_Model):
 class Cage2DResult(_Model):
     """Caging sets around one immobilizing grasp of a polygon."""
 
-    caged: bool = Field(description="False when the start squeezes to an escape: no squeezing cage exists there.")
+    caged: bool = Field(
+        description="The start placement is caged at its own opening: its opening is below the escape opening of "
+        "the grasp it squeezes onto (the bottleneck from the start exceeds its opening). False when the fingers "
+        "can escape from the start, or when squeezing lets them meet."
+    )
+    grasp_caged: bool = Field(
+        description="The immobilizing grasp the start squeezes onto has a squeezing cage (whatever the start's opening).",
+    )
+    caged_below: float | None = Field(
+        description="The opening below which the squeeze from the start is inside the cage (the grasp's escape "
+        "opening); null when the grasp is not caged. The start is caged iff start.opening < caged_below.",
+    )
     start: Grasp2D = Field(description="The placement as given, snapped onto the boundary.")
     squeezed: bool = Field(description="True when the start was not an immobilizing grasp and was squeezed onto one.")
     immobilizing_grasp: Grasp2D | None
@@ -165,12 +193,23 @@ class Grasps2DResult(_Model):
 
 
 class FingerSpec(_Model):
-    """One finger of a target grasp: a point, an arc-length value, or a feature."""
+    """One finger of a target grasp: a point, an arc-length value, or a feature.
 
-    point: tuple[float, float] | None = None
-    s: float | None = None
-    vertex: int | None = Field(default=None, ge=0)
-    edge: int | None = Field(default=None, ge=0)
+    Indices number the vertices and edges of the object's canonical polygon
+    (``GET /v1/objects/{id}``; the object's ``report.index_map`` maps input vertex
+    indices onto it); an index beyond them is refused at submit with
+    ``bad_feature_index``.
+    """
+
+    point: tuple[Coord, Coord] | None = Field(
+        default=None, description="Finger point, snapped onto the boundary; finite, |x| <= 1e100."
+    )
+    s: float | None = Field(
+        default=None, ge=-MAX_COORD, le=MAX_COORD,
+        description="Arc length from vertex 0 of the canonical polygon, counter-clockwise (taken modulo the perimeter).",
+    )
+    vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
+    edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "FingerSpec":
@@ -186,5 +225,6 @@ class GraspSpec2D(_Model):
     finger1: FingerSpec
     finger2: FingerSpec
     snap_tolerance: float | None = Field(
-        default=None, gt=0, description="Largest distance a point may be snapped onto the boundary (object units)."
+        default=None, gt=0, le=MAX_COORD,
+        description="Largest distance a point may be snapped onto the boundary (object units), in (0, 1e100].",
     )

@@ -7,7 +7,7 @@ library's ``to_dict()`` results and the HTTP API, shaped like
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -23,23 +23,48 @@ __all__ = [
     "SolveStats3D",
     "MeshReport",
     "Cage3DResult",
+    "ListedGrasp3D",
     "Grasps3DResult",
     "FingerSpec3D",
     "GraspSpec3D",
     "Cage3DOptions",
     "Cage3DJobRequest",
+    "Grasps3DOptions",
+    "Grasps3DJobRequest",
 ]
 
 NodeType3D = Literal["VV", "VE", "EV", "VF", "FV", "EE"]
+
+MAX_COORD = 1e100
+"""Largest coordinate magnitude anywhere in a request (the service refuses objects beyond it too)."""
+
+MAX_INDEX = 100_000_000
+"""Largest feature index a request may name (far above any mesh the limits admit)."""
+
+MAX_NODES = 10_000_000
+"""Largest node cap of a search."""
+
+Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)]
+"""A finite coordinate of at most 1e100 in magnitude."""
+
+Weight = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)]
 Region = Literal["empty", "connected", "disconnected"]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # No NaN or infinity in any number of a request or a result.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class FeatureRef3D(_Model):
-    """A feature of the validated mesh (indices after vertex merging)."""
+    """A feature of the validated mesh (indices after vertex merging).
+
+    Numbering: over the API, the object's canonical mesh (``GET /v1/objects/{id}``:
+    vertices sorted, faces sorted, edges the sorted unique vertex pairs). From the
+    library and the CLI, the file's mesh after coincident vertices are merged (and
+    ``--repair``), in the file's order. The two differ whenever the file's order is not
+    the canonical one; give points to refer to the same place in both.
+    """
 
     kind: Literal["vertex", "edge", "face"]
     index: int = Field(ge=0, description="Vertex, unique edge (sorted endpoints) or face index.")
@@ -118,7 +143,18 @@ class MeshReport(_Model):
 class Cage3DResult(_Model):
     """Caging sets around one immobilizing grasp of a mesh."""
 
-    caged: bool
+    caged: bool = Field(
+        description="The start placement is caged at its own opening: its opening is below the escape opening of "
+        "the grasp it squeezes onto (the bottleneck from the start exceeds its opening). False when the fingers "
+        "can escape from the start, or when squeezing lets them meet."
+    )
+    grasp_caged: bool = Field(
+        description="The immobilizing grasp the start squeezes onto has a squeezing cage (whatever the start's opening).",
+    )
+    caged_below: float | None = Field(
+        description="The opening below which the squeeze from the start is inside the cage (the grasp's escape "
+        "opening); null when the grasp is not caged. The start is caged iff start.opening < caged_below.",
+    )
     start: Grasp3D = Field(description="The placement as given, snapped onto the surface.")
     squeezed: bool
     immobilizing_grasp: Grasp3D | None
@@ -138,47 +174,88 @@ class Cage3DResult(_Model):
         return self
 
 
+class ListedGrasp3D(Grasp3D):
+    """A listed immobilizing grasp with what a ``cage3d`` query from it would answer."""
+
+    escape_opening: float | None = Field(
+        default=None,
+        description="sigma_esc of the grasp (the same search as cage3d); null when not searched or when the "
+        "search stopped at options.max_nodes.",
+    )
+    caged: bool | None = Field(
+        default=None,
+        description="The grasp is a squeezing cage (escape_opening above its own opening); null when unknown.",
+    )
+
+
 class ListingStats(_Model):
     candidates_kept: int
     elapsed_s: float
+    searches: int = Field(default=0, description="Escape searches run (grasps answered by another's search need none).")
+    nodes_explored: int = Field(default=0, description="Nodes closed by those searches, in total.")
+    tunnels: Literal["complete", "forward", "off"] = Field(
+        default="off", description="Tunnel edges the escape searches used (off: no search ran)."
+    )
 
 
 class Grasps3DResult(_Model):
-    """Immobilizing grasps of a mesh (all, or near a point), one per plateau."""
+    """Immobilizing grasps of a mesh (all, or with a finger near a point), one per plateau."""
 
-    grasps: list[Grasp3D]
+    grasps: list[ListedGrasp3D]
     stats: ListingStats
     mesh: MeshReport | None = None
+    notes: list[str] = Field(default_factory=list)
 
 
 class FingerSpec3D(_Model):
-    """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``)."""
+    """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``).
 
-    point: tuple[float, float, float] | None = None
-    vertex: int | None = Field(default=None, ge=0)
-    edge: int | None = Field(default=None, ge=0)
-    face: int | None = Field(default=None, ge=0)
-    t: float | None = Field(default=None, gt=0, lt=1, description="Position along the edge.")
-    barycentric: tuple[float, float, float] | None = None
+    Indices number the features of the object's canonical mesh (``GET /v1/objects/{id}``:
+    its vertices, its faces, and its edges as the sorted unique vertex pairs); an index
+    beyond them is refused at submit with ``bad_feature_index``. ``t`` goes only with
+    ``edge`` and ``barycentric`` only with ``face``: any other combination is refused
+    (``invalid_request``), never ignored.
+    """
+
+    point: tuple[Coord, Coord, Coord] | None = Field(
+        default=None, description="Finger point, snapped onto the surface; finite, |x| <= 1e100."
+    )
+    vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
+    edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index.")
+    face: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Face index.")
+    t: float | None = Field(default=None, gt=0, lt=1, description="With edge only: position along it, in (0, 1).")
+    barycentric: tuple[Weight, Weight, Weight] | None = Field(
+        default=None, description="With face only: three weights in (0, 1) summing to 1 (within 1e-6)."
+    )
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "FingerSpec3D":
         given = [k for k in ("point", "vertex", "edge", "face") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of point, vertex, edge, face (got {given or 'none'})")
+        if self.t is not None and self.edge is None:
+            raise ValueError(f"t goes with edge only (got t with {given[0]})")
+        if self.barycentric is not None and self.face is None:
+            raise ValueError(f"barycentric goes with face only (got barycentric with {given[0]})")
+        if self.barycentric is not None and abs(sum(self.barycentric) - 1.0) > 1e-6:
+            raise ValueError(f"barycentric weights must sum to 1 (they sum to {sum(self.barycentric):.9g})")
         return self
 
 
 class GraspSpec3D(_Model):
     finger1: FingerSpec3D
     finger2: FingerSpec3D
-    snap_tolerance: float | None = Field(default=None, gt=0, description="Largest snapping distance (object units).")
+    snap_tolerance: float | None = Field(
+        default=None, gt=0, le=MAX_COORD, description="Largest snapping distance (object units), in (0, 1e100]."
+    )
 
 
 class Cage3DOptions(_Model):
     tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
     trace: bool = Field(default=True, description="Include the closed list.")
-    max_nodes: int | None = Field(default=None, gt=0, description="Stop the search after this many nodes.")
+    max_nodes: int | None = Field(
+        default=None, gt=0, le=MAX_NODES, description="Stop the search after this many nodes (1 to 10,000,000)."
+    )
     complete_tunnels: bool | None = Field(
         default=None,
         description="Use the mesh's tunnel table (all tunnel edges, built once per object and cached) so the search "
@@ -194,3 +271,34 @@ class Cage3DJobRequest(JobRequestBase):
     kind: Literal["cage3d"] = "cage3d"
     grasp: GraspSpec3D
     options: Cage3DOptions = Field(default_factory=Cage3DOptions)
+
+
+class Grasps3DOptions(_Model):
+    complete_tunnels: bool | None = Field(
+        default=None, description="As in Cage3DOptions: the tunnel table for the escape searches."
+    )
+    max_nodes: int | None = Field(
+        default=None, gt=0, le=MAX_NODES, description="Cap of each escape search (null escape_opening beyond it)."
+    )
+
+
+class Grasps3DJobRequest(JobRequestBase):
+    """Immobilizing grasps of a mesh (all, or with a finger near a point), each with its escape opening."""
+
+    kind: Literal["grasps3d"] = "grasps3d"
+    near: tuple[Coord, Coord, Coord] | None = Field(
+        default=None, description="Only grasps with a finger within radius of this point (mesh coordinates)."
+    )
+    radius: float | None = Field(
+        default=None, gt=0, le=MAX_COORD, allow_inf_nan=False,
+        description="With near, in (0, 1e100]; default 5 % of the mesh's bounding-box diagonal.",
+    )
+    escapes: bool = Field(default=True, description="Search each grasp's escape opening and whether it cages.")
+    caging_only: bool = Field(default=False, description="List only the grasps that are squeezing cages.")
+    options: Grasps3DOptions = Field(default_factory=Grasps3DOptions)
+
+    @model_validator(mode="after")
+    def _radius_needs_near(self) -> "Grasps3DJobRequest":
+        if self.radius is not None and self.near is None:
+            raise ValueError("radius needs near")
+        return self

@@ -1,4 +1,4 @@
-"""Job kind ``cage3d``: two-finger caging of a closed triangle mesh (thesis chapter 3).
+"""Job kinds ``cage3d`` and ``grasps3d``: two-finger caging of a closed triangle mesh (thesis chapter 3).
 
 The object is the canonical mesh of :func:`service.hashing.canonical_mesh`.
 What the solver derives from the object alone — the validated, merged mesh
@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from schemas.cage3d import Cage3DJobRequest, Cage3DResult
+from schemas.cage3d import Cage3DJobRequest, Cage3DResult, Grasps3DJobRequest, Grasps3DResult
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
-from .kinds import JobKind, RunContext, grasp_spec, register
+from .kinds import JobKind, RunContext, check_feature_indices, grasp_spec, register
 
-__all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d"]
+__all__ = ["mesh_key", "tunnels_key", "mesh_for", "tunnels_for", "run_cage3d", "run_grasps3d"]
 
 
 def mesh_key(object_id: str) -> str:
@@ -92,6 +92,51 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     return res.to_dict()
 
 
+def mesh_feature_counts(geometry: dict[str, Any]) -> dict[str, int]:
+    """Vertices, edges and faces of a canonical (closed, merged) mesh, numbered as the solver numbers them."""
+    faces = np.asarray(geometry["faces"], dtype=np.int64)
+    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    return {"vertex": len(geometry["vertices"]), "edge": len(np.unique(edges, axis=0)), "face": len(faces)}
+
+
+def check_cage3d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: the grasp's vertex, edge and face indices exist on the mesh."""
+    check_feature_indices(request["grasp"], mesh_feature_counts(geometry))
+
+
+def run_grasps3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Immobilizing grasps with escape openings (see :class:`schemas.cage3d.Grasps3DJobRequest`)."""
+    from solver.spatial.contact import ContactSpace3D
+    from solver.spatial.listing import list_grasps
+    from solver.spatial.tunnels import wants_table
+
+    mesh, report = mesh_for(ctx, geometry)
+    space = ContactSpace3D(mesh)
+    ctx.progress(0.1)
+    options = request.get("options") or {}
+    wanted = options.get("complete_tunnels")
+    searching = bool(request.get("escapes", True)) or bool(request.get("caging_only", False))
+    table = tunnels_for(ctx, space) if searching and wants_table(len(mesh.faces), wanted) else None
+    ctx.progress(0.4)
+    out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
+                      escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),
+                      complete_tunnels=wanted, tunnel_table=table, max_nodes=options.get("max_nodes"))
+    out["mesh"] = report
+    ctx.progress(1.0)
+    return out
+
+
+register(
+    JobKind(
+        name="grasps3d",
+        request_model=Grasps3DJobRequest,
+        result_model=Grasps3DResult,
+        object_kind="mesh",
+        run=run_grasps3d,
+        summary="Immobilizing two-finger grasps of a closed triangle mesh (all, or with a finger near a point), "
+        "each with its escape opening and whether it cages",
+    )
+)
 register(
     JobKind(
         name="cage3d",
@@ -100,5 +145,6 @@ register(
         object_kind="mesh",
         run=run_cage3d,
         summary="Two-finger caging sets, punctures and escape opening of a closed triangle mesh around a grasp",
+        check=check_cage3d,
     )
 )

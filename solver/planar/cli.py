@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..cli import parse_floats
+from ..cli import parse_floats, positive_float, start_verdict
 from ..drawing.files import add_drawing_options, write_planar
 from ..errors import GraspError
 
@@ -48,8 +48,11 @@ def _fmt_point(p: Any) -> str:
 def _print_cage(res: dict[str, Any]) -> None:
     for note in res["notes"]:
         print(f"note: {note}")
+    s = res["start"]
+    print(f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
+          f"opening {s['opening']:.6g}")
     g = res["immobilizing_grasp"]
-    if not res["caged"] or g is None:
+    if not res["grasp_caged"] or g is None:
         print("not caged: squeezing from this placement lets the fingers meet")
         return
     print(f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
@@ -60,6 +63,7 @@ def _print_cage(res: dict[str, Any]) -> None:
               f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
               f"{len(c['grasps'])} immobilizing grasp(s)")
     print(f"escape opening: {res['escape_opening']:.6g}")
+    print(start_verdict(res))
     st = res["stats"]
     print(f"nodes explored: {st['nodes_explored']}, tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.2f} ms")
 
@@ -134,7 +138,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--grasp", help="finger points x1,y1,x2,y2 (snapped onto the boundary)")
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
-    p.add_argument("--snap", type=float, default=None, help="largest snapping distance for --grasp (object units)")
+    p.add_argument("--snap", type=positive_float, default=None, help="largest snapping distance for --grasp (object units)")
     add_drawing_options(p)
     p.set_defaults(handler=_cmd_cage2d)
 
