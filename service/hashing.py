@@ -225,6 +225,8 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
     mesh.update_faces(mesh.nondegenerate_faces(height=TOL.length(mesh.scale)))
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) == 0:
+        raise GeometryError("empty_mesh", f"all {m_in} triangles are degenerate or repeated: no surface is left")
     changes: list[dict[str, Any]] = []
     if len(mesh.vertices) != n_in:
         changes.append({"kind": "vertices_merged", "before": n_in, "after": len(mesh.vertices)})

@@ -115,6 +115,7 @@ CODES: dict[str, str] = {
     "job_not_finished": "a rendering of a job that has no result yet",
     "job_finished": "cancelling a job that has already finished (409)",
     "no_rendering": "the job's kind has no rendering",
+    "unknown_view": "a drawing view the job's kind does not offer (422, naming the views)",
     "rate_limited": "per-tenant rate limit (429 with Retry-After)",
     "database_unavailable": "the job store cannot be reached",
     "cache_unavailable": "the cache cannot be reached",

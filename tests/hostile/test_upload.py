@@ -53,9 +53,10 @@ def _upload_all(live: LiveService, per_file: int) -> tuple[collections.Counter, 
             tally[f"{r.status_code} {code}"] += 1
             if not (ok and CODE.match(code)):
                 failures.append(f"{case.id} as {name}: HTTP {r.status_code} {r.text[:300]}")
-        health = client.get("/healthz")
-        if health.status_code != 200:
-            failures.append(f"/healthz after the run: HTTP {health.status_code}")
+    # A new connection: the service may close a connection after refusing a body unread.
+    health = httpx.get(f"{live.base_url}/healthz", timeout=CASE_LIMIT_S)
+    if health.status_code != 200:
+        failures.append(f"/healthz after the run: HTTP {health.status_code}")
     log = Path(live.log_path).read_text(errors="replace")
     if "unhandled error" in log or "internal_error" in log:
         failures.append("the service logged an unhandled error")
