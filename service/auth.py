@@ -1,8 +1,9 @@
 """API keys to tenants, the loopback rule, and the per-tenant rate limit.
 
-With ``CAGING_API_KEYS`` set, every request under ``/v1`` needs a known key
-(``X-API-Key: <key>`` or ``Authorization: Bearer <key>``) and acts as that
-key's tenant. Without keys the service is anonymous, which is allowed only
+With ``CAGING_API_KEYS`` (or ``CAGING_API_KEY_FILE``) set, every request
+under ``/v1`` needs a known key (``X-API-Key: <key>`` or ``Authorization:
+Bearer <key>``) and acts as that key's tenant; keys are kept and compared as
+hashes (:mod:`service.keys`). Without keys the service is anonymous, which is allowed only
 when it is bound to a loopback address, and then only for loopback clients;
 :func:`check_bind` refuses to start otherwise.
 """
@@ -10,6 +11,7 @@ when it is bound to a loopback address, and then only for loopback clients;
 from __future__ import annotations
 
 import ipaddress
+import logging
 import math
 import threading
 import time
@@ -17,9 +19,12 @@ import time
 from fastapi import Request
 
 from .errors import RateLimited, Unauthorized
+from .keys import KeyRing, parse_entries
 from .settings import Settings
 
-__all__ = ["is_loopback", "check_bind", "Authenticator", "RateLimiter"]
+__all__ = ["is_loopback", "check_bind", "key_ring", "Authenticator", "RateLimiter"]
+
+log = logging.getLogger("caging.auth")
 
 
 def is_loopback(host: str | None) -> bool:
@@ -34,16 +39,21 @@ def is_loopback(host: str | None) -> bool:
         return False
 
 
+def key_ring(settings: Settings) -> KeyRing:
+    """The configured keys (``ValueError`` for a malformed entry, naming its position only)."""
+    return KeyRing(parse_entries(settings.api_keys, settings.api_key_file))
+
+
 def check_bind(settings: Settings) -> None:
     """Refuse an anonymous service on a non-loopback bind (and malformed keys)."""
     try:
-        keys = settings.key_map()
+        keys = key_ring(settings)
     except ValueError as exc:
         raise SystemExit(str(exc)) from None
     if not keys and not is_loopback(settings.host):
         raise SystemExit(
-            f"refusing to serve without API keys on {settings.host}: set CAGING_API_KEYS=key:tenant,... "
-            "or bind to 127.0.0.1"
+            f"refusing to serve without API keys on {settings.host}: set CAGING_API_KEYS=sha256:<hex>:tenant,... "
+            "(caging hash-key makes one) or bind to 127.0.0.1"
         )
 
 
@@ -51,7 +61,10 @@ class Authenticator:
     """Resolve the tenant of a request."""
 
     def __init__(self, settings: Settings):
-        self.keys = settings.key_map()
+        self.keys = key_ring(settings)
+        if self.keys.plain_count:
+            log.warning("plain API keys configured; use sha256:<hex>:tenant entries outside development (caging hash-key)",
+                        extra={"plain_keys": self.keys.plain_count})
         self.anonymous = settings.anonymous_tenant
         self.bind_loopback = is_loopback(settings.host)
 
@@ -67,7 +80,7 @@ class Authenticator:
             if key is None:
                 raise Unauthorized("unauthorized", "an API key is required (X-API-Key header or Authorization: Bearer)",
                                    headers={"WWW-Authenticate": "Bearer"})
-            tenant = self.keys.get(key)
+            tenant = self.keys.tenant(key)
             if tenant is None:
                 raise Unauthorized("unauthorized", "unknown API key", headers={"WWW-Authenticate": "Bearer"})
             return tenant
@@ -106,7 +119,7 @@ class RateLimiter:
                 retry = max(1, math.ceil(wait))
                 raise RateLimited(
                     "rate_limited",
-                    f"tenant {tenant!r} exceeded {self.rate:g} requests/s (burst {self.burst:g}); retry in {retry} s",
+                    f"this tenant exceeded {self.rate:g} requests/s (burst {self.burst:g}); retry in {retry} s",
                     headers={"Retry-After": str(retry)},
                 )
             self._buckets[tenant] = (tokens - 1.0, now)

@@ -36,7 +36,13 @@ class Settings(BaseSettings):
     worker_memory_limit: str = Field(default="2GiB", description="Embedded worker memory limit (Dask restarts a worker above it).")
     api_keys: str = Field(
         default="",
-        description="Comma-separated key:tenant pairs. Empty: anonymous access, served only on a loopback bind to loopback clients.",
+        description=(
+            "Comma-separated sha256:<hex>:tenant entries (key:tenant accepted for development, with a warning). "
+            "Empty (and no key file): anonymous access, served only on a loopback bind to loopback clients."
+        ),
+    )
+    api_key_file: str | None = Field(
+        default=None, description="A file of API key entries, one per line (same forms as CAGING_API_KEYS, # comments)."
     )
     anonymous_tenant: str = Field(default="public", description="Tenant of unauthenticated requests.")
     max_body_bytes: int = Field(default=8 * 1024 * 1024, description="Largest request body (413 above).")
@@ -55,16 +61,6 @@ class Settings(BaseSettings):
     cors_origins: str = Field(default="", description="Comma-separated allowed CORS origins; empty: CORS off.")
     tree_memory_items: int = Field(default=64, description="Merge trees kept in the API process (LRU).")
     log_level: str = Field(default="INFO")
-
-    def key_map(self) -> dict[str, str]:
-        """API key -> tenant."""
-        out: dict[str, str] = {}
-        for pair in filter(None, (p.strip() for p in self.api_keys.split(","))):
-            key, sep, tenant = pair.partition(":")
-            if not sep or not key or not tenant:
-                raise ValueError("CAGING_API_KEYS must be comma-separated key:tenant pairs")
-            out[key] = tenant
-        return out
 
     def cors_list(self) -> list[str]:
         return [o.strip() for o in self.cors_origins.split(",") if o.strip()]
