@@ -58,6 +58,14 @@ class TreeAnswers:
             self.metrics.cache.labels(what="cage2d", result="hit", where="api").inc()
         return result
 
+    def forget(self, object_id: str) -> None:
+        """Drop the tree and the answers of an object nobody holds any more."""
+        prefix = object_id + "\n"
+        with self._lock:
+            self._trees.pop(object_id, None)
+            for k in [k for k in self._results if k.startswith(prefix)]:
+                del self._results[k]
+
     def tree(self, object_id: str, geometry: dict[str, Any]) -> Any | None:
         """The object's merge tree if cached (memory, then the shared cache), else None."""
         with self._lock:

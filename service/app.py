@@ -62,10 +62,12 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
         except Exception as exc:  # the store may come up later; /readyz and 503s report it meanwhile
             log.warning("job store not reachable at start", extra={"error": repr(exc)})
         await services.engine.start()
+        services.lifecycle.start()
         log.info("service started", extra={"scheduler": settings.scheduler_address or "embedded", "database": _redact(settings.database_url)})
         try:
             yield
         finally:
+            await services.lifecycle.close()
             await services.engine.close()
 
     app = FastAPI(

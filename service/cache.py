@@ -7,17 +7,23 @@ encode numpy arrays as ``.npz`` with ``allow_pickle=False`` and JSON values are
 plain UTF-8, so nothing a client influences is ever unpickled.
 
 Keys look like ``mergetree/<solver version>/<object id>``; they are built by
-:func:`key`, which refuses anything that is not a safe path segment.
+:func:`key`, which refuses anything that is not a safe path segment. A key
+whose last segment is an object id (``ob_...``) is derived from that object
+alone: :meth:`drop_object` removes all of them when no tenant holds the object
+any more, and :meth:`sweep` removes entries unused for a given age (the
+retention setting), in both back ends.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
 import os
 import re
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -25,9 +31,11 @@ import numpy as np
 
 from .errors import ServiceUnavailable
 
-__all__ = ["Cache", "LocalCache", "RedisCache", "make_cache", "key", "dumps_arrays", "loads_arrays", "dumps_json", "loads_json"]
+__all__ = ["Cache", "LocalCache", "RedisCache", "make_cache", "key", "object_of", "dumps_arrays", "loads_arrays", "dumps_json",
+           "loads_json"]
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.-]{1,128}$")
+_OBJECT_ID = re.compile(r"^ob_[0-9a-f]{8,64}$")
 
 
 def key(*parts: str) -> str:
@@ -36,6 +44,12 @@ def key(*parts: str) -> str:
         if not _SEGMENT.match(p) or p in (".", ".."):
             raise ValueError(f"unsafe cache key segment {p!r}")
     return "/".join(parts)
+
+
+def object_of(k: str) -> str | None:
+    """The object id a key is derived from (its last segment when that is an object id), else None."""
+    last = k.rsplit("/", 1)[-1]
+    return last if _OBJECT_ID.match(last) else None
 
 
 class Cache(Protocol):
@@ -47,9 +61,19 @@ class Cache(Protocol):
 
     def ping(self) -> None: ...
 
+    def drop_object(self, object_id: str) -> int: ...
+
+    def cached_objects(self) -> set[str]: ...
+
+    def sweep(self, max_idle_s: float) -> int: ...
+
 
 class LocalCache:
     """One file per key under ``root``; writes go to a temporary file then ``os.replace``.
+
+    Entries derived from an object live under ``objects/<object id>/`` so that they can be
+    dropped together; a read refreshes the file's modification time, which is therefore the
+    entry's last use (what :meth:`sweep` ages by).
 
     Parameters
     ----------
@@ -64,13 +88,20 @@ class LocalCache:
     def _path(self, k: str) -> Path:
         # Hash the key so the layout does not depend on what characters a key holds.
         digest = hashlib.sha256(k.encode()).hexdigest()
+        oid = object_of(k)
+        if oid is not None:
+            return self.root / "objects" / oid / digest
         return self.root / digest[:2] / digest
 
     def get(self, k: str) -> bytes | None:
+        path = self._path(k)
         try:
-            return self._path(k).read_bytes()
+            data = path.read_bytes()
         except FileNotFoundError:
             return None
+        with contextlib.suppress(OSError):  # a concurrent drop or sweep; the bytes read are still valid
+            os.utime(path)
+        return data
 
     def put(self, k: str, value: bytes) -> None:
         path = self._path(k)
@@ -88,6 +119,38 @@ class LocalCache:
         if not os.access(self.root, os.W_OK):
             raise ServiceUnavailable("cache_unavailable", f"cache directory {self.root} is not writable")
 
+    def drop_object(self, object_id: str) -> int:
+        """Remove every entry derived from ``object_id``; returns how many."""
+        folder = self.root / "objects" / object_id
+        if not _OBJECT_ID.match(object_id) or not folder.is_dir():
+            return 0
+        count = 0
+        for path in folder.iterdir():
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
+                count += 1
+        with contextlib.suppress(OSError):  # a worker wrote a new entry meanwhile: the next sweep gets it
+            folder.rmdir()
+        return count
+
+    def cached_objects(self) -> set[str]:
+        """Object ids with at least one entry."""
+        folder = self.root / "objects"
+        return {p.name for p in folder.iterdir() if _OBJECT_ID.match(p.name)} if folder.is_dir() else set()
+
+    def sweep(self, max_idle_s: float) -> int:
+        """Remove entries not read or written for ``max_idle_s`` seconds; returns how many."""
+        cutoff = time.time() - max_idle_s
+        count = 0
+        for path in self.root.rglob("*"):
+            try:
+                if path.is_file() and path.stat().st_mtime < cutoff:
+                    path.unlink()
+                    count += 1
+            except FileNotFoundError:
+                continue
+        return count
+
 
 class RedisCache:
     """The same interface on Redis; connection failures raise :class:`ServiceUnavailable`.
@@ -104,6 +167,7 @@ class RedisCache:
         import redis
 
         self._errors = (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError)
+        self.url = url
         self.client = redis.Redis.from_url(url, socket_timeout=2.0, socket_connect_timeout=1.0)
         self.prefix = prefix
 
@@ -121,6 +185,43 @@ class RedisCache:
 
     def ping(self) -> None:
         self._call(self.client.ping)
+
+    def _scan(self, pattern: str) -> list[bytes]:
+        return self._call(lambda: list(self.client.scan_iter(match=self.prefix + pattern, count=500)))
+
+    def drop_object(self, object_id: str) -> int:
+        """Remove every entry derived from ``object_id``; returns how many."""
+        if not _OBJECT_ID.match(object_id):
+            return 0
+        found = self._scan(f"*/{object_id}")
+        return int(self._call(self.client.delete, *found)) if found else 0
+
+    def cached_objects(self) -> set[str]:
+        """Object ids with at least one entry."""
+        out = set()
+        for raw in self._scan("*/ob_*"):
+            oid = object_of(raw.decode()[len(self.prefix):])
+            if oid is not None:
+                out.add(oid)
+        return out
+
+    def sweep(self, max_idle_s: float) -> int:
+        """Remove entries not read or written for ``max_idle_s`` seconds (Redis ``OBJECT IDLETIME``).
+
+        Under an LFU ``maxmemory-policy`` Redis keeps no idle time; then nothing is swept here
+        and Redis's own eviction bounds the cache.
+        """
+        import redis
+
+        count = 0
+        for raw in self._scan("*"):
+            try:
+                idle = self._call(self.client.object, "idletime", raw)
+            except redis.exceptions.ResponseError:
+                return count
+            if idle is not None and idle >= max_idle_s:
+                count += int(self._call(self.client.delete, raw))
+        return count
 
 
 def make_cache(url: str) -> Cache:

@@ -25,6 +25,7 @@ from .engine import JobEngine
 from .errors import NotFound, ServiceError
 from .kinds import get_kind
 from .objects import ObjectService
+from .quotas import Quotas
 from .store import Store
 
 __all__ = ["job_id_for", "canonical_request", "JobService", "to_job"]
@@ -73,10 +74,11 @@ def to_job(row: dict[str, Any]) -> Job:
 class JobService:
     """Jobs of a tenant."""
 
-    def __init__(self, store: Store, engine: JobEngine, objects: ObjectService):
+    def __init__(self, store: Store, engine: JobEngine, objects: ObjectService, quotas: Quotas | None = None):
         self.store = store
         self.engine = engine
         self.objects = objects
+        self.quotas = quotas
 
     async def resolve_object(self, tenant: str, request: Any) -> dict[str, Any]:
         """The stored object a request refers to (registering inline geometry first)."""
@@ -101,6 +103,11 @@ class JobService:
         obj = await self.resolve_object(tenant, request)
         canonical = canonical_request(request, obj["id"])
         row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": request.kind, "object_id": obj["id"], "request": canonical}
+        if self.quotas is not None:
+            existing = await to_thread.run_sync(self.store.get_job, row["id"])
+            if existing is None or (existing["status"] in ("cancelled", "failed")
+                                    and (existing["problem"] or {}).get("code") in _REQUEUE_CODES):
+                await to_thread.run_sync(self.quotas.check_jobs, tenant)
         job, created = await to_thread.run_sync(self.store.create_job, row)
         if created:
             await self.engine.submit(job)

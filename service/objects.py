@@ -9,7 +9,9 @@ costs almost nothing to refuse.
 from __future__ import annotations
 
 import io
+import json
 import threading
+import time
 from collections import OrderedDict
 from pathlib import PurePath
 from typing import Any
@@ -21,10 +23,16 @@ from solver.errors import GeometryError
 
 from .errors import LimitExceeded, NotFound, ServiceError
 from .hashing import CanonicalObject, canonical_mesh, canonical_polygon
+from .quotas import Quotas
 from .settings import Settings
 from .store import Store
 
-__all__ = ["MESH_FORMATS", "OUTLINE_FORMATS", "ObjectService"]
+__all__ = ["MESH_FORMATS", "OUTLINE_FORMATS", "ObjectService", "MEMORY_TTL_S"]
+
+MEMORY_TTL_S = 1.0
+"""How long a record read from the store is served from this process's memory. Records never
+change, but a tenant may delete one on another replica: that replica answers 404 at once, the
+others within this time."""
 
 MESH_FORMATS = ("stl", "obj", "ply")
 OUTLINE_FORMATS = ("dxf", "svg")
@@ -33,12 +41,14 @@ OUTLINE_FORMATS = ("dxf", "svg")
 class ObjectService:
     """Register and read objects of a tenant."""
 
-    def __init__(self, settings: Settings, store: Store, memory_items: int = 256):
+    def __init__(self, settings: Settings, store: Store, memory_items: int = 256, quotas: Quotas | None = None):
         self.settings = settings
         self.store = store
-        # Records never change once stored (content-addressed, never deleted), so a
-        # process-local LRU of (tenant, id) -> record is always valid.
-        self._memory: OrderedDict[tuple[str, str], dict[str, Any]] = OrderedDict()
+        self.quotas = quotas
+        # Records never change once stored (content-addressed), so a process-local LRU of
+        # (tenant, id) -> (record, read at) is valid until the tenant deletes the object:
+        # entries expire after MEMORY_TTL_S, and a delete here forgets its entry at once.
+        self._memory: OrderedDict[tuple[str, str], tuple[dict[str, Any], float]] = OrderedDict()
         self._memory_items = memory_items
         self._lock = threading.Lock()
 
@@ -144,6 +154,8 @@ class ObjectService:
             "n_vertices": int(obj.vertices.shape[0]),
             "n_faces": None if obj.faces is None else int(obj.faces.shape[0]),
         }
+        if self.quotas is not None and self.store.get_object(tenant, obj.id) is None:
+            self.quotas.check_object(tenant, len(json.dumps(record["geometry"])) + len(json.dumps(record["report"])))
         row, created = self.store.put_object(tenant, record)
         # The report describes this registration, even when the object was known.
         row["report"] = record["report"]
@@ -152,22 +164,31 @@ class ObjectService:
     def peek(self, tenant: str, object_id: str) -> dict[str, Any] | None:
         """The record if this process has it in memory (no I/O; for the hot path), else None."""
         with self._lock:
-            row = self._memory.get((tenant, object_id))
-        return None if row is None else dict(row)
+            entry = self._memory.get((tenant, object_id))
+        if entry is None or time.monotonic() - entry[1] > MEMORY_TTL_S:
+            return None
+        return dict(entry[0])
+
+    def forget(self, tenant: str, object_id: str) -> None:
+        """Drop the in-memory record (after a delete)."""
+        with self._lock:
+            self._memory.pop((tenant, object_id), None)
 
     def get(self, tenant: str, object_id: str) -> dict[str, Any]:
         """The stored record; 404 ``not_found`` for another tenant's or an unknown id."""
         key = (tenant, object_id)
         with self._lock:
-            row = self._memory.get(key)
-            if row is not None:
+            entry = self._memory.get(key)
+            if entry is not None and time.monotonic() - entry[1] <= MEMORY_TTL_S:
                 self._memory.move_to_end(key)
-                return dict(row)
+                return dict(entry[0])
         row = self.store.get_object(tenant, object_id)
         if row is None:
+            self.forget(tenant, object_id)
             raise NotFound("not_found", f"no object {object_id!r}", {"object_id": object_id})
         with self._lock:
-            self._memory[key] = row
+            self._memory[key] = (row, time.monotonic())
+            self._memory.move_to_end(key)
             while len(self._memory) > self._memory_items:
                 self._memory.popitem(last=False)
         return dict(row)

@@ -17,6 +17,9 @@ not_found                  404     no such resource for this tenant
 method_not_allowed         405
 job_not_finished           409     a rendering of a job that has no result yet
 rate_limited               429     per-tenant rate limit (with Retry-After)
+quota_objects              429     the tenant stores ``CAGING_QUOTA_OBJECTS`` objects
+quota_active_jobs          429     ``CAGING_QUOTA_ACTIVE_JOBS`` jobs queued or running (Retry-After)
+quota_bytes                413     the object would exceed ``CAGING_QUOTA_BYTES``
 database_unavailable       503     the job store cannot be reached
 cache_unavailable          503     the cache (Redis) cannot be reached
 scheduler_unavailable      503     the Dask scheduler cannot be reached

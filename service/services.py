@@ -10,8 +10,10 @@ from .auth import Authenticator, RateLimiter
 from .cache import make_cache
 from .engine import JobEngine
 from .jobs import JobService
+from .lifecycle import Lifecycle
 from .metrics import Metrics
 from .objects import ObjectService
+from .quotas import Quotas
 from .settings import Settings
 from .store import Store
 
@@ -32,6 +34,7 @@ class Services:
     answers: TreeAnswers
     auth: Authenticator
     limiter: RateLimiter
+    lifecycle: Lifecycle
 
 
 def build_services(settings: Settings) -> Services:
@@ -41,7 +44,9 @@ def build_services(settings: Settings) -> Services:
     metrics = Metrics()
     metrics.watch_store(store.count_by_state)
     engine = JobEngine(settings, store, cache, metrics)
-    objects = ObjectService(settings, store)
+    quotas = Quotas(settings, store)
+    objects = ObjectService(settings, store, quotas=quotas)
+    answers = TreeAnswers(cache, metrics, settings.tree_memory_items)
     return Services(
         settings=settings,
         store=store,
@@ -49,8 +54,9 @@ def build_services(settings: Settings) -> Services:
         metrics=metrics,
         engine=engine,
         objects=objects,
-        jobs=JobService(store, engine, objects),
-        answers=TreeAnswers(cache, metrics, settings.tree_memory_items),
+        jobs=JobService(store, engine, objects, quotas),
+        answers=answers,
         auth=Authenticator(settings),
         limiter=RateLimiter(settings.rate_limit_per_s, settings.rate_burst),
+        lifecycle=Lifecycle(settings, store, cache, engine, objects, answers),
     )

@@ -61,6 +61,17 @@ class Settings(BaseSettings):
     cors_origins: str = Field(default="", description="Comma-separated allowed CORS origins; empty: CORS off.")
     tree_memory_items: int = Field(default=64, description="Merge trees kept in the API process (LRU).")
     log_level: str = Field(default="INFO")
+    quota_objects: int = Field(default=10000, ge=0, description="Objects one tenant may store (429 quota_objects above; 0: no quota).")
+    quota_bytes: int = Field(
+        default=1 << 30, ge=0, description="Bytes of stored geometry one tenant may hold (413 quota_bytes above; 0: no quota)."
+    )
+    quota_active_jobs: int = Field(
+        default=100, ge=0, description="Jobs one tenant may have queued or running at once (429 quota_active_jobs; 0: no quota)."
+    )
+    retention_s: float = Field(
+        default=0.0, ge=0, description="Finished jobs and cache entries unused this long are removed (0: keep them)."
+    )
+    retention_interval_s: float = Field(default=300.0, gt=0, description="How often the retention sweep runs.")
 
     def cors_list(self) -> list[str]:
         return [o.strip() for o in self.cors_origins.split(",") if o.strip()]

@@ -168,6 +168,43 @@ class Store:
         d["report"] = json.loads(d["report"])
         return d
 
+    @_guarded
+    def delete_object(self, tenant: str, object_id: str) -> bool:
+        """Remove ``tenant``'s registration of an object and that tenant's jobs on it; False if it had none."""
+        self.ensure_schema()
+        with self.engine.begin() as conn:
+            gone = conn.execute(objects.delete().where(objects.c.tenant == tenant, objects.c.id == object_id)).rowcount
+            if gone:
+                conn.execute(jobs.delete().where(jobs.c.tenant == tenant, jobs.c.object_id == object_id))
+        return gone > 0
+
+    @_guarded
+    def object_held(self, object_id: str) -> bool:
+        """Whether any tenant still holds the object."""
+        self.ensure_schema()
+        with self.engine.connect() as conn:
+            return conn.execute(sa.select(objects.c.tenant).where(objects.c.id == object_id).limit(1)).first() is not None
+
+    @_guarded
+    def held_objects(self, object_ids: list[str]) -> set[str]:
+        """Those of ``object_ids`` that some tenant holds."""
+        self.ensure_schema()
+        held: set[str] = set()
+        with self.engine.connect() as conn:
+            for i in range(0, len(object_ids), 500):
+                chunk = object_ids[i:i + 500]
+                held.update(r[0] for r in conn.execute(sa.select(objects.c.id).where(objects.c.id.in_(chunk)).distinct()))
+        return held
+
+    @_guarded
+    def object_usage(self, tenant: str) -> tuple[int, int]:
+        """(objects, bytes) that ``tenant`` stores; bytes count the stored geometry and report text."""
+        self.ensure_schema()
+        size = sa.func.coalesce(sa.func.sum(sa.func.length(objects.c.geometry) + sa.func.length(objects.c.report)), 0)
+        with self.engine.connect() as conn:
+            n, nbytes = conn.execute(sa.select(sa.func.count(), size).where(objects.c.tenant == tenant)).one()
+        return int(n), int(nbytes)
+
     # jobs --------------------------------------------------------------------
     @_guarded
     def create_job(self, job: dict[str, Any]) -> tuple[dict[str, Any], bool]:
@@ -255,6 +292,38 @@ class Store:
         with self.engine.connect() as conn:
             rows = conn.execute(jobs.select().where(jobs.c.status.in_(UNFINISHED)).order_by(jobs.c.created_at))
             return [_job_row(r) for r in rows]
+
+    @_guarded
+    def unfinished_jobs_of(self, tenant: str, object_id: str) -> list[dict[str, Any]]:
+        """``tenant``'s queued or running jobs on one object."""
+        self.ensure_schema()
+        q = jobs.select().where(jobs.c.tenant == tenant, jobs.c.object_id == object_id, jobs.c.status.in_(UNFINISHED))
+        with self.engine.connect() as conn:
+            return [_job_row(r) for r in conn.execute(q)]
+
+    @_guarded
+    def delete_finished_job(self, tenant: str, job_id: str) -> bool:
+        """Remove a finished job of ``tenant``; False if there is none (or it is not finished)."""
+        self.ensure_schema()
+        q = jobs.delete().where(jobs.c.id == job_id, jobs.c.tenant == tenant, jobs.c.status.in_(FINISHED))
+        with self.engine.begin() as conn:
+            return conn.execute(q).rowcount > 0
+
+    @_guarded
+    def active_jobs(self, tenant: str) -> int:
+        """How many of ``tenant``'s jobs are queued or running."""
+        self.ensure_schema()
+        q = sa.select(sa.func.count()).where(jobs.c.tenant == tenant, jobs.c.status.in_(UNFINISHED))
+        with self.engine.connect() as conn:
+            return int(conn.execute(q).scalar_one())
+
+    @_guarded
+    def purge_finished_jobs(self, before: float) -> int:
+        """Remove every job that finished before the time ``before``; returns how many."""
+        self.ensure_schema()
+        q = jobs.delete().where(jobs.c.status.in_(FINISHED), jobs.c.finished_at < before)
+        with self.engine.begin() as conn:
+            return int(conn.execute(q).rowcount)
 
     @_guarded
     def count_by_state(self) -> list[tuple[str, str, int]]:

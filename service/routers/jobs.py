@@ -82,14 +82,18 @@ def make_router() -> APIRouter:
     @router.delete(
         "/{job_id}",
         name="cancel",
-        summary="Cancel a queued or running job",
+        summary="Cancel an unfinished job, or delete a finished one",
+        description=(
+            "A queued or running job is cancelled: 200 with the job, now `cancelled` (it stays readable; submitting "
+            "the same request again queues it anew). A finished job (succeeded, failed or cancelled) is deleted: "
+            "204, and the id is 404 afterwards."
+        ),
         response_model=Job,
-        responses={404: _NOT_FOUND, 409: PROBLEM_RESPONSES[422] | {"description": "The job had already finished."}},
+        responses={204: {"description": "The finished job was deleted."}, 404: _NOT_FOUND},
     )
     async def cancel_job(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
-        row = await services.jobs.get(tenant, job_id)
-        if row["status"] in ("succeeded", "failed", "cancelled"):
-            raise Conflict("job_finished", f"job {job_id} already {row['status']}", {"job_id": job_id})
+        if await services.lifecycle.delete_job(tenant, job_id):
+            return Response(status_code=204)
         row = await services.jobs.cancel(tenant, job_id)
         return json_response(to_job(row).model_dump(mode="json"))
 

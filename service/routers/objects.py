@@ -103,6 +103,24 @@ async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> R
     return json_response(to_out(row).model_dump(mode="json"))
 
 
+@router.delete(
+    "/{object_id}",
+    name="delete",
+    summary="Delete this tenant's registration of an object",
+    description=(
+        "Removes the object and this tenant's jobs on it (unfinished ones are cancelled). Afterwards the object is "
+        "404 for this tenant on every route; other tenants that registered the same geometry keep theirs. When no "
+        "tenant holds the object any more, its cached merge trees and tunnel tables are removed too."
+    ),
+    status_code=204,
+    response_class=Response,
+    responses={204: {"description": "Deleted."}, 404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+)
+async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+    await services.lifecycle.delete_object(tenant, object_id)
+    return Response(status_code=204)
+
+
 @router.get(
     "/{object_id}/grasps",
     name="grasps",

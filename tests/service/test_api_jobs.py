@@ -205,8 +205,6 @@ async def test_cancel_stops_a_running_job_and_resubmission_requeues(api: Api) ->
         await asyncio.sleep(0.05)
     r = await api.client.delete(loc, headers=A)
     assert r.status_code == 200 and r.json()["status"] == "cancelled" and r.json()["problem"]["code"] == "cancelled"
-    r = await api.client.delete(loc, headers=A)
-    assert r.status_code == 409 and r.json()["code"] == "job_finished"
     # The worker is free again quickly: a small job completes while the big one would still be running.
     small = await obj(api, unique_waist(5.5))
     r = await api.client.post("/v1/jobs", json={"kind": "grasps2d", "object_id": small}, headers=A)

@@ -21,7 +21,7 @@ from service.jobs import job_id_for
 from service.kinds import kinds
 from solver.spatial.synthetic import crater_bipyramid
 
-from .conftest import A, B, Api
+from .conftest import A, Api, B
 from .shapes import WAIST, WAIST_GRASP
 
 pytestmark = pytest.mark.anyio

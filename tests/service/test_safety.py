@@ -149,7 +149,7 @@ async def test_operation_ids_stable_and_documented(api: Api) -> None:
     ids = [op["operationId"] for op in ops.values()]
     assert len(ids) == len(set(ids))
     assert all(re.fullmatch(r"(objects|jobs|cage2d|ops)-[a-z0-9_]+", i) for i in ids), ids
-    assert {"objects-create", "objects-get", "objects-grasps", "jobs-create", "jobs-get", "jobs-list", "jobs-cancel",
+    assert {"objects-create", "objects-get", "objects-delete", "objects-grasps", "jobs-create", "jobs-get", "jobs-list", "jobs-cancel",
             "jobs-render", "cage2d-solve", "ops-healthz", "ops-readyz", "ops-metrics"} == set(ids)
     assert all(op.get("summary") for op in ops.values())
     assert "ObjectCreate" in spec["components"]["schemas"] and "Problem" in spec["components"]["schemas"]
