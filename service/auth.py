@@ -10,6 +10,7 @@ when it is bound to a loopback address, and then only for loopback clients;
 
 from __future__ import annotations
 
+import hashlib
 import ipaddress
 import logging
 import math
@@ -22,7 +23,7 @@ from .errors import RateLimited, Unauthorized
 from .keys import KeyRing, parse_entries
 from .settings import Settings
 
-__all__ = ["is_loopback", "check_bind", "key_ring", "Authenticator", "RateLimiter"]
+__all__ = ["is_loopback", "check_bind", "key_ring", "Authenticator", "RateLimiter", "SharedRateLimiter", "make_limiter"]
 
 log = logging.getLogger("caging.auth")
 
@@ -107,6 +108,10 @@ class RateLimiter:
         self._buckets: dict[str, tuple[float, float]] = {}
         self._lock = threading.Lock()
 
+    async def acquire(self, tenant: str) -> None:
+        """:meth:`take`, awaitable like :meth:`SharedRateLimiter.acquire`."""
+        self.take(tenant)
+
     def take(self, tenant: str) -> None:
         """Spend one token of ``tenant``; raises :class:`RateLimited` (429 + Retry-After)."""
         now = time.monotonic()
@@ -116,10 +121,105 @@ class RateLimiter:
             if tokens < 1.0:
                 wait = (1.0 - tokens) / self.rate if self.rate > 0 else 60.0
                 self._buckets[tenant] = (tokens, now)
-                retry = max(1, math.ceil(wait))
-                raise RateLimited(
-                    "rate_limited",
-                    f"this tenant exceeded {self.rate:g} requests/s (burst {self.burst:g}); retry in {retry} s",
-                    headers={"Retry-After": str(retry)},
-                )
+                raise _limited(self.rate, self.burst, wait)
             self._buckets[tenant] = (tokens - 1.0, now)
+
+
+def _limited(rate: float, burst: float, wait_s: float) -> RateLimited:
+    retry = max(1, math.ceil(wait_s))
+    return RateLimited(
+        "rate_limited",
+        f"this tenant exceeded {rate:g} requests/s (burst {burst:g}); retry in {retry} s",
+        headers={"Retry-After": str(retry)},
+    )
+
+
+# One token bucket per tenant in a Redis hash, refilled and spent atomically by this script.
+# The clock is Redis's own TIME, so replicas whose clocks differ still share one bucket.
+# Returns {allowed (0/1), seconds until one token as a string (Lua numbers become integers)}.
+_BUCKET_LUA = """
+local rate = tonumber(ARGV[1])
+local burst = tonumber(ARGV[2])
+local t = redis.call('TIME')
+local now = tonumber(t[1]) + tonumber(t[2]) / 1000000
+local state = redis.call('HMGET', KEYS[1], 'tokens', 'ts')
+local tokens = tonumber(state[1]) or burst
+local ts = tonumber(state[2]) or now
+tokens = math.min(burst, tokens + math.max(0, now - ts) * rate)
+local allowed = 0
+local wait = 0
+if tokens >= 1 then
+  tokens = tokens - 1
+  allowed = 1
+elseif rate > 0 then
+  wait = (1 - tokens) / rate
+else
+  wait = 60
+end
+redis.call('HSET', KEYS[1], 'tokens', tostring(tokens), 'ts', tostring(now))
+local ttl = 60000
+if rate > 0 then ttl = math.ceil(burst / rate * 1000) + 1000 end
+redis.call('PEXPIRE', KEYS[1], ttl)
+return {allowed, tostring(wait)}
+"""
+
+
+class SharedRateLimiter:
+    """The same token bucket, counted in Redis across every API replica.
+
+    The tenant's bucket is the hash ``<prefix><sha256 of the tenant>`` (no tenant name in
+    Redis). When Redis cannot be reached the limiter falls back to a per-process bucket for
+    :data:`FALLBACK_S` before trying Redis again, so an outage neither fails requests nor
+    stalls each one on a timeout.
+
+    Parameters
+    ----------
+    url : str
+        ``redis://host:port/db``.
+    rate, burst : float
+        As for :class:`RateLimiter`.
+    prefix : str
+        Key namespace.
+    """
+
+    FALLBACK_S = 5.0
+
+    def __init__(self, url: str, rate: float, burst: int, prefix: str = "caging:ratelimit:"):
+        import redis.asyncio as aioredis
+
+        self.url = url
+        self.rate = float(rate)
+        self.burst = float(burst)
+        self.prefix = prefix
+        self.local = RateLimiter(rate, burst)
+        self._redis = aioredis.Redis.from_url(url, socket_timeout=0.5, socket_connect_timeout=0.5)
+        self._script = self._redis.register_script(_BUCKET_LUA)
+        self._down_until = 0.0
+
+    def bucket_key(self, tenant: str) -> str:
+        return self.prefix + hashlib.sha256(tenant.encode()).hexdigest()[:32]
+
+    async def acquire(self, tenant: str) -> None:
+        """Spend one token of ``tenant`` in Redis (or locally during an outage); raises :class:`RateLimited`."""
+        import redis
+
+        if time.monotonic() < self._down_until:
+            self.local.take(tenant)
+            return
+        try:
+            allowed, wait = await self._script(keys=[self.bucket_key(tenant)], args=[self.rate, self.burst])
+        except (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError, OSError) as exc:
+            self._down_until = time.monotonic() + self.FALLBACK_S
+            log.warning("Redis unreachable; rate limit counted per process for a while",
+                        extra={"error": type(exc).__name__, "seconds": self.FALLBACK_S})
+            self.local.take(tenant)
+            return
+        if not int(allowed):
+            raise _limited(self.rate, self.burst, float(wait))
+
+
+def make_limiter(settings: Settings) -> RateLimiter | SharedRateLimiter:
+    """Shared through Redis when the cache is Redis, else per process."""
+    if settings.cache_url.startswith(("redis://", "rediss://", "unix://")):
+        return SharedRateLimiter(settings.cache_url, settings.rate_limit_per_s, settings.rate_burst)
+    return RateLimiter(settings.rate_limit_per_s, settings.rate_burst)

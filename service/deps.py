@@ -23,7 +23,7 @@ ServicesDep = Annotated[Services, Depends(_services)]
 
 async def _tenant(request: Request, services: ServicesDep, _key: Annotated[str | None, Security(api_key_header)] = None) -> str:
     tenant = services.auth.tenant(request)
-    services.limiter.take(tenant)
+    await services.limiter.acquire(tenant)
     return tenant
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .answers import TreeAnswers
-from .auth import Authenticator, RateLimiter
+from .auth import Authenticator, RateLimiter, SharedRateLimiter, make_limiter
 from .cache import make_cache
 from .engine import JobEngine
 from .jobs import JobService
@@ -33,7 +33,7 @@ class Services:
     jobs: JobService
     answers: TreeAnswers
     auth: Authenticator
-    limiter: RateLimiter
+    limiter: RateLimiter | SharedRateLimiter
     lifecycle: Lifecycle
 
 
@@ -57,6 +57,6 @@ def build_services(settings: Settings) -> Services:
         jobs=JobService(store, engine, objects, quotas),
         answers=answers,
         auth=Authenticator(settings),
-        limiter=RateLimiter(settings.rate_limit_per_s, settings.rate_burst),
+        limiter=make_limiter(settings),
         lifecycle=Lifecycle(settings, store, cache, engine, objects, answers),
     )
