@@ -1,7 +1,7 @@
 """The chaos soak: mixed requests of several tenants against the distributed mode under faults.
 
-Everything runs on loopback and is started here: a fresh PostgreSQL database and a Redis
-database of its own (``CHAOS_REDIS_URL``, emptied first), each behind a TCP proxy this module
+Everything runs on loopback and is started here: a fresh schema in the PostgreSQL database
+``test`` and a Redis database of its own (``CHAOS_REDIS_URL``, emptied first), each behind a TCP proxy this module
 can cut; a Dask scheduler and two single-threaded workers; two API replicas. A seeded schedule
 SIGKILLs workers, SIGKILLs and restarts one API replica, and cuts Redis and PostgreSQL for a
 few seconds each while the requests run. The request count and every wait are bounded.
@@ -15,8 +15,9 @@ Afterwards it checks what the issue asks and returns the figures:
 * every succeeded answer equals the same request run on a clean embedded service
   (timings aside);
 * no 5xx other than 503 with a documented code, and those only during an outage (plus a grace);
-* recovery: seconds from the end of the last fault until both replicas are ready and a new job
-  finishes.
+* recovery: seconds from the end of the last fault until both replicas are ready and a new
+  job submitted through each succeeds (measured while the rest of the workload runs, so the
+  new jobs queue behind its jobs).
 
 ``python -m bench.chaos --requests 2000`` runs the full soak and prints its table;
 ``tests/e2e/test_chaos.py`` runs a short one in the default test selection.
@@ -45,18 +46,14 @@ from typing import Any
 
 import httpx
 
-from .servers import (
-    embedded_service,
-    free_port,
-    postgres_database,
-    running_process,
-    wait_http,
-)
+from .servers import embedded_service, free_port, running_process, wait_http
 
 __all__ = ["SoakReport", "main", "run_soak"]
 
 CHAOS_REDIS_URL = os.environ.get("CAGING_TEST_CHAOS_REDIS_URL", "redis://127.0.0.1:6379/14")
 """The Redis database the soak uses; it must serve nothing else (it is emptied first)."""
+CHAOS_POSTGRES_URL = "postgresql://postgres@127.0.0.1:5432/test"
+"""The database the soak makes its schema in (the proxy in front of it is what the outage cuts)."""
 REDIS_PORT = 6379
 POSTGRES_PORT = 5432
 
@@ -508,16 +505,31 @@ def _explained_attempts(logs: list[Path]) -> dict[str, int]:
 
 
 @contextlib.contextmanager
+def _postgres_schema() -> Iterator[str]:
+    """A fresh schema in the database ``test`` (as the end-to-end tests use), dropped on exit."""
+    import psycopg
+
+    name = f"chaos_{os.getpid()}_{random.SystemRandom().getrandbits(32):08x}"
+    with psycopg.connect(CHAOS_POSTGRES_URL, autocommit=True) as conn:
+        conn.execute(f'CREATE SCHEMA "{name}"')
+    try:
+        yield name
+    finally:
+        with psycopg.connect(CHAOS_POSTGRES_URL, autocommit=True) as conn:
+            conn.execute(f'DROP SCHEMA IF EXISTS "{name}" CASCADE')
+
+
+@contextlib.contextmanager
 def _stack(workdir: Path, keys_env: str) -> Iterator[tuple[list[Replica], list[subprocess.Popen[bytes]], Proxy, Proxy]]:
     import redis
 
     redis.Redis.from_url(CHAOS_REDIS_URL).flushdb()
     db_index = CHAOS_REDIS_URL.rsplit("/", 1)[-1]
-    with postgres_database() as db_url, contextlib.ExitStack() as stack:
+    with _postgres_schema() as schema, contextlib.ExitStack() as stack:
         pg, rd = Proxy(POSTGRES_PORT).start(), Proxy(REDIS_PORT).start()
         stack.callback(pg.cut)
         stack.callback(rd.cut)
-        db_proxied = re.sub(r"@127\.0\.0\.1:5432/", f"@127.0.0.1:{pg.port}/", db_url)
+        db_proxied = f"postgresql+psycopg://postgres@127.0.0.1:{pg.port}/test?options=-csearch_path%3D{schema}"
         shared = {"CAGING_DATABASE_URL": db_proxied, "CAGING_CACHE_URL": f"redis://127.0.0.1:{rd.port}/{db_index}"}
         sched_port = free_port()
         address = f"tcp://127.0.0.1:{sched_port}"
@@ -691,6 +703,8 @@ def run_soak(workdir: Path, requests: int = 200, seed: int = 15, outage_s: float
                 start, end = _inject(kind, replicas, nannies, pg, rd, fault_rng, outage_s)
                 windows.append((start - driver.t0, end - driver.t0, kind))
                 report.faults.append((start - driver.t0, kind))
+            # Probed while the rest of the workload runs: healthy again under load.
+            report.recovery_s = _recovery(driver, time.monotonic(), hard_deadline)
 
         try:
             workload_deadline = hard_deadline - min(180.0, time_limit_s / 2)
@@ -702,8 +716,6 @@ def run_soak(workdir: Path, requests: int = 200, seed: int = 15, outage_s: float
                 fault_future.result()
             report.seconds = driver.now()
             report.outages = windows
-            last_fault_end = driver.t0 + max((w[1] for w in windows), default=0.0)
-            report.recovery_s = _recovery(driver, last_fault_end, hard_deadline)
             final = _wait_all(driver, min(hard_deadline, time.monotonic() + 120))
             report.jobs_accepted = len(driver.jobs)
             report.jobs_lost = [j for j in driver.jobs if j not in final]

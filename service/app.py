@@ -69,6 +69,7 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
         finally:
             await services.lifecycle.close()
             await services.engine.close()
+            await services.limiter.close()
 
     app = FastAPI(
         title="Caging as a service",

@@ -112,6 +112,9 @@ class RateLimiter:
         """:meth:`take`, awaitable like :meth:`SharedRateLimiter.acquire`."""
         self.take(tenant)
 
+    async def close(self) -> None:
+        """Nothing to release (the interface of :class:`SharedRateLimiter`)."""
+
     def take(self, tenant: str) -> None:
         """Spend one token of ``tenant``; raises :class:`RateLimited` (429 + Retry-After)."""
         now = time.monotonic()
@@ -195,6 +198,10 @@ class SharedRateLimiter:
         self._redis = aioredis.Redis.from_url(url, socket_timeout=0.5, socket_connect_timeout=0.5)
         self._script = self._redis.register_script(_BUCKET_LUA)
         self._down_until = 0.0
+
+    async def close(self) -> None:
+        """Close the Redis connections."""
+        await self._redis.aclose()
 
     def bucket_key(self, tenant: str) -> str:
         return self.prefix + hashlib.sha256(tenant.encode()).hexdigest()[:32]

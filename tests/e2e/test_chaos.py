@@ -2,8 +2,8 @@
 full 2,000-request run on demand (``python -m pytest -m slow tests/e2e/test_chaos.py`` or
 ``python -m bench.chaos --requests 2000``).
 
-Loopback only, every wait bounded. It needs this machine's PostgreSQL (a fresh database is
-created and dropped) and Redis (database 14 by default, ``CAGING_TEST_CHAOS_REDIS_URL``).
+Loopback only, every wait bounded. It needs this machine's PostgreSQL (a fresh schema in the
+database ``test``, dropped afterwards) and Redis (database 14 by default, ``CAGING_TEST_CHAOS_REDIS_URL``).
 """
 
 from __future__ import annotations
