@@ -695,10 +695,11 @@ def run_soak(workdir: Path, requests: int = 200, seed: int = 15, outage_s: float
         schedule = _fault_schedule(random.Random(seed + 1))
         fault_rng = random.Random(seed + 2)
         windows: list[tuple[float, float, str]] = []
+        workload_done = threading.Event()
 
         def faults() -> None:
             for at, kind in schedule:
-                while driver.sent < at * driver.budget and time.monotonic() < hard_deadline:
+                while driver.sent < at * driver.budget and not workload_done.is_set() and time.monotonic() < hard_deadline:
                     time.sleep(0.05)
                 start, end = _inject(kind, replicas, nannies, pg, rd, fault_rng, outage_s)
                 windows.append((start - driver.t0, end - driver.t0, kind))
@@ -713,8 +714,9 @@ def run_soak(workdir: Path, requests: int = 200, seed: int = 15, outage_s: float
                 futures = [pool.submit(driver.run_tenant, t, workload_deadline) for t in TENANTS]
                 for f in futures:
                     f.result()
+                report.seconds = driver.now()
+                workload_done.set()  # faults not yet due (a workload cut short by its deadline) start now
                 fault_future.result()
-            report.seconds = driver.now()
             report.outages = windows
             final = _wait_all(driver, min(hard_deadline, time.monotonic() + 120))
             report.jobs_accepted = len(driver.jobs)
