@@ -19,6 +19,9 @@ job_not_finished           409     a rendering of a job that has no result yet
 no_rendering               404     a drawing the job's kind does not have
 unknown_view               422     ``render.svg?view=`` names no view of the kind
 rate_limited               429     per-tenant rate limit (with Retry-After)
+quota_objects              429     the tenant stores ``CAGING_QUOTA_OBJECTS`` objects
+quota_active_jobs          429     ``CAGING_QUOTA_ACTIVE_JOBS`` jobs queued or running (Retry-After)
+quota_bytes                413     the object would exceed ``CAGING_QUOTA_BYTES``
 database_unavailable       503     the job store cannot be reached
 cache_unavailable          503     the cache (Redis) cannot be reached
 scheduler_unavailable      503     the Dask scheduler cannot be reached
