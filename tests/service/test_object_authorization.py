@@ -44,6 +44,7 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "grasps2d": ("waist", {}),
     "robust3": ("triangle", {"triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": {"resolution": 8}}),
     "cage3d": ("mesh", {"grasp": GRASP3D, "options": {"trace": False}}),
+    "grasps3d": ("mesh", {}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).
