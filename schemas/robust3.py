@@ -14,9 +14,10 @@ normalised polygon); a triad ``(p, q, r)`` puts f1 in region ``p``, f2 in
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic_core import PydanticCustomError
 
 from .cage2d import PolygonReport
 from .jobs import JobRequestBase
@@ -39,10 +40,25 @@ __all__ = [
     "UnionScoreOut",
     "GrowOut",
     "Robust3Result",
+    "MAX_LENGTH",
+    "MAX_BOUND",
+    "MAX_REGION",
 ]
 
-Triad = tuple[int, int, int]
-Shape = tuple[float, float, float]
+MAX_LENGTH = 1e300
+"""Largest magnitude of a hand-shape distance a request may give (finite, so JSON can carry it)."""
+MAX_BOUND = 1e100
+"""Largest magnitude of a grid bound: the grid's volume, a product of three ranges, stays finite."""
+MAX_REGION = 100_000
+"""Largest region index a triad may name (the object's vertex count bounds it further, at submit)."""
+
+Region = Annotated[int, Field(ge=0, le=MAX_REGION)]
+Length = Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH, allow_inf_nan=False)]
+Bound = Annotated[float, Field(ge=-MAX_BOUND, le=MAX_BOUND, allow_inf_nan=False)]
+Triad = tuple[Region, Region, Region]
+Shape = tuple[Length, Length, Length]
+OutTriad = tuple[int, int, int]
+OutShape = tuple[float, float, float]
 
 
 class _Model(BaseModel):
@@ -53,11 +69,26 @@ class GridSpec(_Model):
     """How to sample the caging region H."""
 
     resolution: int = Field(default=32, ge=4, le=128, description="Samples per axis (the grid has resolution**3).")
-    bounds: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = Field(
+    bounds: tuple[tuple[Bound, Bound], tuple[Bound, Bound], tuple[Bound, Bound]] | None = Field(
         default=None,
-        description="(lo, hi) of sigma1, sigma2, sigma3; by default a coarse pass finds H's bounding box.",
+        description=(
+            "(lo, hi) of sigma1, sigma2, sigma3 with lo < hi; by default a coarse pass and a search "
+            "from caging seeds find H's bounding box."
+        ),
     )
     surface: bool = Field(default=False, description="Include the triangulated boundary of H.")
+
+    @field_validator("bounds")
+    @classmethod
+    def _increasing(cls, bounds: Any) -> Any:
+        for axis, (lo, hi) in enumerate(bounds or ()):
+            if not lo < hi:
+                raise PydanticCustomError(
+                    "bounds_inverted",
+                    "grid.bounds[{axis}] is ({lo}, {hi}): each range needs lo < hi",
+                    {"axis": axis, "lo": lo, "hi": hi},
+                )
+        return bounds
 
 
 class PlacementSpec(_Model):
@@ -95,7 +126,7 @@ class Robust3Options(_Model):
 class Robust3Request(Robust3Options):
     """``solver.robust3.api.solve`` input: a convex polygon and the options."""
 
-    polygon: list[tuple[float, float]] = Field(min_length=3, description="Convex outer ring, either orientation.")
+    polygon: list[tuple[Bound, Bound]] = Field(min_length=3, description="Convex outer ring, either orientation.")
 
 
 class Robust3JobRequest(JobRequestBase, Robust3Options):
@@ -107,13 +138,13 @@ class Robust3JobRequest(JobRequestBase, Robust3Options):
 class TransitionOut(_Model):
     finger: int = Field(ge=1, le=3, description="The finger crossing the bounding line.")
     bounding_line: int = Field(ge=0, description="b_m starts at vertex m.")
-    from_triad: Triad
-    to_triad: Triad
+    from_triad: OutTriad
+    to_triad: OutTriad
 
 
 class UnionOut(_Model):
-    triads: list[Triad]
-    pruned: list[Triad] = Field(description="Triads whose edge normals do not span the plane (escape for any shape).")
+    triads: list[OutTriad]
+    pruned: list[OutTriad] = Field(description="Triads whose edge normals do not span the plane (escape for any shape).")
     internal: list[TransitionOut]
     external: list[TransitionOut]
 
@@ -121,7 +152,7 @@ class UnionOut(_Model):
 class ShapeQueryOut(_Model):
     """Verdict on one shape, and what decided it (see ``solver.robust3.query``)."""
 
-    shape: Shape
+    shape: OutShape
     verdict: Literal["caging", "escape", "infeasible", "invalid"]
     decided_by: dict[str, Any] | None
     transitions: list[dict[str, Any]] | None = Field(
@@ -131,7 +162,7 @@ class ShapeQueryOut(_Model):
 
 
 class BallOut(_Model):
-    centre: Shape | None = Field(description="The most robust hand shape (null if H is empty).")
+    centre: OutShape | None = Field(description="The most robust hand shape (null if H is empty).")
     radius: float = Field(ge=0, description="Ball: Euclidean radius; cube: half-width (each distance's tolerance).")
     checked: int = Field(ge=0, description="Shapes classified exactly to confirm it.")
 
@@ -163,16 +194,16 @@ class FingerRegionOut(_Model):
 
 
 class PlacementOut(_Model):
-    shape: Shape
+    shape: OutShape
     in_h: bool
     fingers: list[FingerRegionOut]
 
 
 class UnionScoreOut(_Model):
-    triads: list[Triad]
+    triads: list[OutTriad]
     volume: float
     ball_radius: float
-    ball_centre: Shape | None
+    ball_centre: OutShape | None
 
 
 class GrowOut(_Model):

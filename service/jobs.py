@@ -100,6 +100,9 @@ class JobService:
         """Create (or find) the job of ``request``; returns (row, newly_created)."""
         obj = await self.resolve_object(tenant, request)
         canonical = canonical_request(request, obj["id"])
+        check = get_kind(request.kind).check
+        if check is not None:
+            await to_thread.run_sync(check, obj["geometry"], canonical)
         row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": request.kind, "object_id": obj["id"], "request": canonical}
         job, created = await to_thread.run_sync(self.store.create_job, row)
         if created:

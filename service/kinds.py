@@ -30,7 +30,11 @@ How to add a kind (the 3D and robust3 families do exactly this)
 3. Add the module path to :data:`KIND_MODULES` below. The API process and
    every worker import these modules, so the kind is known everywhere.
 
-Optional: ``render(geometry, request, result) -> str`` returns an SVG for
+Optional: ``check(geometry, request) -> None`` runs in the API process when a
+job is submitted and raises :class:`solver.errors.CagingError` for what the
+object makes refusable at once (indices out of range, size limits): the
+client gets a 422 instead of a job that fails later. Keep it cheap.
+``render(geometry, request, result) -> str`` returns an SVG for
 ``GET /v1/jobs/{id}/render.svg``. Helper for runners: :func:`grasp_spec` turns
 a dumped two-finger grasp request into the solvers' grasp dict.
 """
@@ -103,6 +107,9 @@ class JobKind:
         One line for the API documentation.
     render : callable, optional
         ``render(geometry, request, result) -> str`` (an SVG document).
+    check : callable, optional
+        ``check(geometry, request) -> None``, run at submit; raises
+        :class:`solver.errors.CagingError` to refuse the request.
     """
 
     name: str
@@ -112,6 +119,7 @@ class JobKind:
     run: Callable[[RunContext, dict[str, Any], dict[str, Any]], dict[str, Any]]
     summary: str
     render: Callable[[dict[str, Any], dict[str, Any], dict[str, Any]], str] | None = None
+    check: Callable[[dict[str, Any], dict[str, Any]], None] | None = None
 
 
 _REGISTRY: dict[str, JobKind] = {}

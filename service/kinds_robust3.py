@@ -15,14 +15,25 @@ from schemas.robust3 import Robust3JobRequest, Robust3Options, Robust3Result
 
 from .kinds import JobKind, RunContext, register
 
-__all__ = ["run_robust3"]
+__all__ = ["run_robust3", "check_robust3"]
+
+
+def _options(request: dict[str, Any]) -> dict[str, Any]:
+    return {k: request[k] for k in Robust3Options.model_fields if k in request}
+
+
+def check_robust3(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: triads within the polygon's regions, placement shape in range, ranking size."""
+    from solver.robust3.api import check_request
+
+    check_request({"polygon": geometry["vertices"], **_options(request)})
 
 
 def run_robust3(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """Classify shapes, sample H and so on (see :class:`schemas.robust3.Robust3Options`)."""
     from solver.robust3.api import solve
 
-    options = {k: request[k] for k in Robust3Options.model_fields if k in request}
+    options = _options(request)
     ctx.progress(0.05)
     result = solve({"polygon": geometry["vertices"], **options})
     ctx.progress(1.0)
@@ -36,6 +47,7 @@ register(
         result_model=Robust3Result,
         object_kind="polygon",
         run=run_robust3,
+        check=check_robust3,
         summary="Robust three-finger caging of a convex polygon: hand-shape caging region H of a union of triads",
     )
 )

@@ -20,22 +20,30 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from schemas.robust3 import Robust3Request, Robust3Result
+from schemas.robust3 import MAX_BOUND, Robust3Request, Robust3Result
 
-from ..errors import CagingError, GraspError
+from ..errors import CagingError, GeometryError, GraspError
 from ..polygon import normalize_polygon
-from .geometry import convex_geometry
+from .geometry import ConvexGeometry, convex_geometry
 from .placement import placement_regions
 from .query import query_shape
-from .search import best_unions, grow_union
+from .search import best_unions, check_rankable, grow_union
 from .shape_space import inscribed_ball, sample_h, surface
+from .triads import parse_triad
 from .union import CAGING, VERDICTS, RobustUnion
 
-__all__ = ["solve", "DETAIL_LIMIT"]
+__all__ = ["solve", "check_request", "DETAIL_LIMIT", "PLACEMENT_SCALE", "MAX_COORDINATE"]
 
 DETAIL_LIMIT = 100
 """Shapes beyond this many get the verdict and deciding transition only, not the
 per-transition slack diagnostics (which cost a numerical optimisation each)."""
+
+PLACEMENT_SCALE = 1e6
+"""A placement shape may be at most this many polygon diameters long: beyond, the
+finger regions are far-away slivers whose areas no longer fit a double."""
+
+MAX_COORDINATE = MAX_BOUND
+"""Largest coordinate magnitude of a polygon (its squared size must stay finite)."""
 
 
 def _request(request: dict[str, Any]) -> Robust3Request:
@@ -45,6 +53,61 @@ def _request(request: dict[str, Any]) -> Robust3Request:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first.get("loc", ()))
         raise CagingError("bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}) from None
+
+
+def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
+    v = np.asarray(vertices, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2 or not np.isfinite(v).all() or np.abs(v).max(initial=0.0) > MAX_COORDINATE:
+        raise GeometryError(
+            "coordinates_out_of_range",
+            f"polygon coordinates must be finite and at most {MAX_COORDINATE:g} in magnitude",
+            {"limit": MAX_COORDINATE},
+        )
+    poly, report = normalize_polygon(v.tolist())
+    return poly, report, convex_geometry(poly)
+
+
+def _check(geom: ConvexGeometry, req: Any) -> None:
+    """What the polygon makes checkable before any work: triads, placement shape, ranking size."""
+    for i, t in enumerate(req.triads):
+        try:
+            parse_triad(t, geom.n)
+        except CagingError as exc:
+            raise GraspError(exc.code, f"triads[{i}]: {exc.message}", {"field": f"triads.{i}", **exc.location}) from None
+    if req.placement is not None and req.placement.shape is not None:
+        longest = max(abs(x) for x in req.placement.shape)
+        if longest > PLACEMENT_SCALE * geom.polygon.scale:
+            raise GraspError(
+                "placement_shape_out_of_range",
+                f"placement.shape has a side of {longest:.6g}, more than {PLACEMENT_SCALE:g} polygon diameters "
+                f"({geom.polygon.scale:.6g} each)",
+                {"field": "placement.shape", "limit": PLACEMENT_SCALE * geom.polygon.scale},
+            )
+    if req.grow is not None and req.grow.start == "ranked":
+        check_rankable(geom)
+
+
+def check_request(request: dict[str, Any]) -> None:
+    """Refuse, cheaply and before any solving, what the polygon makes refusable.
+
+    The service calls this when a job is submitted, so that such a request
+    gets its 422 at once instead of a failed job.
+
+    Parameters
+    ----------
+    request : dict
+        See :class:`schemas.robust3.Robust3Request`.
+
+    Raises
+    ------
+    CagingError
+        ``bad_request``, ``coordinates_out_of_range``, ``not_convex``,
+        ``bad_triad`` (a region the polygon does not have),
+        ``placement_shape_out_of_range``, ``too_many_triads``.
+    """
+    req = _request(request)
+    _, _, geom = _polygon(req.polygon)
+    _check(geom, req)
 
 
 def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[str, Any]:
@@ -112,13 +175,13 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
     Raises
     ------
     CagingError
-        ``bad_request``, or the geometry and triad errors (``not_convex``
+        ``bad_request``, or the errors of :func:`check_request` (``not_convex``
         naming a reflex vertex, ``bad_triad``, ...).
     """
     t0 = time.perf_counter()
     req = _request(request)
-    poly, report = normalize_polygon(req.polygon)
-    geom = convex_geometry(poly)
+    poly, report, geom = _polygon(req.polygon)
+    _check(geom, req)
     union = RobustUnion(geom, [tuple(t) for t in req.triads])
     result: dict[str, Any] = {
         "polygon": {

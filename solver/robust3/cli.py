@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from typing import Any
 
 from ..errors import GraspError
@@ -20,6 +21,8 @@ def _triple(text: str, conv: type, code: str, what: str) -> list:
         raise GraspError(code, f"{what} takes three comma-separated numbers, got {text!r}") from None
     if len(vals) != 3:
         raise GraspError(code, f"{what} takes three comma-separated numbers, got {len(vals)}")
+    if not all(math.isfinite(v) for v in vals):
+        raise GraspError(code, f"{what} takes finite numbers, got {text!r}")
     return vals
 
 

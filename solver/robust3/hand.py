@@ -28,9 +28,11 @@ def valid_shape(sigma: np.ndarray, eps: float) -> np.ndarray:
     -------
     (...,) bool
     """
-    s = np.asarray(sigma, dtype=float)
-    total = s.sum(axis=-1)
-    return (s.min(axis=-1) > eps) & (2.0 * s.max(axis=-1) <= total + eps)
+    s = np.sort(np.asarray(sigma, dtype=float), axis=-1)
+    # longest <= sum of the other two; written without 2 * max so that sides
+    # near the largest double do not overflow.
+    finite = np.isfinite(s).all(axis=-1)
+    return finite & (s[..., 0] > eps) & (s[..., 2] <= s[..., 0] + s[..., 1] + eps)
 
 
 def interior_angles(sigma: np.ndarray) -> np.ndarray:
@@ -46,8 +48,16 @@ def interior_angles(sigma: np.ndarray) -> np.ndarray:
     (..., 3) float
         ``alpha_c`` at finger ``c`` (opposite side ``sigma_c``), by the law
         of cosines, clipped for flat triangles.
+
+    Notes
+    -----
+    The angles depend only on the ratios of the sides, so each shape is
+    divided by its longest side first: squares of sides near 1e155 and
+    above would overflow, and of tiny ones underflow.
     """
     s = np.asarray(sigma, dtype=float)
+    top = s.max(axis=-1, keepdims=True)
+    s = s / np.where(top > 0, top, 1.0)
     a, b, c = s[..., 0], s[..., 1], s[..., 2]
     cos1 = (b * b + c * c - a * a) / (2.0 * b * c)
     cos2 = (c * c + a * a - b * b) / (2.0 * c * a)

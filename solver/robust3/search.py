@@ -23,7 +23,7 @@ from .shape_space import inscribed_ball, sample_h
 from .triads import Triad, spans_plane, transitions
 from .union import RobustUnion
 
-__all__ = ["spanning_triads", "UnionScore", "score_union", "rank_triads", "grow_union", "best_unions", "MAX_RANKED"]
+__all__ = ["spanning_triads", "count_spanning_triads", "check_rankable", "UnionScore", "score_union", "rank_triads", "grow_union", "best_unions", "MAX_RANKED"]
 
 MAX_RANKED = 2000
 """Most single triads :func:`rank_triads` scores (each costs a coarse sampling of ``H``)."""
@@ -44,6 +44,44 @@ def spanning_triads(geom: ConvexGeometry) -> list[Triad]:
     pos = (c1 > tol) & (c2 > tol) & (c3 > tol)
     neg = (c1 < -tol) & (c2 < -tol) & (c3 < -tol)
     return [tuple(int(x) for x in t) for t in np.argwhere(pos | neg)]  # type: ignore[misc]
+
+
+def count_spanning_triads(geom: ConvexGeometry) -> int:
+    """How many triads :func:`spanning_triads` lists, in O(n^2 log n) time and O(n) memory.
+
+    ``n_i x n_j > tol`` for unit normals says that the turn from ``n_i`` to
+    ``n_j`` lies in ``(a, pi - a)`` with ``a = asin(tol)``. A spanning triad is
+    three normals in counter-clockwise order whose three turns all lie there;
+    counted once from each of its three normals, and each such cyclic triple
+    gives six ordered triads (the three rotations and their mirrors).
+    """
+    ang = np.sort(np.mod(np.arctan2(geom.normals[:, 1], geom.normals[:, 0]), 2 * np.pi))
+    ext = np.concatenate([ang, ang + 2 * np.pi, ang + 4 * np.pi])
+    a = float(np.arcsin(min(TOL.angle, 1.0)))
+    total = 0
+    for base in ang:
+        lo_j = np.searchsorted(ext, base + a, side="right")
+        hi_j = np.searchsorted(ext, base + np.pi - a, side="left")
+        js = ext[lo_j:hi_j]
+        lo = np.maximum(js + a, base + np.pi + a)
+        hi = np.minimum(js + np.pi - a, base + 2 * np.pi - a)
+        k = np.searchsorted(ext, hi, side="left") - np.searchsorted(ext, lo, side="right")
+        total += int(np.clip(k, 0, None).sum())
+    return 2 * total
+
+
+def check_rankable(geom: ConvexGeometry) -> None:
+    """Refuse ranking (``too_many_triads``) when more than :data:`MAX_RANKED` triads span.
+
+    Cheap, so the service calls it when a job is submitted.
+    """
+    count = count_spanning_triads(geom)
+    if count > MAX_RANKED:
+        raise LimitError(
+            "too_many_triads",
+            f"ranking would score {count} triads (at most {MAX_RANKED}); give triads explicitly",
+            {"triads": count, "limit": MAX_RANKED},
+        )
 
 
 @dataclass
@@ -95,13 +133,8 @@ def rank_triads(geom: ConvexGeometry, resolution: int = 16, limit: int | None = 
     limit : int, optional
         Keep only this many.
     """
+    check_rankable(geom)
     triads = spanning_triads(geom)
-    if len(triads) > MAX_RANKED:
-        raise LimitError(
-            "too_many_triads",
-            f"ranking would score {len(triads)} triads (at most {MAX_RANKED}); give triads explicitly",
-            {"triads": len(triads), "limit": MAX_RANKED},
-        )
     scores = [score_union(geom, [t], resolution) for t in triads]
     scores.sort(key=lambda sc: sc.key, reverse=True)
     return scores[:limit] if limit else scores

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from ..errors import GraspError
 from .union import CAGING, RobustUnion
 
 __all__ = ["ShapeGrid", "InscribedBall", "sample_h", "default_bounds", "surface", "inscribed_ball"]
@@ -137,6 +138,8 @@ def sample_h(
             )
         return _grow_until_inside(union, bounds, wide, int(resolution))
     b = np.asarray(bounds, dtype=float).reshape(3, 2)
+    if not (np.isfinite(b).all() and (b[:, 0] < b[:, 1]).all()):
+        raise GraspError("bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"})
     return _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
 
 

@@ -73,3 +73,47 @@ async def test_robust3_job_over_the_api(api) -> None:
     bad = {"kind": "robust3", "object_id": oid, "triads": [[0, 1]]}
     r = await api.client.post("/v1/jobs", json=bad, headers=A)
     assert r.status_code == 422, r.text
+
+
+def _regular(n: int) -> list[list[float]]:
+    import math
+
+    return [[2 * math.cos(2 * math.pi * k / n), 2 * math.sin(2 * math.pi * k / n)] for k in range(n)]
+
+
+@pytest.mark.anyio
+@pytest.mark.parametrize(
+    "fields,code,field",
+    [
+        ({"triads": [[0, 1, 7]]}, "bad_triad", "triads.0"),
+        ({"triads": [[0, -1, 2]]}, "invalid_request", "body.robust3.triads.0.1"),
+        ({"triads": [[0, 1, 2]], "grid": {"bounds": [[3, 1], [3, 1], [3, 1]]}}, "invalid_request", "body.robust3.grid.bounds"),
+        ({"triads": [[0, 1, 2]], "grid": {"bounds": [[-1e308, 1e308], [0, 1], [0, 1]]}}, "invalid_request", "body.robust3.grid.bounds.0.0"),
+        ({"triads": [[0, 1, 2]], "placement": {"shape": [1e308, 1e308, 1e308]}}, "invalid_request", "body.robust3.placement.shape.0"),
+        ({"triads": [[0, 1, 2]], "placement": {"shape": [1e200, 1e200, 1e200]}}, "placement_shape_out_of_range", "placement.shape"),
+        ({"triads": [[0, 1, 2]], "shapes": [[1e309, 1, 1]]}, "invalid_request", "body.robust3.shapes.0.0"),
+    ],
+)
+async def test_robust3_refusals_happen_at_submit(api, fields, code, field) -> None:
+    """What the object makes checkable is a 422 at submit, not a 202 and a failed job (issue 16, items 5 and 6)."""
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": TRIANGLE}, headers=A)
+    oid = r.json()["id"]
+    body = {"kind": "robust3", "object_id": oid, **fields}
+    content = __import__("json").dumps(body).replace("Infinity", "1e309")
+    r = await api.client.post("/v1/jobs", content=content, headers={**A, "Content-Type": "application/json"})
+    assert r.status_code == 422, r.text
+    problem = r.json()
+    assert problem["code"] == code, problem
+    assert problem["location"]["field"].startswith(field), problem
+    listed = await api.client.get("/v1/jobs", headers=A)
+    assert not any(j["request"] == {**body, "object_id": oid} for j in listed.json()["items"])
+
+
+@pytest.mark.anyio
+async def test_too_many_triads_is_refused_at_submit(api) -> None:
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": _regular(40)}, headers=A)
+    oid = r.json()["id"]
+    body = {"kind": "robust3", "object_id": oid, "triads": [[0, 13, 26]], "grid": None, "grow": {"start": "ranked"}}
+    r = await api.client.post("/v1/jobs", json=body, headers=A)
+    assert r.status_code == 422, r.text
+    assert r.json()["code"] == "too_many_triads"
