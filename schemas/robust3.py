@@ -34,6 +34,7 @@ __all__ = [
     "ShapeQueryOut",
     "BallOut",
     "SurfaceOut",
+    "HSearchOut",
     "HRegionOut",
     "FingerRegionOut",
     "PlacementOut",
@@ -173,6 +174,18 @@ class SurfaceOut(_Model):
     area: float
 
 
+class HSearchOut(_Model):
+    """How H was looked for and how well the grid shows it (all sampled, see ``solver.robust3.h_search``)."""
+
+    seeds: int = Field(ge=0, description="Shapes tried as seeds: the request's shapes and the triads' contact triangles.")
+    explored: int = Field(ge=0, description="Shapes classified while refining around caging shapes.")
+    checked: int = Field(ge=0, description="Shapes classified to check the grid (cell centres, the band around H, the seeds).")
+    caging: int = Field(ge=0, description="Caging shapes known besides the grid samples (checks, seeds, refinement).")
+    missed: int = Field(
+        ge=0, description="Of those, the ones with no caging grid sample within one cell: parts of H the grid does not show."
+    )
+
+
 class HRegionOut(_Model):
     """The shape-space caging region H on a grid."""
 
@@ -181,6 +194,14 @@ class HRegionOut(_Model):
     samples_inside: int
     volume: float
     touches_bounds: bool = Field(description="H reaches a face of the grid: the grid may cut it.")
+    may_be_incomplete: bool = Field(
+        description=(
+            "The exact test found caging shapes more than one cell from every caging sample (search.missed > 0): "
+            "H is thinner than the grid there; raise grid.resolution or give grid.bounds around them. False is a "
+            "sampled statement, not a proof."
+        )
+    )
+    search: HSearchOut
     ball: BallOut = Field(description="Largest inscribed ball.")
     cube: BallOut = Field(description="Largest inscribed cube: each distance may drift by its half-width.")
     surface: SurfaceOut | None = None

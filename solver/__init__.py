@@ -18,6 +18,6 @@ whenever an answer or the layout of a cached array (merge tree, tunnel
 table, mesh) changes, so that nothing computed by an older solver is reused.
 """
 
-SOLVER_VERSION = "0.3.0"
+SOLVER_VERSION = "0.3.1"
 
 __all__ = ["SOLVER_VERSION"]

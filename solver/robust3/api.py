@@ -117,10 +117,11 @@ def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[
     return out
 
 
-def _h(union: RobustUnion, spec: Any) -> tuple[dict[str, Any], np.ndarray | None]:
+def _h(union: RobustUnion, spec: Any, seeds: np.ndarray) -> tuple[dict[str, Any], np.ndarray | None]:
     t0 = time.perf_counter()
     bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
-    grid = sample_h(union, spec.resolution, bounds)
+    grid = sample_h(union, spec.resolution, bounds, seeds=seeds)
+    cov = grid.coverage
     ball = inscribed_ball(union, grid)
     cube = inscribed_ball(union, grid, metric="chessboard")
     out: dict[str, Any] = {
@@ -129,6 +130,8 @@ def _h(union: RobustUnion, spec: Any) -> tuple[dict[str, Any], np.ndarray | None
         "samples_inside": int(grid.inside.sum()),
         "volume": grid.volume,
         "touches_bounds": grid.touches_bounds,
+        "may_be_incomplete": cov.missed > 0,
+        "search": {"seeds": grid.seeds, "explored": grid.explored, "checked": cov.checked, "caging": cov.caging, "missed": cov.missed},
         "ball": _ball(ball),
         "cube": _ball(cube),
     }
@@ -208,7 +211,11 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
         result["queries"] = queries
     centre = None
     if req.grid is not None:
-        result["h"], centre = _h(union, req.grid)
+        # The request's own shapes seed the search for H (those the exact test calls caging are used).
+        seeds = [list(s) for s in req.shapes]
+        if req.placement is not None and req.placement.shape is not None:
+            seeds.append(list(req.placement.shape))
+        result["h"], centre = _h(union, req.grid, np.asarray(seeds, dtype=float).reshape(-1, 3))
     if req.placement is not None:
         shape = req.placement.shape
         if shape is None:

@@ -55,6 +55,10 @@ def _print(res: dict[str, Any]) -> None:
                   f"each distance may drift by {h['cube']['radius']:.6g} (cube half-width)")
         else:
             print("H is empty on this grid")
+        if h["may_be_incomplete"]:
+            s = h["search"]
+            print(f"H may be incomplete: {s['missed']} of {s['caging']} caging shapes found by the search lie more "
+                  "than a cell from every caging sample (raise --resolution)")
     print(f"{res['elapsed_s'] * 1e3:.1f} ms")
 
 

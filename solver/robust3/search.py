@@ -118,7 +118,7 @@ class UnionScore:
 def score_union(geom: ConvexGeometry, triads: list[Triad], resolution: int = 24) -> UnionScore:
     """Sample a union's ``H`` and score it."""
     union = RobustUnion(geom, list(triads))
-    grid = sample_h(union, resolution, coarse=max(resolution // 2, 8))
+    grid = sample_h(union, resolution, coarse=max(resolution // 2, 8), check=False)
     ball = inscribed_ball(union, grid, checks=200)
     return UnionScore(union.triads, grid.volume, ball.radius, ball.centre)
 

@@ -21,6 +21,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import GraspError
+from .h_search import Coverage, contact_seeds, grid_coverage, refine
 from .union import CAGING, RobustUnion
 
 __all__ = ["ShapeGrid", "InscribedBall", "sample_h", "default_bounds", "surface", "inscribed_ball"]
@@ -36,10 +37,17 @@ class ShapeGrid:
         Sample values of ``sigma1``, ``sigma2``, ``sigma3``.
     verdict : (g, g, g) int8
         Per-sample verdict (see :mod:`.union`), indexed ``[i1, i2, i3]``.
+    coverage : Coverage or None
+        The check of the grid against independent caging shapes.
+    seeds, explored : int
+        Seed shapes tried and shapes classified while refining.
     """
 
     axes: np.ndarray
     verdict: np.ndarray
+    coverage: Coverage | None = None
+    seeds: int = 0
+    explored: int = 0
 
     @property
     def steps(self) -> np.ndarray:
@@ -100,7 +108,12 @@ def _classify_grid(union: RobustUnion, axes: np.ndarray) -> ShapeGrid:
 
 
 def sample_h(
-    union: RobustUnion, resolution: int = 64, bounds: np.ndarray | None = None, coarse: int = 24
+    union: RobustUnion,
+    resolution: int = 64,
+    bounds: np.ndarray | None = None,
+    coarse: int = 24,
+    seeds: np.ndarray | None = None,
+    check: bool = True,
 ) -> ShapeGrid:
     """Classify every shape of a ``resolution**3`` grid.
 
@@ -110,37 +123,68 @@ def sample_h(
     resolution : int
         Samples per axis.
     bounds : (3, 2) float, optional
-        Range of each distance. By default a ``coarse**3`` grid over
-        :func:`default_bounds` locates ``H`` first and the fine grid spans
-        its bounding box grown by two coarse steps on every side, widened
-        again wherever ``H`` reaches a face (parts of ``H`` thinner than a
-        coarse step and away from the rest can still be missed).
+        Range of each distance. By default the grid spans every caging shape
+        found within :func:`default_bounds` by a ``coarse**3`` grid, by the
+        seeds (``seeds`` and :func:`.h_search.contact_seeds`) and by
+        :func:`.h_search.refine` around all of these, grown by two fine
+        steps and widened again wherever ``H`` reaches a face.
     coarse : int, optional
+    seeds : (k, 3) float, optional
+        Shapes to try as seeds (those the exact test calls caging are used).
+    check : bool, optional
+        Check the grid against independent caging shapes
+        (:func:`.h_search.grid_coverage`) and store it in
+        :attr:`ShapeGrid.coverage`.
 
     Returns
     -------
     ShapeGrid
     """
+    extra = np.zeros((0, 3)) if seeds is None else np.asarray(seeds, dtype=float).reshape(-1, 3)
+    tried = extra.shape[0]
     if bounds is None:
         wide = default_bounds(union)
         first = _classify_grid(union, np.array([np.linspace(lo, hi, coarse) for lo, hi in wide]))
-        if not first.inside.any():
-            bounds = wide
-        else:
-            idx = np.argwhere(first.inside)
-            lo_i, hi_i = idx.min(axis=0) - 2, idx.max(axis=0) + 2
-            top = coarse - 1
-            bounds = np.array(
-                [
-                    [first.axes[k, max(lo_i[k], 0)], first.axes[k, min(hi_i[k], top)]]
-                    for k in range(3)
-                ]
-            )
-        return _grow_until_inside(union, bounds, wide, int(resolution))
-    b = np.asarray(bounds, dtype=float).reshape(3, 2)
-    if not (np.isfinite(b).all() and (b[:, 0] < b[:, 1]).all()):
-        raise GraspError("bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"})
-    return _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
+        candidates = np.vstack([extra, contact_seeds(union)])
+        tried = candidates.shape[0]
+        inside_wide = ((candidates >= wide[:, 0]) & (candidates <= wide[:, 1])).all(axis=1)
+        candidates = candidates[inside_wide]
+        caging_seeds = candidates[union.classify(candidates).verdict == CAGING]
+        coarse_hits = np.array([first.shape_at(i) for i in np.argwhere(first.inside)]).reshape(-1, 3)
+        known, explored = refine(union, np.vstack([caging_seeds, coarse_hits]), wide)
+        grid = _grid_around(union, known, first, wide, int(resolution))
+        if known.shape[0] == 0 and grid.inside.any():
+            # Only the fine grid over the whole range saw H: refine from its samples and grid again.
+            hits = np.array([grid.shape_at(i) for i in np.argwhere(grid.inside)])
+            known, more = refine(union, hits, wide)
+            explored += more
+            grid = _grid_around(union, known, first, wide, int(resolution))
+        extra = known
+    else:
+        b = np.asarray(bounds, dtype=float).reshape(3, 2)
+        if not (np.isfinite(b).all() and (b[:, 0] < b[:, 1]).all()):
+            raise GraspError("bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"})
+        grid = _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
+        explored = 0
+        if extra.shape[0]:
+            extra = extra[union.classify(extra).verdict == CAGING]
+    if check:
+        grid.coverage = grid_coverage(union, grid.axes, grid.inside, extra)
+        grid.seeds, grid.explored = tried, explored
+    return grid
+
+
+def _grid_around(union: RobustUnion, known: np.ndarray, first: ShapeGrid, wide: np.ndarray, resolution: int) -> ShapeGrid:
+    """Fine grid over the box of the known caging shapes (the whole range when there are none)."""
+    if known.shape[0] == 0:
+        return _grow_until_inside(union, wide, wide, resolution)
+    lo, hi = known.min(axis=0), known.max(axis=0)
+    # Two fine steps of margin, and two coarse steps when the coarse grid saw H.
+    pad = np.maximum(2.0 * (hi - lo) / max(resolution - 1, 1), 1e-3 * (wide[:, 1] - wide[:, 0]))
+    if first.inside.any():
+        pad = np.maximum(pad, 2.0 * first.steps)
+    b = np.column_stack([np.maximum(lo - pad, wide[:, 0]), np.minimum(hi + pad, wide[:, 1])])
+    return _grow_until_inside(union, b, wide, resolution)
 
 
 def _grow_until_inside(
