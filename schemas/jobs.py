@@ -22,7 +22,9 @@ __all__ = [
     "Cage2DOptions",
     "Cage2DJobRequest",
     "Grasps2DJobRequest",
+    "JobBase",
     "Job",
+    "JobListBase",
     "JobList",
 ]
 
@@ -91,30 +93,49 @@ class Grasps2DJobRequest(JobRequestBase):
     )
 
 
-class Job(BaseModel):
-    """A job and, once finished, its result or problem."""
+class JobBase(BaseModel):
+    """Fields every job has, whatever its kind.
+
+    The published job resource is one model per kind (``Cage2DJob``,
+    ``Robust3Job``, ...: this base plus ``kind: Literal[...]`` and ``result``
+    typed by the kind's result model), built by :func:`service.kinds.job_union`
+    from the kind registry and discriminated by ``kind``.
+    """
 
     model_config = ConfigDict(extra="forbid")
 
     id: str = Field(description="Derived from the tenant, the canonical request and the solver version.")
-    kind: str = Field(examples=["cage2d"])
     status: JobStatus
     progress: float = Field(ge=0, le=1, description="Fraction done (0 queued, 1 finished).")
     object_id: str
     attempts: int = Field(ge=0, description="Times the job was handed to a worker.")
-    created_at: float
-    updated_at: float
+    created_at: float = Field(ge=0, allow_inf_nan=False, description="Unix time.")
+    updated_at: float = Field(ge=0, allow_inf_nan=False, description="Unix time.")
     request: dict[str, Any] = Field(description="The canonical request (geometry replaced by object_id).")
-    result: dict[str, Any] | None = Field(
-        default=None, description="On success: the kind's result (cage2d: Cage2DResult, grasps2d: Grasps2DResult)."
-    )
     problem: Problem | None = Field(default=None, description="On failure or cancellation: why.")
 
 
-class JobList(BaseModel):
-    """One page of the tenant's jobs, newest first."""
+class Job(JobBase):
+    """A job of any kind, as the service builds it internally (the result untyped).
+
+    Responses are serialised from this model; the schema that clients see is
+    the per-kind union (:func:`service.kinds.job_union`), which every response
+    validates against (tests/contract).
+    """
+
+    kind: str = Field(examples=["cage2d"])
+    result: dict[str, Any] | None = Field(default=None, description="On success: the kind's result.")
+
+
+class JobListBase(BaseModel):
+    """A page of jobs: the published model adds ``items`` typed by :func:`service.kinds.job_union`."""
 
     model_config = ConfigDict(extra="forbid")
 
-    items: list[Job]
     next_cursor: str | None = Field(default=None, description="Pass as ?cursor= to get the next page.")
+
+
+class JobList(JobListBase):
+    """One page of the tenant's jobs, newest first (internal form, see :class:`Job`)."""
+
+    items: list[Job]

@@ -45,12 +45,27 @@ import importlib
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Annotated, Any, Callable, Literal, Union
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, create_model
+
+from schemas.jobs import JobBase, JobListBase
 
 if TYPE_CHECKING:
     from .cache import Cache
 
-__all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds", "grasp_spec"]
+__all__ = [
+    "RunContext",
+    "JobKind",
+    "KIND_MODULES",
+    "register",
+    "get_kind",
+    "kinds",
+    "request_union",
+    "job_model",
+    "job_union",
+    "job_list_model",
+    "load_kinds",
+    "grasp_spec",
+]
 
 KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
 """Modules that register job kinds when imported. Add yours here."""
@@ -167,6 +182,56 @@ def request_union() -> Any:
     if len(models) == 1:
         return models[0]
     return Annotated[Union[models], Field(discriminator="kind")]
+
+
+_JOB_MODELS: dict[str, type[BaseModel]] = {}
+
+
+def job_model(kind: JobKind) -> type[BaseModel]:
+    """The published job resource of one kind: :class:`schemas.jobs.JobBase` plus a required
+    ``kind: Literal[name]``, ``request`` typed by the kind's request model and ``result``
+    by its result model.
+
+    Named after the result model (``Cage2DResult`` -> ``Cage2DJob``), so generated
+    clients get stable names; built once per kind.
+    """
+    if kind.name not in _JOB_MODELS:
+        base = kind.result_model.__name__
+        name = (base[: -len("Result")] if base.endswith("Result") else base) + "Job"
+        _JOB_MODELS[kind.name] = create_model(
+            name,
+            __base__=JobBase,
+            __doc__=f"A {kind.name} job: {kind.summary}.",
+            kind=(Literal[kind.name], Field(description="The job kind (the discriminator).")),  # type: ignore[valid-type]
+            request=(kind.request_model, Field(description="The canonical request (geometry replaced by object_id).")),
+            result=(kind.result_model | None, Field(default=None, description=f"On success: a {kind.result_model.__name__}.")),
+        )
+    return _JOB_MODELS[kind.name]
+
+
+def job_union() -> Any:
+    """The discriminated union (on ``kind``) of every registered kind's job model (a type for FastAPI)."""
+    models = tuple(job_model(k) for k in kinds())
+    if len(models) == 1:
+        return models[0]
+    return Annotated[Union[models], Field(discriminator="kind")]
+
+
+_JOB_LIST: list[type[BaseModel]] = []
+
+
+def job_list_model() -> type[BaseModel]:
+    """The published page of jobs: ``items`` of :func:`job_union`."""
+    if not _JOB_LIST:
+        _JOB_LIST.append(
+            create_model(
+                "JobList",
+                __base__=JobListBase,
+                __doc__="One page of the tenant's jobs, newest first.",
+                items=(list[job_union()], ...),  # type: ignore[misc]
+            )
+        )
+    return _JOB_LIST[0]
 
 
 def grasp_spec(grasp: dict[str, Any]) -> dict[str, Any]:

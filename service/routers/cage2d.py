@@ -7,9 +7,10 @@ from fastapi import APIRouter, Request, Response
 from pydantic import TypeAdapter
 
 from schemas.cage2d import Cage2DResult
-from schemas.jobs import Cage2DJobRequest, Job
+from schemas.jobs import Cage2DJobRequest
 
 from ..deps import ServicesDep, Tenant
+from ..kinds import get_kind, job_model
 from ..problems import PROBLEM_RESPONSES
 from .objects import finished_or_accepted
 from .responses import json_response
@@ -30,7 +31,7 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
         "job and answers when it finishes within CAGING_SYNC_BUDGET_S, or 202 with the job's Location when not."
     ),
     response_model=Cage2DResult,
-    responses={202: {"model": Job, "description": "Taking longer than the budget; poll the Location."},
+    responses={202: {"model": job_model(get_kind("cage2d")), "description": "Taking longer than the budget; poll the Location."},
                404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
 )
 async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:

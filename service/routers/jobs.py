@@ -11,12 +11,12 @@ from anyio import to_thread
 from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import TypeAdapter
 
-from schemas.jobs import Job, JobList, JobStatus
+from schemas.jobs import JobStatus
 
 from ..deps import ServicesDep, Tenant
 from ..errors import Conflict, NotFound
 from ..jobs import to_job
-from ..kinds import get_kind, request_union
+from ..kinds import get_kind, job_list_model, job_union, request_union
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response
 from .strict import strict_body
@@ -30,6 +30,8 @@ def make_router() -> APIRouter:
     """The jobs router; its request body is the union of the registered job kinds."""
     router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=PROBLEM_RESPONSES)
     JobRequest = request_union()
+    Job = job_union()
+    JobList = job_list_model()
     adapter: TypeAdapter[Any] = TypeAdapter(JobRequest)
 
     @router.post(

@@ -9,11 +9,12 @@ from fastapi import APIRouter, Request, Response
 from pydantic import TypeAdapter
 
 from schemas.cage2d import Grasps2DResult
-from schemas.jobs import Grasps2DJobRequest, Job
+from schemas.jobs import Grasps2DJobRequest
 from schemas.objects import ObjectCreate, ObjectOut
 
 from ..deps import ServicesDep, Tenant
 from ..errors import ServiceError
+from ..kinds import get_kind, job_model
 from ..jobs import to_job
 from ..objects import MESH_FORMATS, OUTLINE_FORMATS, to_out
 from ..problems import PROBLEM_RESPONSES
@@ -112,7 +113,7 @@ async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> R
         "answer comes directly if that takes less than the synchronous budget, else 202 with the job's Location."
     ),
     response_model=Grasps2DResult,
-    responses={202: {"model": Job, "description": "Still computing; poll the Location."},
+    responses={202: {"model": job_model(get_kind("grasps2d")), "description": "Still computing; poll the Location."},
                404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
 )
 async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:

@@ -108,7 +108,7 @@ def test_generated_client_register_submit_poll_read(client_pkg: ModuleType, live
         grasp = models.GraspSpec2D.from_dict(IBEAM_GRASP)
         submitted = jobs_create.sync_detailed(client=client, body=models.Cage2DJobRequest(grasp=grasp, object_id=obj.id))
         assert submitted.status_code in (200, 202), submitted.content
-        job = _roundtrip(models.Job, json.loads(submitted.content))
+        job = _roundtrip(models.Cage2DJob, json.loads(submitted.content))
         if submitted.status_code == 202:
             assert submitted.headers["location"].endswith(f"/v1/jobs/{job.id}")
 
@@ -118,10 +118,13 @@ def test_generated_client_register_submit_poll_read(client_pkg: ModuleType, live
             assert time.monotonic() < deadline, f"job {job.id} still {job.status}"
             polled = jobs_get.sync_detailed(job.id, client=client, wait=10.0)
             assert polled.status_code == 200, polled.content
-            job = _roundtrip(models.Job, json.loads(polled.content))
+            job = _roundtrip(models.Cage2DJob, json.loads(polled.content))
+            # The response is the discriminated union: the generated client picks the kind's model.
+            assert isinstance(polled.parsed, models.Cage2DJob)
         assert str(job.status) == "succeeded", job.to_dict().get("problem")
 
-        # Read: the result parses into the generated Cage2DResult.
+        # Read: the result is typed as the generated Cage2DResult.
+        assert isinstance(job.result, models.Cage2DResult)
         result = _roundtrip(models.Cage2DResult, job.result.to_dict())
         assert result.caged is True
         lo, hi = IBEAM_ESCAPE_BOUNDS
@@ -143,6 +146,35 @@ def test_generated_client_register_submit_poll_read(client_pkg: ModuleType, live
         assert missing.status_code == 404
         problem = _roundtrip(models.Problem, json.loads(missing.content))
         assert problem.status == 404 and problem.code
+
+
+def test_generated_client_gets_typed_robust3_results(client_pkg: ModuleType, live: LiveService) -> None:
+    """Job results are typed per kind (issue 16, item 7): a robust3 job's result is a Robust3Result."""
+    models = _mod(client_pkg, "models")
+    objects_create = _mod(client_pkg, "api.objects.objects_create")
+    jobs_create = _mod(client_pkg, "api.jobs.jobs_create")
+    jobs_get = _mod(client_pkg, "api.jobs.jobs_get")
+    client = client_pkg.AuthenticatedClient(base_url=live.base_url, token=live.api_key, timeout=httpx.Timeout(60.0))
+    for name in ("Cage2DJob", "Grasps2DJob", "Cage3DJob", "Robust3Job", "Cage3DResult", "Robust3Result"):
+        assert hasattr(models, name), name
+    with client:
+        created = objects_create.sync_detailed(client=client, body=models.PolygonInput(vertices=[[0, 0], [4, 0], [2, 3]]))
+        oid = json.loads(created.content)["id"]
+        body = models.Robust3JobRequest.from_dict(
+            {"kind": "robust3", "object_id": oid, "triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": None}
+        )
+        submitted = jobs_create.sync_detailed(client=client, body=body)
+        assert submitted.status_code in (200, 202), submitted.content
+        job = submitted.parsed
+        deadline = time.monotonic() + 120
+        while str(job.status) in ("queued", "running"):
+            assert time.monotonic() < deadline
+            polled = jobs_get.sync_detailed(job.id, client=client, wait=10.0)
+            job = polled.parsed
+        assert isinstance(job, models.Robust3Job) and str(job.status) == "succeeded"
+        assert isinstance(job.result, models.Robust3Result)
+        assert str(job.result.queries[0].verdict) == "caging"
+        _roundtrip(models.Robust3Job, json.loads(polled.content if "polled" in locals() else submitted.content))
 
 
 def test_generated_client_without_key_gets_a_401_problem(client_pkg: ModuleType, live: LiveService) -> None:

@@ -117,3 +117,20 @@ async def test_too_many_triads_is_refused_at_submit(api) -> None:
     r = await api.client.post("/v1/jobs", json=body, headers=A)
     assert r.status_code == 422, r.text
     assert r.json()["code"] == "too_many_triads"
+
+
+@pytest.mark.anyio
+async def test_job_responses_validate_against_the_published_kind_union(api) -> None:
+    """The published job resource is discriminated by kind with a typed result (issue 16, item 7)."""
+    from service.kinds import job_list_model, job_union
+
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": TRIANGLE}, headers=A)
+    body = {"kind": "robust3", "object_id": r.json()["id"], "triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": None}
+    r = await api.client.post("/v1/jobs", json=body, headers=A)
+    job = (await api.client.get(f"{r.headers['location']}?wait=60", headers=A)).json()
+    typed = TypeAdapter(job_union()).validate_python(job)
+    assert type(typed).__name__ == "Robust3Job" and type(typed.result) is Robust3Result
+    page = (await api.client.get("/v1/jobs", headers=A)).json()
+    job_list_model().model_validate(page)
+    with pytest.raises(Exception):
+        TypeAdapter(job_union()).validate_python({**job, "kind": "cage2d"})
