@@ -73,17 +73,20 @@ def refine(
     caging: np.ndarray,
     bounds: np.ndarray,
     rounds: int = 8,
-    points: int = 64,
+    budget: int = 8192,
     directions: int = 8,
+    steps: int = 12,
     seed: int = 0,
 ) -> tuple[np.ndarray, int]:
     """Caging shapes found by stepping out from known ones.
 
-    Each round takes up to ``points`` known caging shapes (spread over the
-    box they span), steps from each along ``directions`` random unit
-    directions at distances doubling from ``1e-4`` of the range's size up to
-    the range's size, and keeps the caging shapes inside ``bounds``. It stops
-    when a round does not widen the box of caging shapes.
+    Each round steps from the known caging shapes that are extreme along an
+    axis and from a random spread of the others, along ``directions``
+    random unit directions, at distances halving from the range's size
+    ``steps`` times (thin parts of ``H`` are crossed only by short steps),
+    and keeps the caging shapes inside ``bounds``. It stops after
+    ``rounds`` rounds, once ``budget`` shapes are classified, or when a
+    round widens the box of caging shapes by less than 1 % of its size.
 
     Parameters
     ----------
@@ -101,13 +104,17 @@ def refine(
     """
     rng = np.random.default_rng(seed)
     known = np.asarray(caging, dtype=float).reshape(-1, 3)
-    if known.shape[0] == 0:
+    if known.shape[0] == 0 or rounds <= 0:
         return known, 0
     size = float((bounds[:, 1] - bounds[:, 0]).max())
-    ladder = size * 2.0 ** -np.arange(14)[::-1]
+    ladder = size * 2.0 ** -np.arange(steps)
+    per_point = directions * steps
+    points = max(budget // (rounds * per_point), 8)
     classified = 0
     box = np.stack([known.min(axis=0), known.max(axis=0)])
     for _ in range(rounds):
+        if classified >= budget:
+            break
         # Extremes first (they push the box), then a spread of the rest.
         ext = np.concatenate([known.argmin(axis=0), known.argmax(axis=0)])
         rest = rng.choice(known.shape[0], size=min(points, known.shape[0]), replace=False)
@@ -120,7 +127,8 @@ def refine(
         new = cand[union.classify(cand).verdict == CAGING]
         known = np.vstack([known, new])
         grown = np.stack([known.min(axis=0), known.max(axis=0)])
-        if np.allclose(grown, box, rtol=0.0, atol=1e-3 * size):
+        width = float((grown[1] - grown[0]).max())
+        if np.abs(grown - box).max() <= 0.01 * width:
             break
         box = grown
     return known, classified

@@ -116,9 +116,16 @@ class UnionScore:
 
 
 def score_union(geom: ConvexGeometry, triads: list[Triad], resolution: int = 24) -> UnionScore:
-    """Sample a union's ``H`` and score it."""
+    """Sample a union's ``H`` and score it.
+
+    Scoring runs for every candidate union, so the search for ``H`` is cut to
+    two refinement rounds of at most a quarter of the grid's samples, and
+    the grid is not checked.
+    """
     union = RobustUnion(geom, list(triads))
-    grid = sample_h(union, resolution, coarse=max(resolution // 2, 8), check=False)
+    grid = sample_h(
+        union, resolution, coarse=max(resolution // 2, 8), check=False, rounds=2, budget=resolution**3 // 4
+    )
     ball = inscribed_ball(union, grid, checks=200)
     return UnionScore(union.triads, grid.volume, ball.radius, ball.centre)
 

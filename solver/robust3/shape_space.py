@@ -114,6 +114,8 @@ def sample_h(
     coarse: int = 24,
     seeds: np.ndarray | None = None,
     check: bool = True,
+    rounds: int = 8,
+    budget: int | None = None,
 ) -> ShapeGrid:
     """Classify every shape of a ``resolution**3`` grid.
 
@@ -135,6 +137,11 @@ def sample_h(
         Check the grid against independent caging shapes
         (:func:`.h_search.grid_coverage`) and store it in
         :attr:`ShapeGrid.coverage`.
+    rounds : int, optional
+        Most rounds of :func:`.h_search.refine` (0: no refinement).
+    budget : int, optional
+        Most shapes the refinement classifies; by default
+        ``max(8192, resolution**3 // 2)``.
 
     Returns
     -------
@@ -151,12 +158,13 @@ def sample_h(
         candidates = candidates[inside_wide]
         caging_seeds = candidates[union.classify(candidates).verdict == CAGING]
         coarse_hits = np.array([first.shape_at(i) for i in np.argwhere(first.inside)]).reshape(-1, 3)
-        known, explored = refine(union, np.vstack([caging_seeds, coarse_hits]), wide)
+        budget = max(8192, int(resolution) ** 3 // 2) if budget is None else int(budget)
+        known, explored = refine(union, np.vstack([caging_seeds, coarse_hits]), wide, rounds=rounds, budget=budget)
         grid = _grid_around(union, known, first, wide, int(resolution))
         if known.shape[0] == 0 and grid.inside.any():
             # Only the fine grid over the whole range saw H: refine from its samples and grid again.
             hits = np.array([grid.shape_at(i) for i in np.argwhere(grid.inside)])
-            known, more = refine(union, hits, wide)
+            known, more = refine(union, hits, wide, rounds=rounds, budget=budget)
             explored += more
             grid = _grid_around(union, known, first, wide, int(resolution))
         extra = known
