@@ -30,6 +30,11 @@ How to add a kind (the 3D and robust3 families do exactly this)
 3. Add the module path to :data:`KIND_MODULES` below. The API process and
    every worker import these modules, so the kind is known everywhere.
 
+The published job resource follows from the registration: :func:`job_model`
+makes ``<Result name minus "Result">Job`` (``Robust3Result`` -> ``Robust3Job``)
+with ``kind: Literal[name]`` and ``result: <result_model> | None``, and
+:func:`job_union` is the union of all of them that ``/v1/jobs`` publishes.
+
 Optional: ``check(geometry, request) -> None`` runs in the API process when a
 job is submitted and raises :class:`solver.errors.CagingError` for what the
 object makes refusable at once (indices out of range, size limits): the
