@@ -4,7 +4,9 @@
 
 1. ``H`` of the eight-triad union of the nonagon example (Figs. 4.14-4.15
    rebuilt) on a ``resolution**3`` grid: the grid over ``H``'s bounding box
-   alone, and the default two-stage sampling (coarse search, then the fine grid).
+   alone, and the default sampling (coarse pass, seeds, refinement around
+   caging shapes, the fine grid and its check); then the default on the thin
+   ``H`` of a regular 40-gon's triad (0, 13, 26).
 2. Per-shape query time: one shape at a time (``O(k)`` in the union's
    external transitions), amortised over the grid, and the full query with
    its per-transition diagnostics.
@@ -76,7 +78,12 @@ def main() -> None:
     w, c, grid = _timed(lambda: sample_h(union, g, bounds), args.repeat)
     print(f"| grid over H's bounding box | {g}^3 | {w:.3f} | {c:.3f} | {int(grid.inside.sum())} | {grid.volume:.5g} |")
     w2, c2, grid2 = _timed(lambda: sample_h(union, g), args.repeat)
-    print(f"| default: coarse search + fine grid | 24^3 + {g}^3 | {w2:.3f} | {c2:.3f} | {int(grid2.inside.sum())} | {grid2.volume:.5g} |")
+    print(f"| default: search + fine grid + check | 24^3 + {g}^3 | {w2:.3f} | {c2:.3f} | {int(grid2.inside.sum())} | {grid2.volume:.5g} |")
+    a = 2 * np.pi * np.arange(40) / 40
+    forty = RobustUnion(convex_geometry(normalize_polygon(np.column_stack([2 * np.cos(a), 2 * np.sin(a)]))[0]), [(0, 13, 26)])
+    w5, c5, grid5 = _timed(lambda: sample_h(forty, g), args.repeat)
+    flag = "may be incomplete" if grid5.coverage.missed else "complete by the check"
+    print(f"| 40-gon, triad (0, 13, 26), default ({flag}) | 24^3 + {g}^3 | {w5:.3f} | {c5:.3f} | {int(grid5.inside.sum())} | {grid5.volume:.5g} |")
 
     print("\n## 2. Per-shape query time\n")
     rng = np.random.default_rng(0)
