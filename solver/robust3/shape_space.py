@@ -171,14 +171,16 @@ def sample_h(
     else:
         b = np.asarray(bounds, dtype=float).reshape(3, 2)
         if not (np.isfinite(b).all() and (b[:, 0] < b[:, 1]).all()):
-            raise GraspError("bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"})
+            raise GraspError(
+                "bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"}
+            )
         grid = _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
         explored = 0
         if extra.shape[0]:
             extra = extra[union.classify(extra).verdict == CAGING]
+    grid.seeds, grid.explored = tried, explored
     if check:
         grid.coverage = grid_coverage(union, grid.axes, grid.inside, extra)
-        grid.seeds, grid.explored = tried, explored
     return grid
 
 

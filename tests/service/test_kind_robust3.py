@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from pydantic import TypeAdapter
+from pydantic import TypeAdapter, ValidationError
 
 from schemas.robust3 import Robust3JobRequest, Robust3Result
 from service.cache import LocalCache
@@ -132,5 +132,5 @@ async def test_job_responses_validate_against_the_published_kind_union(api) -> N
     assert type(typed).__name__ == "Robust3Job" and type(typed.result) is Robust3Result
     page = (await api.client.get("/v1/jobs", headers=A)).json()
     job_list_model().model_validate(page)
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         TypeAdapter(job_union()).validate_python({**job, "kind": "cage2d"})
