@@ -113,7 +113,9 @@ class JobService:
                 {"field": "object_id"},
             )
         if kind.check is not None:
-            kind.check(obj["geometry"], request.model_dump(mode="json"))
+            # What the object alone rules out (feature indices, triads out of range, too many
+            # triads) costs a 422 here, not a job; some checks count, so off the event loop.
+            await to_thread.run_sync(kind.check, obj["geometry"], canonical_request(request, obj["id"]))
         return obj
 
     async def create(self, tenant: str, request: Any) -> tuple[dict[str, Any], bool]:

@@ -11,12 +11,12 @@ from anyio import to_thread
 from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import TypeAdapter
 
-from schemas.jobs import Job, JobList, JobStatus
+from schemas.jobs import JobStatus
 
 from ..deps import ServicesDep, Tenant
 from ..errors import Conflict, NotFound, ServiceError
 from ..jobs import to_job
-from ..kinds import request_union
+from ..kinds import get_kind, job_list_model, job_union, request_union
 from ..render import GLB_VIEWS, svg_views
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response
@@ -31,6 +31,8 @@ def make_router() -> APIRouter:
     """The jobs router; its request body is the union of the registered job kinds."""
     router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=PROBLEM_RESPONSES)
     JobRequest = request_union()
+    Job = job_union()
+    JobList = job_list_model()
     adapter: TypeAdapter[Any] = TypeAdapter(JobRequest)
 
     @router.post(

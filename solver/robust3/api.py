@@ -20,22 +20,30 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from schemas.robust3 import Robust3Request, Robust3Result
+from schemas.robust3 import MAX_BOUND, Robust3Request, Robust3Result
 
-from ..errors import CagingError, GraspError
+from ..errors import CagingError, GeometryError, GraspError
 from ..polygon import normalize_polygon
-from .geometry import convex_geometry
+from .geometry import ConvexGeometry, convex_geometry
 from .placement import placement_regions
 from .query import query_shape
-from .search import best_unions, grow_union
+from .search import best_unions, check_rankable, grow_union
 from .shape_space import inscribed_ball, sample_h, surface
+from .triads import parse_triad
 from .union import CAGING, VERDICTS, RobustUnion
 
-__all__ = ["solve", "DETAIL_LIMIT"]
+__all__ = ["solve", "check_request", "DETAIL_LIMIT", "PLACEMENT_SCALE", "MAX_COORDINATE"]
 
 DETAIL_LIMIT = 100
 """Shapes beyond this many get the verdict and deciding transition only, not the
 per-transition slack diagnostics (which cost a numerical optimisation each)."""
+
+PLACEMENT_SCALE = 1e6
+"""A placement shape may be at most this many polygon diameters long: beyond, the
+finger regions are far-away slivers whose areas no longer fit a double."""
+
+MAX_COORDINATE = MAX_BOUND
+"""Largest coordinate magnitude of a polygon (its squared size must stay finite)."""
 
 
 def _request(request: dict[str, Any]) -> Robust3Request:
@@ -47,6 +55,61 @@ def _request(request: dict[str, Any]) -> Robust3Request:
         raise CagingError("bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}) from None
 
 
+def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
+    v = np.asarray(vertices, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2 or not np.isfinite(v).all() or np.abs(v).max(initial=0.0) > MAX_COORDINATE:
+        raise GeometryError(
+            "coordinates_out_of_range",
+            f"polygon coordinates must be finite and at most {MAX_COORDINATE:g} in magnitude",
+            {"limit": MAX_COORDINATE},
+        )
+    poly, report = normalize_polygon(v.tolist())
+    return poly, report, convex_geometry(poly)
+
+
+def _check(geom: ConvexGeometry, req: Any) -> None:
+    """What the polygon makes checkable before any work: triads, placement shape, ranking size."""
+    for i, t in enumerate(req.triads):
+        try:
+            parse_triad(t, geom.n)
+        except CagingError as exc:
+            raise GraspError(exc.code, f"triads[{i}]: {exc.message}", {"field": f"triads.{i}", **exc.location}) from None
+    if req.placement is not None and req.placement.shape is not None:
+        longest = max(abs(x) for x in req.placement.shape)
+        if longest > PLACEMENT_SCALE * geom.polygon.scale:
+            raise GraspError(
+                "placement_shape_out_of_range",
+                f"placement.shape has a side of {longest:.6g}, more than {PLACEMENT_SCALE:g} polygon diameters "
+                f"({geom.polygon.scale:.6g} each)",
+                {"field": "placement.shape", "limit": PLACEMENT_SCALE * geom.polygon.scale},
+            )
+    if req.grow is not None and req.grow.start == "ranked":
+        check_rankable(geom)
+
+
+def check_request(request: dict[str, Any]) -> None:
+    """Refuse, cheaply and before any solving, what the polygon makes refusable.
+
+    The service calls this when a job is submitted, so that such a request
+    gets its 422 at once instead of a failed job.
+
+    Parameters
+    ----------
+    request : dict
+        See :class:`schemas.robust3.Robust3Request`.
+
+    Raises
+    ------
+    CagingError
+        ``bad_request``, ``coordinates_out_of_range``, ``not_convex``,
+        ``bad_triad`` (a region the polygon does not have),
+        ``placement_shape_out_of_range``, ``too_many_triads``.
+    """
+    req = _request(request)
+    _, _, geom = _polygon(req.polygon)
+    _check(geom, req)
+
+
 def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[str, Any]:
     out: dict[str, Any] = {"shape": sigma.tolist(), "verdict": VERDICTS[verdict], "decided_by": None}
     if k >= 0:
@@ -54,10 +117,11 @@ def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[
     return out
 
 
-def _h(union: RobustUnion, spec: Any) -> tuple[dict[str, Any], np.ndarray | None]:
+def _h(union: RobustUnion, spec: Any, seeds: np.ndarray) -> tuple[dict[str, Any], np.ndarray | None]:
     t0 = time.perf_counter()
     bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
-    grid = sample_h(union, spec.resolution, bounds)
+    grid = sample_h(union, spec.resolution, bounds, seeds=seeds)
+    cov = grid.coverage
     ball = inscribed_ball(union, grid)
     cube = inscribed_ball(union, grid, metric="chessboard")
     out: dict[str, Any] = {
@@ -66,6 +130,8 @@ def _h(union: RobustUnion, spec: Any) -> tuple[dict[str, Any], np.ndarray | None
         "samples_inside": int(grid.inside.sum()),
         "volume": grid.volume,
         "touches_bounds": grid.touches_bounds,
+        "may_be_incomplete": cov.missed > 0,
+        "search": {"seeds": grid.seeds, "explored": grid.explored, "checked": cov.checked, "caging": cov.caging, "missed": cov.missed},
         "ball": _ball(ball),
         "cube": _ball(cube),
     }
@@ -112,13 +178,13 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
     Raises
     ------
     CagingError
-        ``bad_request``, or the geometry and triad errors (``not_convex``
+        ``bad_request``, or the errors of :func:`check_request` (``not_convex``
         naming a reflex vertex, ``bad_triad``, ...).
     """
     t0 = time.perf_counter()
     req = _request(request)
-    poly, report = normalize_polygon(req.polygon)
-    geom = convex_geometry(poly)
+    poly, report, geom = _polygon(req.polygon)
+    _check(geom, req)
     union = RobustUnion(geom, [tuple(t) for t in req.triads])
     result: dict[str, Any] = {
         "polygon": {
@@ -145,7 +211,11 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
         result["queries"] = queries
     centre = None
     if req.grid is not None:
-        result["h"], centre = _h(union, req.grid)
+        # The request's own shapes seed the search for H (those the exact test calls caging are used).
+        seeds = [list(s) for s in req.shapes]
+        if req.placement is not None and req.placement.shape is not None:
+            seeds.append(list(req.placement.shape))
+        result["h"], centre = _h(union, req.grid, np.asarray(seeds, dtype=float).reshape(-1, 3))
     if req.placement is not None:
         shape = req.placement.shape
         if shape is None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from typing import Any
 
 from ..drawing.files import add_drawing_options, write_robust3
@@ -19,6 +20,8 @@ def _triple(text: str, conv: type, code: str, what: str) -> list:
         raise GraspError(code, f"{what} takes three comma-separated numbers, got {text!r}") from None
     if len(vals) != 3:
         raise GraspError(code, f"{what} takes three comma-separated numbers, got {len(vals)}")
+    if not all(math.isfinite(v) for v in vals):
+        raise GraspError(code, f"{what} takes finite numbers, got {text!r}")
     return vals
 
 
@@ -51,6 +54,10 @@ def _print(res: dict[str, Any]) -> None:
                   f"each distance may drift by {h['cube']['radius']:.6g} (cube half-width)")
         else:
             print("H is empty on this grid")
+        if h["may_be_incomplete"]:
+            s = h["search"]
+            print(f"H may be incomplete: {s['missed']} of {s['caging']} caging shapes found by the search lie more "
+                  "than a cell from every caging sample (raise --resolution)")
     print(f"{res['elapsed_s'] * 1e3:.1f} ms")
 
 
