@@ -97,8 +97,10 @@ CODES: dict[str, str] = {
     "empty_union": "no triad given",
     "no_shape": "no hand shape to classify",
     "too_many_triads": "a union larger than the configured limit",
+    "bounds_inverted": "H grid bounds without finite lo < hi on every axis",
+    "placement_shape_out_of_range": "a placement hand shape longer than 1e6 polygon diameters",
     # service: objects and limits
-    "coordinate_out_of_range": "a coordinate beyond +-1e100 (squared distances would overflow)",
+    "coordinate_out_of_range": "a coordinate beyond +-1e100 (squared distances would overflow); robust3 too",
     "object_too_small": "an object smaller than 1e-100",
     "vertex_limit": "more vertices than CAGING_MAX_VERTICES (polygons) or CAGING_MAX_MESH_VERTICES (meshes)",
     "face_limit": "more mesh faces than CAGING_MAX_FACES",

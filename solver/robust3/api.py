@@ -59,7 +59,7 @@ def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2 or not np.isfinite(v).all() or np.abs(v).max(initial=0.0) > MAX_COORDINATE:
         raise GeometryError(
-            "coordinates_out_of_range",
+            "coordinate_out_of_range",
             f"polygon coordinates must be finite and at most {MAX_COORDINATE:g} in magnitude",
             {"limit": MAX_COORDINATE},
         )
@@ -101,7 +101,7 @@ def check_request(request: dict[str, Any]) -> None:
     Raises
     ------
     CagingError
-        ``bad_request``, ``coordinates_out_of_range``, ``not_convex``,
+        ``bad_request``, ``coordinate_out_of_range``, ``not_convex``,
         ``bad_triad`` (a region the polygon does not have),
         ``placement_shape_out_of_range``, ``too_many_triads``.
     """
