@@ -7,6 +7,7 @@ predicates  free directions, normal cones, ray casts
 graph       the lazy augmented caging graph
 grasp       target grasps: placement and squeeze
 cage        caging sets around one grasp (lazy search)
+placement   fingers anywhere in free space: one cast, then contact space
 extent      caging sets as intervals of s
 fields      d on the whole contact space, vectorised
 minima      local minima and immobilizing grasps
@@ -21,13 +22,16 @@ from .cage import CageResult, cage2d
 from .contact import ContactSpace
 from .listing import critical_points, immobilizing_grasps
 from .mergetree import MergeTree, build_merge_tree
+from .placement import PlacementResult, cage_placement
 
 __all__ = [
     "CageResult",
     "ContactSpace",
     "MergeTree",
+    "PlacementResult",
     "build_merge_tree",
     "cage2d",
+    "cage_placement",
     "critical_points",
     "immobilizing_grasps",
 ]

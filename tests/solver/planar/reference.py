@@ -64,6 +64,8 @@ from scipy.sparse.csgraph import connected_components
 __all__ = [
     "FreeSpaceResult",
     "free_space_escape",
+    "free_space_placement",
+    "PlacementReference",
     "free_space_punctures",
     "contact_space_escape",
     "immobilizing_by_definition",
@@ -228,11 +230,11 @@ def _lowest_escaping(levels: np.ndarray, escapes: Callable[[Any], bool]) -> Any:
 class _FreeGrid:
     """The 4D occupancy grid of one polygon and its sub-level labelling."""
 
-    def __init__(self, vertices: Sequence[Sequence[float]], h: float):
+    def __init__(self, vertices: Sequence[Sequence[float]], h: float, margin: int = 2):
         v = _ring(vertices)
         self.h = h
-        self.lo = np.floor(v.min(axis=0) / h) * h - 2 * h
-        hi = np.ceil(v.max(axis=0) / h) * h + 2 * h
+        self.lo = np.floor(v.min(axis=0) / h) * h - margin * h
+        hi = np.ceil(v.max(axis=0) / h) * h + margin * h
         nx, ny = (np.round((hi - self.lo) / h).astype(int) + 1).tolist()
         local = (v - self.lo) / h
         if is_grid_aligned(v, h):
@@ -543,3 +545,107 @@ def immobilizing_by_definition(
         if shapely.contains_xy(shape, *(p1 + step * u)) and shapely.contains_xy(shape, *(p2 - step * u)):
             found.append((p1, p2))
     return found
+
+
+@dataclass(frozen=True)
+class PlacementReference:
+    """The grid bottleneck B(P) of a placement anywhere in free space.
+
+    Attributes
+    ----------
+    value : float
+        Upper bound of B(P) (the grid path and the free segments joining the
+        fingers to their grid points are a real path in F x F).
+    opening : float
+        |P|.
+    bound : float
+        ``value - B(P)`` lies in ``[0, bound]`` (the estimate of the module notes).
+    caged : bool or None
+        True when ``value - bound > |P|`` (then B(P) > |P| for certain), False
+        when ``value == |P|`` up to float noise (B(P) = |P|), None otherwise.
+    joins : list of bool
+        For each placement of ``grasps``: whether it lies in the grid
+        component of P at the grid level ``|P| + bound`` (only asked when that
+        level is below ``value``, where the component has not escaped; else
+        None).
+    """
+
+    value: float
+    opening: float
+    bound: float
+    caged: bool | None
+    joins: list[bool | None]
+
+
+_GRIDS: dict[tuple, _FreeGrid] = {}
+
+
+def _grid_for(vertices: Sequence[Sequence[float]], h: float, margin: int) -> _FreeGrid:
+    key = (np.asarray(vertices, float).tobytes(), float(h), int(margin))
+    if key not in _GRIDS:
+        _GRIDS.clear()
+        _GRIDS[key] = _FreeGrid(vertices, h, margin)
+    return _GRIDS[key]
+
+
+def free_space_placement(
+    vertices: Sequence[Sequence[float]],
+    p1: Sequence[float],
+    p2: Sequence[float],
+    h: float,
+    grasps: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
+    margin: int = 4,
+) -> PlacementReference:
+    """B(P) of two point fingers anywhere outside the polygon, by the 4D grid.
+
+    From the definition: the smallest c such that a path in F x F from P to
+    coincident fingers keeps the opening at most c. The fingers are joined to
+    the grid by free segments, finger 1 first (its segment ends at grid point
+    g1 while finger 2 waits at p2, then finger 2 moves to g2); the opening on
+    these segments is at most ``max(|P|, |g1 - p2|, |g1 - g2|)`` (convexity),
+    which is added to the grid bottleneck so that ``value`` stays an upper bound.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+    p1, p2 : (2,) float
+        Finger points in free space, inside the grid box (the polygon's
+        bounding box grown by ``margin`` steps).
+    h : float
+        Grid step.
+    grasps : list of (p1, p2)
+        Boundary placements whose membership in P's component at the level
+        ``|P| + bound`` is reported in ``joins``.
+    margin : int
+        Grid steps of free space around the bounding box.
+
+    Returns
+    -------
+    PlacementReference
+    """
+    grid = _grid_for(vertices, h, margin)
+    a, b = np.asarray(p1, float), np.asarray(p2, float)
+    start = grid.config(a, b)
+    g1 = grid.lo + h * np.array(start[:2], float)
+    g2 = grid.lo + h * np.array(start[2:], float)
+    opening = float(np.hypot(*(a - b)))
+    join = max(opening, float(np.hypot(*(g1 - b))), float(np.hypot(*(g1 - g2))))
+    k2, _ = grid.bottleneck(start, ())
+    value = max(float(np.sqrt(k2)) * h, join)
+    bound = grid.bound
+    if value - bound > opening + _EXACT * max(1.0, value):
+        caged: bool | None = True
+    elif value <= opening + _EXACT * max(1.0, value):
+        caged = False
+    else:
+        caged = None
+    joins: list[bool | None] = []
+    level2 = int(np.floor(((opening + bound) / h) ** 2))
+    lab = grid.labels(level2) if grasps and level2 < k2 else None
+    for q1, q2 in grasps:
+        if lab is None:
+            joins.append(None)
+            continue
+        c = grid.config(q1, q2)
+        joins.append(bool(lab[start]) and bool(lab[start] == lab[c]))
+    return PlacementReference(value, opening, bound, caged, joins)
