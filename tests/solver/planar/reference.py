@@ -65,6 +65,8 @@ __all__ = [
     "FreeSpaceResult",
     "free_space_escape",
     "free_space_placement",
+    "disc_free_space",
+    "DiscReference",
     "PlacementReference",
     "free_space_punctures",
     "contact_space_escape",
@@ -649,3 +651,154 @@ def free_space_placement(
         c = grid.config(q1, q2)
         joins.append(bool(lab[start]) and bool(lab[start] == lab[c]))
     return PlacementReference(value, opening, bound, caged, joins)
+
+
+@dataclass(frozen=True)
+class DiscReference:
+    """The grid bottleneck of two disc fingers (centres at distance >= r from B).
+
+    Attributes
+    ----------
+    value : float
+        Upper bound of B(P): a grid path of free centres (each step a segment
+        whose distance to B is at least r) to a configuration with centre
+        distance at most 2 r (touching discs: the escape band).
+    opening : float
+    bound : float
+        ``value - B(P)`` lies in ``[0, bound]`` (estimate, as for points).
+    caged : bool or None
+        As :class:`PlacementReference`.
+    """
+
+    value: float
+    opening: float
+    bound: float
+    caged: bool | None
+
+
+class _DiscGrid(_FreeGrid):
+    """The 4D grid of disc centres: a centre is free iff its distance to B is at least r.
+
+    Only the construction differs from :class:`_FreeGrid`; the distance to B
+    is computed exactly by shapely (no polygonal approximation of the grown
+    object), on the grid's local coordinates (grid units).
+    """
+
+    def __init__(self, vertices: Sequence[Sequence[float]], r: float, h: float, margin: int):
+        v = _ring(vertices)
+        self.h = h
+        pad = int(np.ceil(r / h)) + margin
+        self.lo = np.floor(v.min(axis=0) / h) * h - pad * h
+        hi = np.ceil(v.max(axis=0) / h) * h + pad * h
+        nx, ny = (np.round((hi - self.lo) / h).astype(int) + 1).tolist()
+        self.body = shapely.Polygon((v - self.lo) / h)
+        self.rr = r / h
+        gx, gy = np.meshgrid(np.arange(nx, dtype=np.float64), np.arange(ny, dtype=np.float64), indexing="ij")
+        free = shapely.distance(shapely.points(gx, gy), self.body) >= self.rr - _NOISE
+        dropped = 0
+        for di, dj in _STEPS:
+            a = np.argwhere(free)
+            b = a + (di, dj)
+            inside = (b[:, 0] < nx) & (b[:, 1] < ny)
+            a, b = a[inside], b[inside]
+            both = free[b[:, 0], b[:, 1]]
+            a, b = a[both], b[both]
+            if len(a) == 0:
+                continue
+            bad = ~self._segment_free(a.astype(np.float64), b.astype(np.float64))
+            for p in np.concatenate([a[bad], b[bad]]):
+                if free[p[0], p[1]]:
+                    free[p[0], p[1]] = False
+                    dropped += 1
+        self.free, self.dropped = free, dropped
+        self.shape = (nx, ny)
+        self.aligned = False
+        self.bound = GENERAL_BOUND * h
+        di = np.arange(nx)[:, None] - np.arange(nx)[None, :]
+        dj = np.arange(ny)[:, None] - np.arange(ny)[None, :]
+        dtype = np.int16 if 2 * max(nx, ny) ** 2 < np.iinfo(np.int16).max else np.int32
+        self.dist2 = (di[:, None, :, None] ** 2 + dj[None, :, None, :] ** 2).astype(dtype)
+        self.free4 = self.free[:, :, None, None] & self.free[None, None, :, :]
+        band2 = (2.0 * self.rr) ** 2
+        self.band = self.free4 & (self.dist2 <= band2 + _EXACT * max(1.0, band2))
+        self.levels = np.unique(np.arange(nx)[:, None] ** 2 + np.arange(ny)[None, :] ** 2)
+
+    def _segment_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(m,) bool: segment a[k]-b[k] keeps distance at least r from B (grid units)."""
+        return shapely.distance(shapely.linestrings(np.stack([a, b], axis=1)), self.body) >= self.rr - _NOISE
+
+    def centre(self, p: np.ndarray) -> tuple[int, int]:
+        """The nearest free grid point joined to the centre ``p`` (grid units) by a free segment."""
+        cand = np.argwhere(self.free)
+        order = np.argsort(np.hypot(cand[:, 0] - p[0], cand[:, 1] - p[1]))[:64]
+        cand = cand[order]
+        ok = self._segment_free(np.repeat(p[None, :], len(cand), axis=0), cand.astype(np.float64))
+        if not ok.any():
+            raise ValueError(f"no free grid point is visible from the centre {p.tolist()}; refine the grid")
+        i, j = cand[int(np.argmax(ok))]
+        return int(i), int(j)
+
+    def band_bottleneck(self, start: tuple) -> int:
+        """Smallest squared level at which start's component meets the band."""
+        start2 = (start[0] - start[2]) ** 2 + (start[1] - start[3]) ** 2
+
+        def joins(k2) -> bool:
+            lab = self.labels(int(k2))
+            s = lab[start]
+            return bool(s) and bool(np.any(lab[self.band] == s))
+
+        return int(_lowest_escaping(self.levels[self.levels >= start2], joins))
+
+
+def disc_free_space(
+    vertices: Sequence[Sequence[float]],
+    r: float,
+    c1: Sequence[float],
+    c2: Sequence[float],
+    h: float,
+    margin: int = 3,
+) -> DiscReference:
+    """B(P) of two disc fingers of radius r with centres c1, c2, by the 4D grid.
+
+    From the definition: the smallest c such that the centres can move, each
+    staying at distance at least r from B, to centre distance at most 2 r
+    with the centre distance never above c. Joining the centres to the grid
+    is accounted for as in :func:`free_space_placement`.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+        B's outer ring.
+    r : float
+    c1, c2 : (2,) float
+        Disc centres (distance to B at least r).
+    h : float
+        Grid step.
+    margin : int
+        Grid steps of free space around B grown by r.
+
+    Returns
+    -------
+    DiscReference
+    """
+    key = ("disc", np.asarray(vertices, float).tobytes(), float(r), float(h), int(margin))
+    if key not in _GRIDS:
+        _GRIDS.clear()
+        _GRIDS[key] = _DiscGrid(vertices, r, h, margin)
+    grid = _GRIDS[key]
+    a, b = np.asarray(c1, float), np.asarray(c2, float)
+    g1 = grid.centre((a - grid.lo) / h)
+    g2 = grid.centre((b - grid.lo) / h)
+    start = (g1[0], g1[1], g2[0], g2[1])
+    w1, w2 = grid.lo + h * np.array(g1, float), grid.lo + h * np.array(g2, float)
+    opening = float(np.hypot(*(a - b)))
+    join = max(opening, float(np.hypot(*(w1 - b))), float(np.hypot(*(w1 - w2))))
+    k2 = grid.band_bottleneck(start)
+    value = max(float(np.sqrt(k2)) * h, join)
+    if value - grid.bound > opening + _EXACT * max(1.0, value):
+        caged: bool | None = True
+    elif value <= opening + _EXACT * max(1.0, value):
+        caged = False
+    else:
+        caged = None
+    return DiscReference(value, opening, grid.bound, caged)
