@@ -10,6 +10,7 @@ from typing import Any
 from ..cli import parse_floats
 from ..errors import GraspError
 from ..readers2d import read_polygon
+from . import cli_fingers
 
 __all__ = ["register"]
 
@@ -66,6 +67,9 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from .cage import cage2d
+
+    if cli_fingers.wants_fingers(args):
+        return cli_fingers.run_fingers(args)
 
     poly, report = read_polygon(args.file, part=args.part)
     res = cage2d(poly, _grasp_from_args(args), report=report, trace=True).to_dict()
@@ -130,6 +134,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
     p.add_argument("--snap", type=float, default=None, help="largest snapping distance for --grasp (object units)")
+    cli_fingers.add_options(p)
     p.set_defaults(handler=_cmd_cage2d)
 
     p = sub.add_parser("grasps2d", help="all immobilizing grasps of a polygon, with escape openings")

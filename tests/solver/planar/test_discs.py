@@ -9,6 +9,7 @@ so that both caged and uncaged ones are checked; the verdict is the grid's.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -54,8 +55,11 @@ def _nearby_centre(body: shapely.Polygon, f: np.ndarray, u: np.ndarray, r: float
     raise AssertionError(f"no free centre near {f.tolist()}")
 
 
+@functools.lru_cache(maxsize=32)
 def _candidates(shape: Shape, r: float, seed: int, count: int = 400) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Pulled-back target grasps, then random centre pairs (caged ones first) by a point-finger proxy."""
+    """Pulled-back target grasps, then random centre pairs (caged ones first) by a point-finger proxy.
+
+    Cached: several tests ask for the same shape's placements (treat the result as read-only)."""
     body = shapely.Polygon(shape.vertices)
     f1, f2 = np.asarray(shape.finger1, float), np.asarray(shape.finger2, float)
     u = (f1 - f2) / np.hypot(*(f1 - f2))
