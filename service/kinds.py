@@ -48,7 +48,9 @@ if TYPE_CHECKING:
 
 __all__ = ["RunContext", "JobKind", "KIND_MODULES", "register", "get_kind", "kinds", "request_union", "load_kinds", "grasp_spec"]
 
-KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
+KIND_MODULES: tuple[str, ...] = (
+    "service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial", "service.kinds_fingers",
+)
 """Modules that register job kinds when imported. Add yours here."""
 
 

@@ -219,7 +219,7 @@ def cage_placement(
     b = _finger_point(poly, p2, 2)
     opening = float(np.hypot(*(a - b)))
     start = {"finger1": a.tolist(), "finger2": b.tolist()}
-    stats: dict[str, Any] = {"method": "merge_tree" if tree is not None else "search"}
+    stats: dict[str, Any] = {"nodes_explored": 0, "method": "merge_tree" if tree is not None else "search"}
     notes: list[str] = []
     poly_out = polygon_report(poly, report)
     entry = segment_entry(poly, a, b)

@@ -1,0 +1,75 @@
+"""Job kinds ``placement2d`` (fingers anywhere) and ``discs2d`` (disc fingers).
+
+``placement2d`` looks the contact-space part up in the object's merge tree,
+the same cached tree as ``cage2d`` (so a planner's repeated queries rebuild
+nothing). ``discs2d`` runs the certified refinement of
+:mod:`solver.planar.discs` on each request (its approximations depend on the
+placement, so there is no per-object tree to reuse yet).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
+import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
+
+from .kinds import JobKind, RunContext, register
+from .kinds_planar import tree_for
+
+__all__ = ["run_placement2d", "run_discs2d"]
+
+
+def _polygon(geometry: dict[str, Any]) -> Any:
+    from solver.polygon import normalize_polygon
+
+    poly, _ = normalize_polygon(geometry["vertices"])
+    return poly
+
+
+def run_placement2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Fingers anywhere (see :class:`schemas.fingers2d.Placement2DJobRequest`)."""
+    from solver.planar.placement import cage_placement
+
+    poly = _polygon(geometry)
+    fingers = request["fingers"]
+    method = (request.get("options") or {}).get("method", "auto")
+    tree = None if method == "search" else tree_for(ctx, poly)
+    return cage_placement(poly, fingers["finger1"], fingers["finger2"], tree=tree).to_dict()
+
+
+def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Disc fingers (see :class:`schemas.fingers2d.Discs2DJobRequest`)."""
+    from solver.planar.discs import cage_discs, centre_from_contact
+
+    poly = _polygon(geometry)
+    r = float(request["finger_radius"])
+    if request.get("centres") is not None:
+        c1, c2 = request["centres"]["finger1"], request["centres"]["finger2"]
+    else:
+        c1 = centre_from_contact(poly, request["contacts"]["finger1"], r)
+        c2 = centre_from_contact(poly, request["contacts"]["finger2"], r)
+    ctx.progress(0.1)
+    return cage_discs(poly, r, c1, c2, tolerance=request.get("tolerance")).to_dict()
+
+
+register(
+    JobKind(
+        name="placement2d",
+        request_model=Placement2DJobRequest,
+        result_model=Placement2DResult,
+        object_kind="polygon",
+        run=run_placement2d,
+        summary="Two point fingers anywhere outside a polygon: caged, up to which opening, onto which grasp.",
+    )
+)
+register(
+    JobKind(
+        name="discs2d",
+        request_model=Discs2DJobRequest,
+        result_model=Discs2DResult,
+        object_kind="polygon",
+        run=run_discs2d,
+        summary="Two disc fingers around a polygon: a certified escape-opening interval.",
+    )
+)

@@ -1,0 +1,105 @@
+"""The ``placement2d`` and ``discs2d`` job kinds, called without Dask and over the API."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from pydantic import TypeAdapter
+
+from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
+from service.cache import LocalCache
+from service.hashing import canonical_polygon
+from service.kinds import RunContext, get_kind, kinds, load_kinds, request_union
+from solver.errors import GraspError
+from solver.planar.discs import cage_discs
+from solver.planar.placement import cage_placement
+from solver.polygon import normalize_polygon
+
+from .conftest import A
+
+U_SLOT = [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
+
+
+@pytest.fixture(autouse=True)
+def _all_kinds() -> None:
+    load_kinds()
+
+
+def _ctx(tmp_path: Path):
+    canon = canonical_polygon(U_SLOT)
+    events: dict = {}
+    return RunContext(canon.id, LocalCache(tmp_path), lambda f: None, events), {"vertices": canon.vertices.tolist()}
+
+
+def test_both_kinds_are_registered_and_discriminated() -> None:
+    names = {k.name for k in kinds()}
+    assert {"placement2d", "discs2d"} <= names
+    ta = TypeAdapter(request_union())
+    req = ta.validate_python({"kind": "placement2d", "object_id": "ob_1", "fingers": {"finger1": [1, 2], "finger2": [1, -1]}})
+    assert isinstance(req, Placement2DJobRequest)
+    req = ta.validate_python({"kind": "discs2d", "object_id": "ob_1", "finger_radius": 0.1,
+                              "centres": {"finger1": [1, 2], "finger2": [1, -1]}})
+    assert isinstance(req, Discs2DJobRequest)
+    with pytest.raises(ValueError):
+        ta.validate_python({"kind": "discs2d", "object_id": "ob_1", "finger_radius": 0.1})
+    with pytest.raises(ValueError):
+        ta.validate_python({"kind": "discs2d", "object_id": "ob_1", "finger_radius": 0,
+                            "centres": {"finger1": [1, 2], "finger2": [1, -1]}})
+
+
+def test_placement_runner_uses_the_cached_tree_and_matches_the_library(tmp_path: Path) -> None:
+    ctx, geometry = _ctx(tmp_path)
+    req = Placement2DJobRequest(object_id=ctx.object_id, fingers={"finger1": (1.5, 1.2), "finger2": (1.5, -0.1)})
+    res = get_kind("placement2d").run(ctx, geometry, req.model_dump(mode="json"))
+    Placement2DResult.model_validate(res)
+    again = get_kind("placement2d").run(ctx, geometry, req.model_dump(mode="json"))
+    assert ctx.events["cache_miss"] == ["merge_tree"] and ctx.events["cache_hit"] == ["merge_tree"]
+    poly, _ = normalize_polygon(geometry["vertices"])
+    direct = cage_placement(poly, (1.5, 1.2), (1.5, -0.1))
+    assert res["caged"] is again["caged"] is direct.caged is True
+    assert res["escape_opening"] == pytest.approx(direct.escape_opening) == pytest.approx(math.sqrt(2))
+    assert res["stats"]["method"] == "merge_tree"
+
+
+def test_disc_runner_by_contacts_and_by_centres(tmp_path: Path) -> None:
+    ctx, geometry = _ctx(tmp_path)
+    by_contact = Discs2DJobRequest(object_id=ctx.object_id, finger_radius=0.1,
+                                   contacts={"finger1": (1.5, 1.0), "finger2": (1.5, 0.0)})
+    by_centre = Discs2DJobRequest(object_id=ctx.object_id, finger_radius=0.1,
+                                  centres={"finger1": (1.5, 1.1), "finger2": (1.5, -0.1)})
+    exact = math.sqrt(2) * 1.1 + 0.1
+    for req in (by_contact, by_centre):
+        res = get_kind("discs2d").run(ctx, geometry, req.model_dump(mode="json"))
+        Discs2DResult.model_validate(res)
+        assert res["escape_opening"] - 1e-9 <= exact <= res["escape_opening_upper"] + 1e-9
+    poly, _ = normalize_polygon(geometry["vertices"])
+    assert cage_discs(poly, 0.1, (1.5, 1.1), (1.5, -0.1)).caged is True
+    bad = Discs2DJobRequest(object_id=ctx.object_id, finger_radius=0.1, centres={"finger1": (1.5, 1.05), "finger2": (1.5, -0.1)})
+    with pytest.raises(GraspError) as err:
+        get_kind("discs2d").run(ctx, geometry, bad.model_dump(mode="json"))
+    assert err.value.code == "finger_inside_object"
+
+
+@pytest.mark.anyio
+async def test_placement_and_disc_jobs_over_the_api(api) -> None:
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": U_SLOT}, headers=A)
+    assert r.status_code in (200, 201), r.text
+    oid = r.json()["id"]
+    bodies = [
+        {"kind": "placement2d", "object_id": oid, "fingers": {"finger1": [1.5, 1.2], "finger2": [1.5, -0.1]}},
+        {"kind": "discs2d", "object_id": oid, "finger_radius": 0.1, "contacts": {"finger1": [1.5, 1.0], "finger2": [1.5, 0.0]}},
+    ]
+    for body in bodies:
+        r = await api.client.post("/v1/jobs", json=body, headers=A)
+        assert r.status_code == 202, r.text
+        r = await api.client.get(f"{r.headers['location']}?wait=60", headers=A)
+        job = r.json()
+        assert job["status"] == "succeeded", job
+        assert job["result"]["caged"] is True
+    inside = {"kind": "placement2d", "object_id": oid, "fingers": {"finger1": [0.5, 0.5], "finger2": [1.5, -0.1]}}
+    r = await api.client.post("/v1/jobs", json=inside, headers=A)
+    r = await api.client.get(f"{r.headers['location']}?wait=60", headers=A)
+    job = r.json()
+    assert job["status"] == "failed" and job["problem"]["code"] == "finger_inside_object", job
