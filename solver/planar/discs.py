@@ -388,8 +388,9 @@ def cage_discs(
         inner, outer = grown_pair(poly, r, k, extra)
         for c, j in ((a, 1), (b, 2)):
             if shapely.Polygon(outer.exterior).contains(shapely.Point(c)) and not outer.contains(shapely.Point(c)):
-                raise GraspError("finger_in_hole", f"disc {j} is inside a cavity closed off by the grown object; "
-                                 "fingers in holes are not supported yet", {"finger": j})
+                raise GraspError("finger_in_hole", f"disc {j} is inside a cavity closed off by the grown object "
+                                 "(a disc there cages the object by itself); fingers in holes are not supported yet",
+                                 {"finger": j})
         lo_side = _answer(np.asarray(inner.exterior.coords), a, b, band)
         hi_side = _answer(np.asarray(outer.exterior.coords), a, b, band)
         lo, hi = lo_side.bottleneck, hi_side.bottleneck

@@ -255,3 +255,34 @@ def test_discs_match_the_grid_reference(shape):
         assert res.escape_opening_upper >= ref.value - ref.bound - SLACK, where
         if ref.caged is not None:
             assert res.caged is ref.caged, where
+
+
+def _arc_grasps(poly, approx, r: float) -> list[float]:
+    """Depth (escape opening minus opening) of the approximation's grasps with a finger on an arc of B."""
+    p, _ = normalize_polygon(np.asarray(approx.exterior.coords))
+    depths = []
+    for g in build_merge_tree(p).immobilizing_grasps():
+        for f in ("finger1", "finger2"):
+            s, d, e = poly.project(np.asarray(g[f]["point"])[None])
+            t = (s[0] - poly.arc[e[0]]) % poly.perimeter
+            if d[0] > 0.5 * r and (t < 1e-9 or poly.edge_lengths[e[0]] - t < 1e-9):
+                depths.append(g["escape_opening"] - g["opening"])
+                break
+    return depths
+
+
+def test_approximations_add_shallow_grasps_on_arcs():
+    """DESIGN.md section 9 says the approximations have the same immobilizing grasps as CB; they do
+    not: a finger on a tangent (or chord) has a perpendicular foot, a local minimum CB lacks (on the
+    true arc d has a local maximum there). These grasps are shallow and flatten under refinement, so
+    B(P) is certified but caging-set lists of an approximation are not those of CB."""
+    poly = _poly(by_name("bottle_handle").vertices)
+    r = 0.3
+    depths = []
+    for k in (8, 32, 128):
+        _, outer = grown_pair(poly, r, np.full(poly.n, k), [[] for _ in range(poly.n)])
+        found = _arc_grasps(poly, outer, r)
+        assert found, k
+        depths.append(max(found))
+    assert depths[0] > depths[1] > depths[2]
+    assert depths[2] < 1e-4
