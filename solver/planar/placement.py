@@ -188,6 +188,7 @@ def cage_placement(
     space: ContactSpace | None = None,
     table: MinimaTable | None = None,
     report: NormalizationReport | None = None,
+    extent: bool = False,
 ) -> PlacementResult:
     """Is a placement of two point fingers anywhere outside the polygon caged?
 
@@ -204,6 +205,11 @@ def cage_placement(
         Reused by the search (see :func:`cage2d`).
     report : NormalizationReport, optional
         Echoed in ``polygon``.
+    extent : bool, optional
+        With ``tree``: also compute each caging set's extent (an O(n^2)
+        pass over the rectangles, the dominant cost of a lookup on large
+        polygons); off by default, leaving ``extent`` None. The search always
+        reports extents.
 
     Returns
     -------
@@ -232,7 +238,7 @@ def cage_placement(
     q2 = a + t_out * (b - a)
     spec = {"finger1": {"point": q1.tolist()}, "finger2": {"point": q2.tolist()}}
     if tree is not None:
-        res = tree.query(spec, extent=True)
+        res = tree.query(spec, extent=extent)
     else:
         res = cage2d(poly, spec, trace=False, space=space, table=table)
     contact = res.start
