@@ -77,7 +77,9 @@ __all__ = [
     "check_feature_indices",
 ]
 
-KIND_MODULES: tuple[str, ...] = ("service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial")
+KIND_MODULES: tuple[str, ...] = (
+    "service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial", "service.kinds_fingers",
+)
 """Modules that register job kinds when imported. Add yours here."""
 
 

@@ -7,6 +7,7 @@ predicates  free directions, normal cones, ray casts
 graph       the lazy augmented caging graph
 grasp       target grasps: placement and squeeze
 cage        caging sets around one grasp (lazy search)
+placement   fingers anywhere in free space: one cast, then contact space
 extent      caging sets as intervals of s
 fields      d on the whole contact space, vectorised
 minima      local minima and immobilizing grasps
@@ -32,6 +33,8 @@ _EXPORTS = {
     "immobilizing_grasps": "listing",
     "MergeTree": "mergetree",
     "build_merge_tree": "mergetree",
+    "PlacementResult": "placement",
+    "cage_placement": "placement",
 }
 
 __all__ = sorted(_EXPORTS)

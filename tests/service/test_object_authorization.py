@@ -45,6 +45,8 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "robust3": ("triangle", {"triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": {"resolution": 8}}),
     "cage3d": ("mesh", {"grasp": GRASP3D, "options": {"trace": False}}),
     "grasps3d": ("mesh", {}),
+    "placement2d": ("waist", {"fingers": {"finger1": [0.5, 1.5], "finger2": [3.5, 1.5]}}),
+    "discs2d": ("waist", {"finger_radius": 0.1, "centres": {"finger1": [0.8, 1.5], "finger2": [3.2, 1.5]}}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).
