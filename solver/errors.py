@@ -91,6 +91,14 @@ CODES: dict[str, str] = {
     "off_surface": "a spatial finger point farther from the surface than the snap tolerance",
     "bad_request": "a malformed request mapping given to a library solve() (the API says invalid_request)",
     "too_many_faces": "listing all 3D grasps of a mesh above the listing limit (give a point)",
+    # fingers anywhere and disc fingers (library, CLI, API)
+    "finger_inside_object": "a free finger point or a disc centre inside the object (location: finger, point)",
+    "bad_radius": "a disc radius that is not a positive finite number",
+    "discs_overlap": "disc centres closer than 2 r",
+    "ambiguous_contact": "a disc given by a contact point at a vertex (give the centre)",
+    "finger_in_hole": "a disc in a cavity closed off by the grown object (fingers in holes are not supported yet)",
+    "no_escape": "an internal check: the search around the grown object found no escape (a bug if seen)",
+    "interval_inverted": "an internal check: the outer disc bound fell below the inner one (a bug if seen)",
     # three fingers (library, CLI, API)
     "not_convex": "robust3 needs a convex polygon (location: a reflex vertex)",
     "bad_triad": "a triad that is malformed or out of range",
