@@ -36,13 +36,15 @@ def _grasp_arg() -> str:
     ["cage3d", BLOCK, f"--grasp={','.join(str(x) for x in BLOCK_GRASP)}", "--snap=-1"],
     ["grasps3d", BLOCK, "--near=0,0,0", "--radius=-1"],
     ["grasps3d", BLOCK, "--near=0,0,0", "--radius", "inf"],
+    ["cage2d", U_SHIFTED, "--at", "-8.5,-9,-8.5,-10", "--radius", "-1"],
+    ["cage2d", U_SHIFTED, "--at", "-8.5,-9,-8.5,-10", "--radius", "0.1", "--tolerance", "0"],
 ])
 def test_non_positive_snap_and_radius_are_refused(argv, capsys):
     with pytest.raises(SystemExit) as info:
         main(argv)
     assert info.value.code == 2
     err = capsys.readouterr().err
-    assert "--snap" in err or "--radius" in err
+    assert "--snap" in err or "--radius" in err or "--tolerance" in err
     assert "positive" in err
 
 

@@ -46,7 +46,6 @@ def test_disc_fingers_by_centres_and_by_contacts(capsys):
         (["--at", "0.5,0.5,1.5,-0.1"], "finger_inside_object"),
         (["--at", "1,2"], "bad_grasp"),
         (["--at", "1.5,1.2,1.5,-0.1", "--grasp", "1.5,1,1.5,0"], "bad_grasp"),
-        (["--radius", "-1", "--at", "1.5,1.15,1.5,-0.1"], "bad_radius"),
         (["--radius", "0.1", "--grasp", "0,0,1.5,0"], "ambiguous_contact"),
         (["--radius", "0.1", "--s", "1,2"], "bad_grasp"),
     ],
