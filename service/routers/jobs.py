@@ -16,7 +16,7 @@ from schemas.jobs import JobStatus
 from ..deps import ServicesDep, Tenant
 from ..errors import Conflict, NotFound, ServiceError
 from ..jobs import to_job
-from ..kinds import get_kind, job_list_model, job_union, request_union
+from ..kinds import job_list_model, job_union, request_union
 from ..render import GLB_VIEWS, svg_views
 from ..problems import PROBLEM_RESPONSES
 from .responses import accepted, json_response

@@ -15,7 +15,6 @@ import math
 import subprocess
 import sys
 import time
-from pathlib import Path
 from types import ModuleType
 from typing import Any, Iterator
 
