@@ -5,6 +5,7 @@ Subpackages and modules
 tolerance   the single tolerance object used by every predicate
 errors      the exceptions raised for bad input (with a stable ``code``)
 polygon     planar polygon validation and normalisation
+formats     which format a file is in: its extension, else its first bytes
 readers2d   polygon readers: vertex lists, GeoJSON, WKT, DXF/SVG files
 planar      two fingers around a polygon (thesis chapter 2)
 spatial     two fingers around a closed triangle mesh (thesis chapter 3)
@@ -12,6 +13,7 @@ robust3     three fingers around a convex polygon, robust hand shapes (chapter 4
 search      the dimension-free best-first search and closed-list reading
 result      the answer of a two-finger caging query (shared by planar, spatial)
 cli         the ``caging`` command line
+lazy        package exports loaded on first use (a fast command line)
 
 ``SOLVER_VERSION`` prefixes object ids, job ids and cache keys: raise it
 whenever an answer or the layout of a cached array (merge tree, tunnel

@@ -20,11 +20,10 @@ cli         the grasps2d / cage2d / demo subcommands
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from ..lazy import lazy_exports
 
-# The public names load their modules on first use (PEP 562), so ``caging --help`` and the
-# CLI's other subcommands do not pay for scipy and the merge tree.
+# The public names load their modules on first use, so ``caging --help`` and the CLI's other
+# subcommands do not pay for scipy and the merge tree.
 _EXPORTS = {
     "CageResult": "cage",
     "cage2d": "cage",
@@ -38,15 +37,4 @@ _EXPORTS = {
 }
 
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -21,12 +21,13 @@ import httpx
 import pytest
 import sqlalchemy as sa
 
+from bench.proxy import Proxy
 from solver.planar import cage2d
 from solver.polygon import normalize_polygon
 
 from ..service.shapes import WAIST, WAIST_GRASP, unique_waist, wavy
 from .conftest import A, KEYS
-from .procs import Api, Daemon, Proxy, free_port, wait_job, wait_status
+from .procs import Api, Daemon, free_port, wait_job, wait_status
 
 PG_ADMIN = "postgresql+psycopg://postgres@127.0.0.1:5432/test"
 
@@ -68,8 +69,8 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
             api.stop()
         worker.stop()
         scheduler.stop()
-        redis.stop()
-        pg.stop()
+        redis.cut()
+        pg.cut()
         with admin.begin() as conn:
             conn.execute(sa.text(f"DROP SCHEMA IF EXISTS {schema} CASCADE"))
         admin.dispose()
@@ -141,7 +142,7 @@ def test_kill_worker_mid_job(stack: Stack, http: httpx.Client) -> None:
 
 
 def test_redis_down_gives_503_then_recovers(stack: Stack, http: httpx.Client) -> None:
-    stack.redis.stop()
+    stack.redis.cut()
     try:
         r = http.get("/readyz")
         assert r.status_code == 503 and r.json()["code"] == "cache_unavailable"
@@ -158,7 +159,7 @@ def test_redis_down_gives_503_then_recovers(stack: Stack, http: httpx.Client) ->
 
 
 def test_postgres_down_gives_503_then_recovers(stack: Stack, http: httpx.Client) -> None:
-    stack.pg.stop()
+    stack.pg.cut()
     try:
         for method, path, kw in (("GET", "/v1/jobs", {}), ("GET", "/readyz", {}),
                                  ("POST", "/v1/objects", {"json": {"type": "polygon", "vertices": unique_waist(3.3)}})):
