@@ -12,6 +12,8 @@ spatial     two fingers around a closed triangle mesh (thesis chapter 3)
 robust3     three fingers around a convex polygon, robust hand shapes (chapter 4)
 search      the dimension-free best-first search and closed-list reading
 result      the answer of a two-finger caging query (shared by planar, spatial)
+drawing     SVG and glTF drawings of every answer (plane, contact space, mesh, robust3)
+progress    what long work reports while it runs; progress_bar shows it in the CLI
 cli         the ``caging`` command line
 lazy        package exports loaded on first use (a fast command line)
 
