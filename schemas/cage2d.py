@@ -13,6 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 __all__ = [
     "FeatureRef",
+    "StartVerdict",
     "FingerContact",
     "Grasp2D",
     "CriticalGrasp2D",
@@ -147,8 +148,8 @@ class PolygonReport(_Model):
     holes_ignored: int = 0
 
 
-class Cage2DResult(_Model):
-    """Caging sets around one immobilizing grasp of a polygon."""
+class StartVerdict(_Model):
+    """Whether a start placement is caged, as the planar and spatial results both report it."""
 
     caged: bool = Field(
         description="The start placement is caged at its own opening: its opening is below the escape opening of "
@@ -162,6 +163,11 @@ class Cage2DResult(_Model):
         description="The opening below which the squeeze from the start is inside the cage (the grasp's escape "
         "opening); null when the grasp is not caged. The start is caged iff start.opening < caged_below.",
     )
+
+
+class Cage2DResult(StartVerdict):
+    """Caging sets around one immobilizing grasp of a polygon."""
+
     start: Grasp2D = Field(description="The placement as given, snapped onto the boundary.")
     squeezed: bool = Field(description="True when the start was not an immobilizing grasp and was squeezed onto one.")
     immobilizing_grasp: Grasp2D | None

@@ -11,6 +11,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .cage2d import StartVerdict
 from .jobs import JobRequestBase
 
 __all__ = [
@@ -140,21 +141,9 @@ class MeshReport(_Model):
     source_faces: int = 0
 
 
-class Cage3DResult(_Model):
+class Cage3DResult(StartVerdict):
     """Caging sets around one immobilizing grasp of a mesh."""
 
-    caged: bool = Field(
-        description="The start placement is caged at its own opening: its opening is below the escape opening of "
-        "the grasp it squeezes onto (the bottleneck from the start exceeds its opening). False when the fingers "
-        "can escape from the start, or when squeezing lets them meet."
-    )
-    grasp_caged: bool = Field(
-        description="The immobilizing grasp the start squeezes onto has a squeezing cage (whatever the start's opening).",
-    )
-    caged_below: float | None = Field(
-        description="The opening below which the squeeze from the start is inside the cage (the grasp's escape "
-        "opening); null when the grasp is not caged. The start is caged iff start.opening < caged_below.",
-    )
     start: Grasp3D = Field(description="The placement as given, snapped onto the surface.")
     squeezed: bool
     immobilizing_grasp: Grasp3D | None
