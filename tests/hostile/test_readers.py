@@ -16,7 +16,7 @@ import warnings
 import pytest
 
 from solver.errors import CagingError
-from solver.formats import format_from_name, resolve_format
+from solver.formats import resolve_format
 from solver.readers2d import read_outline
 from solver.spatial.mesh import load_mesh
 
@@ -34,7 +34,7 @@ def _read(case: Case, data: bytes, by_content: bool) -> str:
         if case.planar:
             read_outline(data, fmt, part=0, name=name)
         else:
-            load_mesh(data, file_type=fmt or format_from_name(case.path.name))
+            load_mesh(data, file_type=fmt)
     return "ok"
 
 
