@@ -49,11 +49,12 @@ class _Model(BaseModel):
 class FeatureRef(_Model):
     """A boundary feature of the normalised polygon.
 
-    Numbering: over the API, the object's canonical polygon (``GET /v1/objects/{id}``:
+    Numbering of answers: over the API, the object's canonical polygon (``GET /v1/objects/{id}``:
     normalised and rotated to start at its lexicographically smallest vertex;
     ``report.index_map`` sends each input vertex to it). From the library and the CLI,
     the polygon as ``normalize_polygon`` left it (``polygon.index_map`` of the result),
-    which keeps the input's start vertex. The two differ by the start rotation.
+    which keeps the input's start vertex. Requests may use the caller's own numbering
+    instead (``numbering: input``, CLI ``--numbering file``; docs/numbering.md).
     """
 
     kind: Literal["vertex", "edge"] = Field(description="Vertex or edge of the normalised polygon.")
@@ -201,10 +202,10 @@ class Grasps2DResult(_Model):
 class FingerSpec(_Model):
     """One finger of a target grasp: a point, an arc-length value, or a feature.
 
-    Indices number the vertices and edges of the object's canonical polygon
-    (``GET /v1/objects/{id}``; the object's ``report.index_map`` maps input vertex
-    indices onto it); an index beyond them is refused at submit with
-    ``bad_feature_index``.
+    Indices and ``s`` number the object's canonical polygon (``GET /v1/objects/{id}``)
+    or, with the request's ``numbering: input``, the inline object as sent (its vertex
+    order, start and direction; docs/numbering.md); an index beyond them is refused at
+    submit with ``bad_feature_index``.
     """
 
     point: tuple[Coord, Coord] | None = Field(
@@ -212,7 +213,8 @@ class FingerSpec(_Model):
     )
     s: float | None = Field(
         default=None, ge=-MAX_COORD, le=MAX_COORD,
-        description="Arc length from vertex 0 of the canonical polygon, counter-clockwise (taken modulo the perimeter).",
+        description="Arc length from vertex 0, counter-clockwise along the canonical polygon (numbering: input: along "
+        "the ring as sent, in its direction), taken modulo the perimeter.",
     )
     vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
     edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")

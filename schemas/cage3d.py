@@ -60,11 +60,12 @@ class _Model(BaseModel):
 class FeatureRef3D(_Model):
     """A feature of the validated mesh (indices after vertex merging).
 
-    Numbering: over the API, the object's canonical mesh (``GET /v1/objects/{id}``:
-    vertices sorted, faces sorted, edges the sorted unique vertex pairs). From the
-    library and the CLI, the file's mesh after coincident vertices are merged (and
-    ``--repair``), in the file's order. The two differ whenever the file's order is not
-    the canonical one; give points to refer to the same place in both.
+    Numbering of answers: over the API, the object's canonical mesh (``GET /v1/objects/{id}``:
+    vertices sorted, faces sorted, edges the sorted unique vertex pairs; the registration's
+    ``report.index_map`` and ``report.face_map`` send input vertices and faces to it). From
+    the library and the CLI, the file's mesh after coincident vertices are merged (and
+    ``--repair``), in the file's order. Requests may name features in the caller's own
+    numbering (``numbering: input``; docs/numbering.md); points mean the same place in all.
     """
 
     kind: Literal["vertex", "edge", "face"]
@@ -200,8 +201,10 @@ class FingerSpec3D(_Model):
     """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``).
 
     Indices number the features of the object's canonical mesh (``GET /v1/objects/{id}``:
-    its vertices, its faces, and its edges as the sorted unique vertex pairs); an index
-    beyond them is refused at submit with ``bad_feature_index``. ``t`` goes only with
+    its vertices, its faces, and its edges as the sorted unique vertex pairs) or, with the
+    request's ``numbering: input``, of the inline mesh as sent (edges again its sorted
+    unique vertex pairs; docs/numbering.md); an index beyond them is refused at submit
+    with ``bad_feature_index``. ``t`` goes only with
     ``edge`` and ``barycentric`` only with ``face``: any other combination is refused
     (``invalid_request``), never ignored.
     """

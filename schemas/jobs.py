@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
 
 from .cage2d import GraspSpec2D
 from .objects import ObjectCreate
@@ -39,11 +40,26 @@ class JobRequestBase(BaseModel):
 
     object_id: str | None = Field(default=None, description="Id of a registered object.")
     object: ObjectCreate | None = Field(default=None, description="Inline geometry (registered on the way in).")
+    numbering: Literal["canonical", "input"] = Field(
+        default="canonical",
+        description="Which numbering the request's feature references (vertex, edge and face indices, arc lengths "
+        "s, triads) use. canonical: the object's canonical geometry (GET /v1/objects/{id}). input: the inline "
+        "object exactly as sent in this request (its vertex order, start vertex and orientation; mesh edges are "
+        "the sorted unique vertex pairs of its faces); needs inline object, since an object registered twice in "
+        "different orders has one id. The job's request shows the references mapped to canonical numbering "
+        "(so the field is absent there), and every answer uses canonical numbering (the object report's index_map and face_map translate).",
+    )
 
     @model_validator(mode="after")
     def _one_object(self) -> "JobRequestBase":
         if (self.object_id is None) == (self.object is None):
             raise ValueError("give exactly one of object_id or object")
+        if self.numbering == "input" and self.object is None:
+            raise PydanticCustomError(
+                "numbering_needs_object",
+                "numbering=input refers to inline geometry: send the object inline, or give canonical indices "
+                "(GET /v1/objects/{id}; its report.index_map maps input vertices)",
+            )
         return self
 
 

@@ -105,6 +105,11 @@ class ObjectReport(_Model):
         default_factory=list,
         description="For every input vertex, its index in the canonical geometry (None if removed).",
     )
+    face_map: list[int | None] = Field(
+        default_factory=list,
+        description="Mesh only: for every input triangle, its index in the canonical faces (None if removed as "
+        "degenerate or repeated). Empty for polygons.",
+    )
     holes_ignored: int = Field(default=0, ge=0)
     quantum: float = Field(gt=0, allow_inf_nan=False,
                            description="Grid step (object units) the coordinates were rounded to before hashing.")

@@ -117,7 +117,11 @@ class GrowSpec(_Model):
 class Robust3Options(_Model):
     """What to compute for a union of triads."""
 
-    triads: list[Triad] = Field(min_length=1, max_length=512, description="The union; f1, f2, f3 regions each.")
+    triads: list[Triad] = Field(
+        min_length=1, max_length=512,
+        description="The union; f1, f2, f3 regions each (region i beside edge i of the canonical polygon, or of the "
+        "inline polygon as sent with numbering: input).",
+    )
     shapes: list[Shape] = Field(default_factory=list, max_length=10000, description="Hand shapes to classify.")
     grid: GridSpec | None = Field(default_factory=GridSpec, description="Sample H; null to skip.")
     placement: PlacementSpec | None = None

@@ -48,7 +48,7 @@ import numpy as np
 from solver import SOLVER_VERSION
 from solver.errors import GeometryError
 
-__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "MAX_ABS_COORD", "MIN_SIZE", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "object_id"]
+__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "MAX_ABS_COORD", "MIN_SIZE", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "mesh_numbering", "object_id"]
 
 OBJECT_SCHEMA = "1"
 """Bumped whenever the canonical form changes (ids change with it)."""
@@ -78,6 +78,8 @@ class CanonicalObject:
         Normalisation changes, in order.
     index_map : list of int or None
         Input vertex -> canonical vertex.
+    face_map : list of int or None
+        Mesh only: input face -> canonical face.
     checks : list of dict
         ``{"name", "passed", "detail"}`` validation checks.
     holes_ignored : int
@@ -91,6 +93,7 @@ class CanonicalObject:
     index_map: list[int | None] = field(default_factory=list)
     checks: list[dict[str, Any]] = field(default_factory=list)
     holes_ignored: int = 0
+    face_map: list[int | None] = field(default_factory=list)
 
     @property
     def id(self) -> str:
@@ -261,7 +264,24 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
         {"name": "winding_consistent", "passed": True, "detail": None if winding_was else "fixed"},
         {"name": "volume", "passed": True, "detail": f"volume {float(mesh.volume):.6g}"},
     ]
-    return CanonicalObject("mesh", cv, cf.astype(np.int64), q, changes, [], checks)
+    numbering = mesh_numbering(v, f, cv, cf, q)
+    return CanonicalObject("mesh", cv, cf.astype(np.int64), q, changes, numbering.index_map(), checks,
+                           face_map=numbering.face_map())
+
+
+def mesh_numbering(vertices: Any, faces: Any, canonical_vertices: np.ndarray, canonical_faces: np.ndarray,
+                   quantum: float) -> Any:
+    """The :class:`solver.numbering.MeshNumbering` from an input mesh to its canonical form.
+
+    A vertex moves by at most half a grid step per coordinate, plus float32 rounding
+    (``2**-24`` of its magnitude) and trimesh's merging digits (``1e-8``): twice that
+    bounds how far a kept vertex lies from its canonical copy.
+    """
+    from solver.numbering import MeshNumbering
+
+    v = np.asarray(vertices, dtype=np.float64)
+    snap = 2.0 * (quantum + float(np.abs(v).max()) * 2.0 ** -24 + 1e-8)
+    return MeshNumbering(v, faces, canonical_vertices, canonical_faces, snap)
 
 
 def object_id(obj: CanonicalObject) -> str:

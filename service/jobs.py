@@ -24,6 +24,7 @@ from solver import SOLVER_VERSION
 from .engine import JobEngine
 from .errors import NotFound, ServiceError
 from .kinds import get_kind
+from .numbering import input_numbering, to_canonical_numbering
 from .objects import ObjectService
 from .quotas import Quotas
 from .store import Store
@@ -32,8 +33,12 @@ __all__ = ["job_id_for", "canonical_request", "JobService", "to_job", "job_progr
 
 
 def canonical_request(request: BaseModel, object_id: str) -> dict[str, Any]:
-    """The request as stored and hashed: defaults filled, geometry replaced by ``object_id``."""
-    data = request.model_dump(mode="json", exclude={"object"})
+    """The request as stored and hashed: defaults filled, geometry replaced by ``object_id``.
+
+    ``numbering`` is left out: a stored request is always in canonical numbering
+    (:func:`service.numbering.to_canonical_numbering` translates the others first).
+    """
+    data = request.model_dump(mode="json", exclude={"object", "numbering"})
     data["object_id"] = object_id
     return data
 
@@ -96,8 +101,13 @@ class JobService:
         self.objects = objects
         self.quotas = quotas
 
-    async def resolve_object(self, tenant: str, request: Any) -> dict[str, Any]:
-        """The stored object a request refers to (registering inline geometry first)."""
+    async def resolve(self, tenant: str, request: Any) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The stored object a request refers to (registering inline geometry first) and its canonical request.
+
+        The canonical request has the references of a ``numbering: input`` request
+        mapped to canonical numbering, and has passed the kind's submit check.
+        """
+        canon = None
         if request.object is not None:
             canon = await to_thread.run_sync(self.objects.canonical_from_json, request.object)
             out, _ = await to_thread.run_sync(self.objects.save, tenant, canon)
@@ -112,17 +122,30 @@ class JobService:
                 f"job kind {kind.name!r} needs a {kind.object_kind}, object {object_id} is a {obj['kind']}",
                 {"field": "object_id"},
             )
+        canonical = canonical_request(request, obj["id"])
+        if request.numbering == "input" and canon is not None:
+            numbering = await to_thread.run_sync(input_numbering, request.object, canon)
+            canonical = to_canonical_numbering(canonical, numbering)
+        await self.check(request.kind, obj, canonical)
+        return obj, canonical
+
+    async def check(self, kind_name: str, obj: dict[str, Any], canonical: dict[str, Any]) -> None:
+        """The kind's submit check of a canonical request on its object."""
+        kind = get_kind(kind_name)
         if kind.check is not None:
             # What the object alone rules out (feature indices, triads out of range, too many
             # triads) costs a 422 here, not a job; some checks count, so off the event loop.
-            await to_thread.run_sync(kind.check, obj["geometry"], canonical_request(request, obj["id"]))
-        return obj
+            await to_thread.run_sync(kind.check, obj["geometry"], canonical)
 
     async def create(self, tenant: str, request: Any) -> tuple[dict[str, Any], bool]:
         """Create (or find) the job of ``request``; returns (row, newly_created)."""
-        obj = await self.resolve_object(tenant, request)
-        canonical = canonical_request(request, obj["id"])
-        row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": request.kind, "object_id": obj["id"], "request": canonical}
+        obj, canonical = await self.resolve(tenant, request)
+        return await self.create_canonical(tenant, request.kind, obj["id"], canonical)
+
+    async def create_canonical(self, tenant: str, kind: str, object_id: str,
+                               canonical: dict[str, Any]) -> tuple[dict[str, Any], bool]:
+        """Create (or find) the job of a resolved canonical request (:meth:`resolve`)."""
+        row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": kind, "object_id": object_id, "request": canonical}
         if self.quotas is not None:
             existing = await to_thread.run_sync(self.store.get_job, row["id"])
             if existing is None or (existing["status"] in ("cancelled", "failed")

@@ -4,7 +4,8 @@ The runner hands the object's canonical vertices and the request's options to
 :func:`solver.robust3.api.solve`. Region and vertex indices in the request
 and the result refer to the object's normalised vertices (the object record's
 geometry and ``result["polygon"]["vertices"]``), not to the order a client
-first sent.
+first sent, unless the request says ``numbering: input`` (then its triads are mapped
+at submit, :mod:`service.numbering`).
 """
 
 from __future__ import annotations

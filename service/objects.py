@@ -78,7 +78,7 @@ class ObjectService:
             self._check_vertices(len(body.vertices))
             return canonical_polygon(body.vertices)
         if isinstance(body, GeoJSONInput):
-            ring, holes = _geojson_ring(body.geojson)
+            ring, holes = geojson_ring(body.geojson)
             self._check_vertices(len(ring))
             return canonical_polygon(ring, holes=holes)
         self._check_faces(len(body.faces))
@@ -135,6 +135,7 @@ class ObjectService:
                 "checks": obj.checks,
                 "changes": obj.changes,
                 "index_map": obj.index_map,
+                "face_map": obj.face_map,
                 "holes_ignored": obj.holes_ignored,
                 "quantum": obj.quantum,
             },
@@ -189,7 +190,7 @@ def to_out(row: dict[str, Any]) -> ObjectOut:
     )
 
 
-def _geojson_ring(obj: dict[str, Any]) -> tuple[list[Any], int]:
+def geojson_ring(obj: dict[str, Any]) -> tuple[list[Any], int]:
     """The outer ring and the number of holes of a GeoJSON Polygon or Feature."""
     if obj.get("type") == "Feature":
         obj = obj.get("geometry") or {}

@@ -16,7 +16,8 @@ from typing import Any, Callable, Sequence
 from .errors import CagingError, GraspError
 from .progress_bar import progress_bar
 
-__all__ = ["main", "build_parser", "parse_floats", "positive_float", "join_negative_values", "start_verdict"]
+__all__ = ["main", "build_parser", "parse_floats", "positive_float", "join_negative_values", "start_verdict",
+           "add_numbering_option", "read_numbered_polygon"]
 
 
 def parse_floats(text: str, count: int, what: str) -> list[float]:
@@ -83,6 +84,25 @@ def start_verdict(res: dict[str, Any]) -> str:
         return f"start caged: its opening {opening:.6g} is below the escape opening {res['caged_below']:.6g}"
     return (f"start NOT caged at its own opening {opening:.6g}: it closes into the cage once the opening is "
             f"below {res['caged_below']:.6g}")
+
+
+def add_numbering_option(p: argparse.ArgumentParser) -> None:
+    """``--numbering``: whether feature references count the file's vertices or the normalised polygon's."""
+    p.add_argument("--numbering", choices=("file", "polygon"), default="file",
+                   help="what vertex and edge indices and arc lengths count: the outline as written in the file "
+                        "(default: its vertex order, start and direction) or the normalised polygon of the answer")
+
+
+def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
+    """The polygon of ``args.file``, its report, and the translation of references (None for ``--numbering polygon``)."""
+    from .numbering import PolygonNumbering
+    from .polygon import normalize_polygon
+    from .readers2d import read_ring
+
+    ring, holes = read_ring(args.file, part=args.part)
+    poly, report = normalize_polygon(ring, holes=holes)
+    numbering = PolygonNumbering(ring, poly.vertices, report.index_map) if args.numbering == "file" else None
+    return poly, report, numbering
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -87,6 +87,7 @@ CODES: dict[str, str] = {
     # grasps and requests (library, CLI, API)
     "bad_grasp": "a grasp that is malformed or contradictory (e.g. t with vertex)",
     "bad_feature_index": "a vertex, edge or face index outside the object",
+    "feature_removed": "a feature named in the input numbering that normalisation removed (zero-length edge, degenerate face)",
     "grasp_off_boundary": "a planar finger point farther from the boundary than the snap tolerance",
     "off_surface": "a spatial finger point farther from the surface than the snap tolerance",
     "bad_request": "a malformed request mapping given to a library solve() (the API says invalid_request)",

@@ -22,7 +22,7 @@ from .formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
 from .polygon import NormalizationReport, Polygon, normalize_polygon
 from .tolerance import TOL, Tolerance
 
-__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "read_polygon"]
+__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "read_ring", "read_polygon"]
 
 
 def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -56,14 +56,18 @@ def _wkt_outer(text: str) -> tuple[np.ndarray, int]:
     return np.asarray(geom.exterior.coords)[:, :2], len(geom.interiors)
 
 
-def from_geojson(obj: dict[str, Any] | str, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
-    """Normalise a GeoJSON ``Polygon`` geometry or a ``Feature`` holding one."""
+def _geojson_any(obj: dict[str, Any] | str) -> tuple[Any, int]:
     if isinstance(obj, str):
         try:
             obj = json.loads(obj)
         except (json.JSONDecodeError, RecursionError) as exc:
             raise GeometryError("bad_geojson", f"not valid JSON: {exc}") from None
-    outer, holes = _geojson_outer(obj)
+    return _geojson_outer(obj)
+
+
+def from_geojson(obj: dict[str, Any] | str, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
+    """Normalise a GeoJSON ``Polygon`` geometry or a ``Feature`` holding one."""
+    outer, holes = _geojson_any(obj)
     return normalize_polygon(outer, holes=holes, tol=tol)
 
 
@@ -169,6 +173,17 @@ def read_outline(
     return normalize_polygon(ring, holes=holes, tol=tol)
 
 
+def _file_ring(path: str | Path, part: int | None) -> tuple[Any, int]:
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise GeometryError("file_not_found", f"no such file: {path}") from None
+    except OSError as exc:
+        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
+    return outline_ring(data, resolve_format(path.name, data), part, path.name)
+
+
 def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """Read one closed outline from a file: GeoJSON, JSON vertex list, WKT, DXF or SVG.
 
@@ -182,26 +197,34 @@ def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -
         Which closed outline to use when the drawing holds several
         (outlines are numbered by decreasing area).
     """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise GeometryError("file_not_found", f"no such file: {path}") from None
-    except OSError as exc:
-        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
-    return read_outline(data, resolve_format(path.name, data), part=part, name=path.name, tol=tol)
+    ring, holes = _file_ring(path, part)
+    return normalize_polygon(ring, holes=holes, tol=tol)
+
+
+def read_ring(source: str, part: int | None = None) -> tuple[Any, int]:
+    """The outer ring (as read, not normalised) and hole count of a path or of inline WKT, GeoJSON or JSON text.
+
+    Returns
+    -------
+    ring : (n, 2) array-like
+        The caller's own vertex order: what feature references in the input numbering count
+        (`solver.numbering.PolygonNumbering`).
+    holes : int
+    """
+    text = source.strip()
+    if text.upper().startswith("POLYGON"):
+        return _wkt_outer(text)
+    if text.startswith("{"):
+        return _geojson_any(text)
+    if text.startswith("["):
+        try:
+            return json.loads(text), 0
+        except (json.JSONDecodeError, RecursionError) as exc:
+            raise GeometryError("bad_coordinates", f"not a JSON vertex list: {exc}") from None
+    return _file_ring(source, part)
 
 
 def read_polygon(source: str, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """Read a polygon from a path, or from WKT, GeoJSON or JSON vertex-list text given inline."""
-    text = source.strip()
-    if text.upper().startswith("POLYGON"):
-        return from_wkt(text, tol)
-    if text.startswith("{"):
-        return from_geojson(text, tol)
-    if text.startswith("["):
-        try:
-            return from_vertices(json.loads(text), tol)
-        except (json.JSONDecodeError, RecursionError) as exc:
-            raise GeometryError("bad_coordinates", f"not a JSON vertex list: {exc}") from None
-    return from_file(source, part=part, tol=tol)
+    ring, holes = read_ring(source, part)
+    return normalize_polygon(ring, holes=holes, tol=tol)

@@ -10,6 +10,7 @@ from schemas.cage2d import Cage2DResult
 from schemas.jobs import Cage2DJobRequest
 
 from ..deps import ServicesDep, Tenant
+from ..jobs import canonical_request
 from ..kinds import get_kind, job_model
 from ..problems import PROBLEM_RESPONSES
 from .objects import finished_or_accepted
@@ -38,14 +39,19 @@ async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: Servi
     body = await strict_body(request, _adapter)
     # Hot path: a known object and an answer already computed cost no I/O and no thread hop.
     obj = services.objects.peek(tenant, body.object_id) if body.object_id is not None else None
-    if obj is None or obj["kind"] != "polygon":
-        obj = await services.jobs.resolve_object(tenant, body)
-    query = body.model_dump(mode="json", exclude={"object", "object_id"})
+    checked = obj is None or obj["kind"] != "polygon"
+    if checked:
+        obj, canonical = await services.jobs.resolve(tenant, body)
+    else:
+        canonical = canonical_request(body, obj["id"])
+    query = {key: value for key, value in canonical.items() if key != "object_id"}
     result = services.answers.cached_cage2d(obj["id"], query)
     if result is None:
         result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], query)
     if result is not None:
         return json_response(result)
-    row, _ = await services.jobs.create(tenant, body.model_copy(update={"object": None, "object_id": obj["id"]}))
+    if not checked:
+        await services.jobs.check(body.kind, obj, canonical)
+    row, _ = await services.jobs.create_canonical(tenant, body.kind, obj["id"], canonical)
     row = await services.jobs.wait(tenant, row["id"], services.settings.sync_budget_s)
     return finished_or_accepted(row)

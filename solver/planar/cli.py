@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..cli import parse_floats, positive_float, start_verdict
+from ..cli import add_numbering_option, parse_floats, positive_float, read_numbered_polygon, start_verdict
 from ..drawing.files import add_drawing_options, write_planar
 from ..errors import GraspError
 from . import cli_fingers
@@ -70,14 +70,17 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
     from .cage import cage2d
 
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
 
-    poly, report = read_polygon(args.file, part=args.part)
-    res = cage2d(poly, _grasp_from_args(args), report=report, trace=True).to_dict()
+    poly, report, numbering = read_numbered_polygon(args)
+    spec = _grasp_from_args(args)
+    if numbering is not None:
+        for k, finger in enumerate(("finger1", "finger2"), start=1):
+            spec[finger] = numbering.finger(spec[finger], f"finger {k}")
+    res = cage2d(poly, spec, report=report, trace=True).to_dict()
     write_planar(args, poly, res)
     if args.json:
         print(json.dumps(res, indent=2))
@@ -142,6 +145,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--grasp", help="finger points x1,y1,x2,y2 (snapped onto the boundary)")
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
+    add_numbering_option(p)
     p.add_argument("--snap", type=positive_float, default=None, help="largest snapping distance for --grasp (object units)")
     add_drawing_options(p)
     cli_fingers.add_options(p)

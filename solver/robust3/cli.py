@@ -7,6 +7,7 @@ import json
 import math
 from typing import Any
 
+from ..cli import add_numbering_option, read_numbered_polygon
 from ..drawing.files import add_drawing_options, write_robust3
 from ..errors import GraspError
 
@@ -62,13 +63,15 @@ def _print(res: dict[str, Any]) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
     from .api import solve
 
-    poly, _ = read_polygon(args.file, part=args.part)
+    poly, _, numbering = read_numbered_polygon(args)
+    triads = [_triple(t, int, "bad_triad", "--triad") for t in args.triad]
+    if numbering is not None:
+        triads = [[numbering.edge(e, f"--triad {t}", "bad_triad") for e in triad] for t, triad in zip(args.triad, triads)]
     request: dict[str, Any] = {
         "polygon": poly.vertices.tolist(),
-        "triads": [_triple(t, int, "bad_triad", "--triad") for t in args.triad],
+        "triads": triads,
         "shapes": [_triple(s, float, "bad_shape", "--shape") for s in args.shape or []],
         "grid": None if args.resolution == 0 else {"resolution": args.resolution},
     }
@@ -88,8 +91,8 @@ def register(sub: Any) -> None:
         help="robust three-finger caging of a convex polygon",
         description=(
             "Robust three-finger caging (thesis chapter 4): classify hand shapes against a union of "
-            "triads and sample its shape-space caging region H. Region i lies beside edge i of the "
-            "normalised polygon; a triad i,j,k puts fingers 1, 2, 3 in regions i, j, k."
+            "triads and sample its shape-space caging region H. Region i lies beside edge i of the outline "
+            "as the file numbers it (--numbering polygon: of the normalised polygon); a triad i,j,k puts fingers 1, 2, 3 in regions i, j, k."
         ),
     )
     p.add_argument("file", help="polygon: DXF/SVG/JSON/WKT file, or WKT/GeoJSON/JSON vertex-list text")
@@ -97,6 +100,7 @@ def register(sub: Any) -> None:
     p.add_argument("--shape", action="append", metavar="S1,S2,S3", help="a hand shape to classify (repeatable)")
     p.add_argument("--resolution", type=int, default=32, help="grid samples per axis for H (0: skip H)")
     p.add_argument("--part", type=int, default=None, help="which outline of a multi-part drawing")
+    add_numbering_option(p)
     p.add_argument("--json", action="store_true", help="print the full JSON result")
     add_drawing_options(p)
     p.set_defaults(handler=_cmd)
