@@ -53,6 +53,18 @@ def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, An
     return cage_discs(poly, r, c1, c2, tolerance=request.get("tolerance")).to_dict()
 
 
+def _render_placement2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from solver.drawing.fingers2d import render_placement2d
+
+    return render_placement2d(geometry["vertices"], result)
+
+
+def _render_discs2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from solver.drawing.fingers2d import render_discs2d
+
+    return render_discs2d(geometry["vertices"], result)
+
+
 register(
     JobKind(
         name="placement2d",
@@ -61,6 +73,7 @@ register(
         object_kind="polygon",
         run=run_placement2d,
         summary="Two point fingers anywhere outside a polygon: caged, up to which opening, onto which grasp.",
+        render=_render_placement2d,
     )
 )
 register(
@@ -71,5 +84,6 @@ register(
         object_kind="polygon",
         run=run_discs2d,
         summary="Two disc fingers around a polygon: a certified escape-opening interval.",
+        render=_render_discs2d,
     )
 )

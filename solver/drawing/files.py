@@ -1,6 +1,7 @@
 """``--svg FILE`` and ``--glb FILE`` of the CLI: which drawings each command writes.
 
-* ``cage2d``: the polygon drawing and the contact-space plot, side by side.
+* ``cage2d``: the polygon drawing and the contact-space plot, side by side; with ``--at`` or
+  ``--radius``, the fingers-anywhere or disc-finger drawing.
 * ``grasps2d``: the polygon with every grasp and the grasps on the torus.
 * ``cage3d``: the SVG projection; ``--glb``: the binary glTF scene.
 * ``robust3``: regions, placement regions and slices of ``H``.
@@ -12,7 +13,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_drawing_options", "write_planar", "write_mesh", "write_robust3"]
+__all__ = ["add_drawing_options", "write_planar", "write_fingers", "write_mesh", "write_robust3"]
 
 
 def add_drawing_options(parser: argparse.ArgumentParser, glb: bool = False) -> None:
@@ -35,6 +36,16 @@ def write_planar(args: argparse.Namespace, poly: Any, result: dict[str, Any]) ->
     else:
         docs = [render_cage2d(poly.vertices, result), contact_space_svg(poly, result)]
     Path(args.svg).write_text(side_by_side(docs))
+
+
+def write_fingers(args: argparse.Namespace, poly: Any, result: dict[str, Any]) -> None:
+    """Write ``--svg`` of a ``cage2d --at`` (fingers anywhere) or ``--radius`` (disc fingers) answer."""
+    if getattr(args, "svg", None) is None:
+        return
+    from .fingers2d import render_discs2d, render_placement2d
+
+    render = render_discs2d if "finger_radius" in result else render_placement2d
+    Path(args.svg).write_text(render(poly.vertices, result))
 
 
 def write_mesh(args: argparse.Namespace, mesh: Any, result: dict[str, Any]) -> None:

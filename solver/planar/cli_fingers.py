@@ -11,6 +11,7 @@ import json
 from typing import Any
 
 from ..cli import parse_floats, positive_float
+from ..drawing.files import write_fingers
 from ..errors import GraspError
 
 __all__ = ["add_options", "wants_fingers", "run_fingers"]
@@ -88,6 +89,7 @@ def run_fingers(args: argparse.Namespace) -> int:
             raise GraspError("bad_grasp", "with --radius give the disc centres (--at) or contact points (--grasp)")
         res = cage_discs(poly, args.radius, c1, c2, tolerance=args.tolerance).to_dict()
         printer = _print_discs
+    write_fingers(args, poly, res)
     if args.json:
         print(json.dumps(res, indent=2))
     else:

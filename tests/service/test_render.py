@@ -88,3 +88,19 @@ def test_a_kind_not_listed_offers_its_own_drawing(monkeypatch: pytest.MonkeyPatc
     assert render.svg_views("drawn") == {"default": own}
     assert render.svg_views("undrawn") == {}
     assert list(render.svg_views("cage2d")) == ["plane", "contact_space"]
+
+
+@pytest.mark.anyio
+async def test_fingers_anywhere_and_disc_drawings(api: Api) -> None:
+    u = [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
+    oid = (await api.client.post("/v1/objects", json={"type": "polygon", "vertices": u}, headers=A)).json()["id"]
+    free = await _done(api, {"kind": "placement2d", "object_id": oid, "fingers": {"finger1": [1.5, 2.0], "finger2": [1.5, -0.5]}})
+    titles = [t.text or "" for t in (await _svg(api, free["id"])).iter(f"{NS}title")]
+    assert any(t.startswith("start, opening 2.5") for t in titles)
+    assert any(t.startswith("immobilizing grasp") for t in titles) == (free["result"]["immobilizing_grasp"] is not None)
+    discs = await _done(api, {"kind": "discs2d", "object_id": oid, "finger_radius": 0.1,
+                              "contacts": {"finger1": [1.5, 1.0], "finger2": [1.5, 0.0]}})
+    root = await _svg(api, discs["id"])
+    titles = [t.text or "" for t in root.iter(f"{NS}title")]
+    assert "object grown by the disc radius" in titles
+    assert sum(t.startswith("start disc") for t in titles) == 2

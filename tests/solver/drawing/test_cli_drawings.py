@@ -46,3 +46,14 @@ def test_robust3_svg(tmp_path: Path) -> None:
     out = tmp_path / "r3.svg"
     assert main(["robust3", "[[0,0],[4,0],[2,3]]", "--triad", "0,1,2", "--resolution", "12", "--svg", str(out)]) == 0
     assert "bounding line b2" in out.read_text()
+
+
+def test_cage2d_svg_with_discs_and_free_fingers(tmp_path: Path) -> None:
+    u = json.dumps([[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]])
+    discs, free = tmp_path / "discs.svg", tmp_path / "free.svg"
+    assert main(["cage2d", u, "--radius", "0.1", "--grasp", "1.5,1,1.5,0", "--svg", str(discs)]) == 0
+    titles = [t.text or "" for t in ET.fromstring(discs.read_text()).iter(f"{NS}title")]
+    assert "object grown by the disc radius" in titles
+    assert main(["cage2d", u, "--at", "1.5,2,1.5,-0.5", "--svg", str(free)]) == 0
+    titles = [t.text or "" for t in ET.fromstring(free.read_text()).iter(f"{NS}title")]
+    assert any(t.startswith("start, opening") for t in titles)
