@@ -29,8 +29,9 @@ COPY pyproject.toml README.md ./
 COPY solver ./solver
 COPY schemas ./schemas
 COPY service ./service
+COPY caging_cli ./caging_cli
 RUN pip install --no-cache-dir --no-deps . \
-    && python3 -c "import solver, schemas, service"
+    && python3 -c "import solver, schemas, service, caging_cli"
 
 
 FROM ${BASE_IMAGE} AS runtime

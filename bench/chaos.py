@@ -81,7 +81,7 @@ class Replica:
 
     def start(self) -> None:
         with open(self.log, "ab") as fh:
-            self.proc = subprocess.Popen([sys.executable, "-m", "solver.cli", "serve"], stdout=fh, stderr=subprocess.STDOUT,
+            self.proc = subprocess.Popen([sys.executable, "-m", "caging_cli", "serve"], stdout=fh, stderr=subprocess.STDOUT,
                                          stdin=subprocess.DEVNULL, env=self.env, start_new_session=True)
         wait_http(self.url + "/readyz", self.proc, self.log)
 

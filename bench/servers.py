@@ -236,7 +236,7 @@ def _service_env(port: int, api_key: str, tenant: str, extra: Mapping[str, str] 
 def _serve(workdir: Path, mode: str, env: dict[str, str], tenant: str, api_key: str) -> Iterator[LiveService]:
     port = int(env["CAGING_PORT"])
     log_path = workdir / f"service-{mode}.log"
-    argv = [sys.executable, "-m", "solver.cli", "serve"]
+    argv = [sys.executable, "-m", "caging_cli", "serve"]
     with running_process(argv, log_path, env) as proc:
         wait_http(f"http://127.0.0.1:{port}/readyz", proc, log_path)
         yield LiveService(f"http://127.0.0.1:{port}", api_key, tenant, mode, log_path)

@@ -33,7 +33,7 @@ from solver.drawing.plane2d import render_cage2d  # noqa: E402
 from solver.drawing.robust3 import robust3_svg  # noqa: E402
 from solver.planar.cage import cage2d  # noqa: E402
 from solver.readers2d import read_polygon  # noqa: E402
-from solver.robust3.api import solve as solve_robust3  # noqa: E402
+from service.kinds_robust3 import solve_json as solve_robust3  # noqa: E402
 from solver.spatial.api import solve as solve_cage3d  # noqa: E402
 from solver.spatial.mesh import load_mesh  # noqa: E402
 
@@ -95,7 +95,7 @@ def main() -> None:
         port = free_port()
         env = dict(os.environ, CAGING_PORT=str(port), CAGING_API_KEYS="docs:docs", CAGING_WORKERS="1",
                    CAGING_DATABASE_URL=f"sqlite:///{tmp}/jobs.sqlite", CAGING_CACHE_URL=f"{tmp}/cache")
-        server = subprocess.Popen([sys.executable, "-m", "solver.cli", "serve"], cwd=ROOT, env=env,
+        server = subprocess.Popen([sys.executable, "-m", "caging_cli", "serve"], cwd=ROOT, env=env,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             url = f"http://127.0.0.1:{port}"

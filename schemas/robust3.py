@@ -1,6 +1,6 @@
 """Request and result shapes of robust three-finger caging (thesis chapter 4).
 
-:class:`Robust3Request` is what ``solver.robust3.api.solve`` takes (the polygon
+:class:`Robust3Request` is what ``service.kinds_robust3.solve_json`` takes (the polygon
 inline); :class:`Robust3JobRequest` is the service's job kind ``robust3``
 (the polygon by object id or inline, as for every job). Both answer with a
 :class:`Robust3Result`.
@@ -125,7 +125,7 @@ class Robust3Options(_Model):
 
 
 class Robust3Request(Robust3Options):
-    """``solver.robust3.api.solve`` input: a convex polygon and the options."""
+    """``service.kinds_robust3.solve_json`` input: a convex polygon and the options."""
 
     polygon: list[tuple[Bound, Bound]] = Field(min_length=3, description="Convex outer ring, either orientation.")
 

@@ -19,5 +19,7 @@ answers      merge-tree lookups in the API process for the synchronous paths
 auth         API keys, tenants, loopback rule, rate limit
 problems     RFC 9457 problem responses and the error code catalogue
 middleware   request ids, access logs, metrics timing, body limit
-metrics, logs, render2d, cli, preload
+metrics, logs, render2d, preload
+
+The command line (``caging serve`` among it) lives above this package, in :mod:`caging_cli`.
 """

@@ -133,7 +133,7 @@ def robust3_svg(result: dict[str, Any], size: float = 440.0) -> str:
     Parameters
     ----------
     result : dict
-        ``solver.robust3.api.solve(...)`` output.
+        ``service.kinds_robust3.solve_json(...)`` output (or ``solver.robust3.api.solve``).
     size : float
         Pixel size of each of the two square panels.
     """

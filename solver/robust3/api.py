@@ -1,26 +1,29 @@
-"""JSON in, JSON out: the entry point of the CLI and of the service job kind ``robust3``.
+"""The robust three-finger computation behind ``caging robust3`` and the job kind ``robust3``.
 
-``solve(request)`` validates the request with :class:`schemas.robust3.Robust3Request`
-and returns a dict that validates against :class:`schemas.robust3.Robust3Result`.
+:func:`solve` takes an already validated request (any object with the attributes
+of :class:`Robust3Query`; the service's :class:`schemas.robust3.Robust3Request`
+is one) and returns a JSON-ready dict. Validating a JSON request and checking the
+answer against the published result model is the service's work
+(:func:`service.kinds_robust3.solve_json`), so that this package needs no pydantic.
 Region and vertex indices refer to the normalised polygon returned in
 ``result["polygon"]`` (counter-clockwise; ``index_map`` maps input vertices).
 
 Examples
 --------
->>> out = solve({"polygon": [[0, 0], [4, 0], [2, 3]], "triads": [[0, 1, 2]], "shapes": [[2.5, 2.5, 2.5]], "grid": None})
->>> out["queries"][0]["verdict"]
+>>> from types import SimpleNamespace as Q
+>>> req = Q(polygon=[[0, 0], [4, 0], [2, 3]], triads=[(0, 1, 2)], shapes=[(2.5, 2.5, 2.5)],
+...         grid=None, placement=None, grow=None)
+>>> solve(req)["queries"][0]["verdict"]
 'caging'
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Literal, Protocol
 
 import numpy as np
-from pydantic import ValidationError
-
-from schemas.robust3 import MAX_BOUND, Robust3Request, Robust3Result
 
 from ..errors import CagingError, GeometryError, GraspError
 from ..polygon import normalize_polygon
@@ -32,7 +35,17 @@ from .shape_space import inscribed_ball, sample_h, surface
 from .triads import parse_triad
 from .union import CAGING, VERDICTS, RobustUnion
 
-__all__ = ["solve", "check_request", "DETAIL_LIMIT", "PLACEMENT_SCALE", "MAX_COORDINATE"]
+__all__ = [
+    "solve",
+    "check_request",
+    "Robust3Query",
+    "GridQuery",
+    "PlacementQuery",
+    "GrowQuery",
+    "DETAIL_LIMIT",
+    "PLACEMENT_SCALE",
+    "MAX_COORDINATE",
+]
 
 DETAIL_LIMIT = 100
 """Shapes beyond this many get the verdict and deciding transition only, not the
@@ -42,17 +55,44 @@ PLACEMENT_SCALE = 1e6
 """A placement shape may be at most this many polygon diameters long: beyond, the
 finger regions are far-away slivers whose areas no longer fit a double."""
 
-MAX_COORDINATE = MAX_BOUND
-"""Largest coordinate magnitude of a polygon (its squared size must stay finite)."""
+MAX_COORDINATE = 1e100
+"""Largest coordinate magnitude of a polygon (its squared size must stay finite); the
+request model's ``MAX_BOUND`` is the same number (a test keeps them equal)."""
 
 
-def _request(request: dict[str, Any]) -> Robust3Request:
-    try:
-        return Robust3Request.model_validate(request)
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        where = ".".join(str(p) for p in first.get("loc", ()))
-        raise CagingError("bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}) from None
+class GridQuery(Protocol):
+    """How to sample H: ``resolution`` per axis, optional ``bounds`` (3 (lo, hi) pairs), ``surface``."""
+
+    resolution: int
+    bounds: Sequence[Sequence[float]] | None
+    surface: bool
+
+
+class PlacementQuery(Protocol):
+    """Placement regions for ``shape`` (3 distances; ``None``: H's ball centre), ``samples`` rotations."""
+
+    shape: Sequence[float] | None
+    samples: int
+
+
+class GrowQuery(Protocol):
+    """Greedy union growth from the first triad (``start="first"``) or the ``top`` ranked ones."""
+
+    resolution: int
+    max_triads: int
+    start: Literal["first", "ranked"]
+    top: int
+
+
+class Robust3Query(Protocol):
+    """A validated request: the polygon (n, 2), triads (m, 3) and what to compute."""
+
+    polygon: Sequence[Sequence[float]]
+    triads: Sequence[Sequence[int]]
+    shapes: Sequence[Sequence[float]]
+    grid: GridQuery | None
+    placement: PlacementQuery | None
+    grow: GrowQuery | None
 
 
 def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
@@ -67,7 +107,7 @@ def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
     return poly, report, convex_geometry(poly)
 
 
-def _check(geom: ConvexGeometry, req: Any) -> None:
+def _check(geom: ConvexGeometry, req: Robust3Query) -> None:
     """What the polygon makes checkable before any work: triads, placement shape, ranking size."""
     for i, t in enumerate(req.triads):
         try:
@@ -87,7 +127,7 @@ def _check(geom: ConvexGeometry, req: Any) -> None:
         check_rankable(geom)
 
 
-def check_request(request: dict[str, Any]) -> None:
+def check_request(req: Robust3Query) -> None:
     """Refuse, cheaply and before any solving, what the polygon makes refusable.
 
     The service calls this when a job is submitted, so that such a request
@@ -95,17 +135,16 @@ def check_request(request: dict[str, Any]) -> None:
 
     Parameters
     ----------
-    request : dict
-        See :class:`schemas.robust3.Robust3Request`.
+    req : Robust3Query
+        A validated request (e.g. :class:`schemas.robust3.Robust3Request`).
 
     Raises
     ------
     CagingError
-        ``bad_request``, ``coordinate_out_of_range``, ``not_convex``,
+        ``coordinate_out_of_range``, ``not_convex``,
         ``bad_triad`` (a region the polygon does not have),
         ``placement_shape_out_of_range``, ``too_many_triads``.
     """
-    req = _request(request)
     _, _, geom = _polygon(req.polygon)
     _check(geom, req)
 
@@ -117,7 +156,7 @@ def _brief(union: RobustUnion, sigma: np.ndarray, verdict: int, k: int) -> dict[
     return out
 
 
-def _h(union: RobustUnion, spec: Any, seeds: np.ndarray) -> tuple[dict[str, Any], np.ndarray | None]:
+def _h(union: RobustUnion, spec: GridQuery, seeds: np.ndarray) -> tuple[dict[str, Any], np.ndarray | None]:
     t0 = time.perf_counter()
     bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
     grid = sample_h(union, spec.resolution, bounds, seeds=seeds)
@@ -162,27 +201,26 @@ def _placement(union: RobustUnion, shape: np.ndarray, samples: int) -> dict[str,
     return {"shape": shape.tolist(), "in_h": in_h, "fingers": fingers}
 
 
-def solve(request: dict[str, Any]) -> dict[str, Any]:
+def solve(req: Robust3Query) -> dict[str, Any]:
     """Answer a robust three-finger caging request.
 
     Parameters
     ----------
-    request : dict
-        See :class:`schemas.robust3.Robust3Request`.
+    req : Robust3Query
+        A validated request (e.g. :class:`schemas.robust3.Robust3Request`).
 
     Returns
     -------
     dict
-        JSON-ready, valid against :class:`schemas.robust3.Robust3Result`.
+        JSON-ready; the service validates it against :class:`schemas.robust3.Robust3Result`.
 
     Raises
     ------
     CagingError
-        ``bad_request``, or the errors of :func:`check_request` (``not_convex``
-        naming a reflex vertex, ``bad_triad``, ...).
+        The errors of :func:`check_request` (``not_convex`` naming a reflex
+        vertex, ``bad_triad``, ...), ``no_shape``.
     """
     t0 = time.perf_counter()
-    req = _request(request)
     poly, report, geom = _polygon(req.polygon)
     _check(geom, req)
     union = RobustUnion(geom, [tuple(t) for t in req.triads])
@@ -233,4 +271,4 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
         best, history = grow_union(geom, union.triads[0], req.grow.resolution, req.grow.max_triads)
         result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}
     result["elapsed_s"] = time.perf_counter() - t0
-    return Robust3Result.model_validate(result).model_dump(mode="json")
+    return result

@@ -120,7 +120,7 @@ def test_dockerignore_keeps_the_build_context_to_the_packages() -> None:
     assert rules[0] == "**", "exclude everything, then allow what the image needs"
     copied = {a.split()[0] for word, a in _dockerfile_instructions() if word == "COPY" and "--from" not in a}
     allowed = {r[1:].rstrip("/") for r in rules if r.startswith("!")}
-    assert copied <= allowed | {"pyproject.toml", "README.md"} and {"solver", "schemas", "service"} <= allowed
+    assert copied <= allowed | {"pyproject.toml", "README.md"} and {"solver", "schemas", "service", "caging_cli"} <= allowed
 
 
 @pytest.mark.parametrize("script", ["scripts/container_smoke.sh"])

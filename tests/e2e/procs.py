@@ -65,7 +65,7 @@ class Api:
 
     def start(self, timeout: float = 90) -> "Api":
         fh = open(self.log, "ab")
-        self.proc = subprocess.Popen([sys.executable, "-m", "solver.cli", "serve"], cwd=ROOT, env=_env(self.env), stdout=fh, stderr=fh)
+        self.proc = subprocess.Popen([sys.executable, "-m", "caging_cli", "serve"], cwd=ROOT, env=_env(self.env), stdout=fh, stderr=fh)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from solver.cli import main
+from caging_cli.main import main
 from solver.errors import CODES, CagingError
 from solver.polygon import normalize_polygon
 from solver.spatial.mesh import load_mesh

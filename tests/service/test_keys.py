@@ -92,7 +92,7 @@ def test_lookup_compares_with_every_entry(monkeypatch: pytest.MonkeyPatch) -> No
 
 
 def test_hash_key_command_prints_a_new_key_and_its_entry() -> None:
-    cmd = [sys.executable, "-m", "solver.cli", "hash-key", TENANT_A]
+    cmd = [sys.executable, "-m", "caging_cli", "hash-key", TENANT_A]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.splitlines()
     assert out[0].startswith("key=") and out[1].startswith("entry=sha256:")
     key, entry = out[0][4:], out[1][6:]
@@ -102,7 +102,7 @@ def test_hash_key_command_prints_a_new_key_and_its_entry() -> None:
     assert again[0] != out[0]
     got = subprocess.run(cmd + ["--stdin"], input=KEY_B + "\n", capture_output=True, text=True, check=True).stdout
     assert got == f"entry=sha256:{_digest(KEY_B)}:{TENANT_A}\n"
-    bad = subprocess.run([sys.executable, "-m", "solver.cli", "hash-key", "a,b"], capture_output=True, text=True, check=False)
+    bad = subprocess.run([sys.executable, "-m", "caging_cli", "hash-key", "a,b"], capture_output=True, text=True, check=False)
     assert bad.returncode == 2 and "error" in bad.stderr and "Traceback" not in bad.stderr
 
 

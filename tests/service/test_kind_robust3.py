@@ -12,7 +12,7 @@ from service.cache import LocalCache
 from service.hashing import canonical_polygon
 from service.kinds import RunContext, get_kind, kinds, load_kinds, request_union
 from solver.errors import GeometryError
-from solver.robust3.api import solve
+from service.kinds_robust3 import solve_json as solve
 
 from .conftest import A
 

@@ -8,7 +8,7 @@ import pytest
 
 from tests.datafiles import DATA_2D
 from schemas.cage2d import Cage2DResult, CriticalGrasp2D
-from solver.cli import main
+from caging_cli.main import main
 
 DATA = DATA_2D
 U_SHAPE = json.dumps([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])

@@ -16,7 +16,7 @@ import pytest
 
 import solver.spatial.cage as cage_module
 import solver.spatial.tunnels as tunnels_module
-from solver.cli import join_negative_values, main
+from caging_cli.main import join_negative_values, main
 from solver.spatial.api import solve
 from tests.datafiles import DATA_3D
 

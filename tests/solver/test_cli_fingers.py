@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from solver.cli import main
+from caging_cli.main import main
 
 U_SHAPE = json.dumps([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
 

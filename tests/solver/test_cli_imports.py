@@ -17,7 +17,7 @@ HEAVY = ("numpy", "scipy", "shapely", "trimesh", "networkx", "fastapi", "pydanti
 
 PROBE = """
 import contextlib, io, json, sys
-from solver.cli import main
+from caging_cli.main import main
 argv = json.loads(sys.argv[1])
 with contextlib.redirect_stdout(io.StringIO()):
     try:

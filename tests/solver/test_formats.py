@@ -85,7 +85,7 @@ def test_a_mesh_given_to_the_outline_reader_names_the_right_command(tmp_path) ->
 
 
 def test_cli_reads_a_geojson_file_and_refuses_an_empty_dxf_in_one_line(tmp_path, capsys) -> None:
-    from solver.cli import main
+    from caging_cli.main import main
 
     comb = [[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
     part = tmp_path / "part.geojson"

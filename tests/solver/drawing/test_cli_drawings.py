@@ -9,7 +9,7 @@ from pathlib import Path
 
 import trimesh
 
-from solver.cli import main
+from caging_cli.main import main
 from tests.datafiles import DATA_3D, WRENCH
 
 NS = "{http://www.w3.org/2000/svg}"

@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from solver.drawing.robust3 import robust3_svg
-from solver.robust3.api import solve
+from service.kinds_robust3 import solve_json as solve
 
 NS = "{http://www.w3.org/2000/svg}"
 

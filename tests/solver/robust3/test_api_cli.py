@@ -5,9 +5,9 @@ import json
 import pytest
 
 from schemas.robust3 import Robust3Result
-from solver.cli import main
+from caging_cli.main import main
 from solver.errors import CagingError, GeometryError, GraspError
-from solver.robust3.api import solve
+from service.kinds_robust3 import solve_json as solve
 from tests.datafiles import WRENCH
 
 from .polygons import HEXAGON, TRIANGLE, TWO_TRIADS

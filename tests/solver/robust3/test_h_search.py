@@ -11,7 +11,7 @@ import pytest
 from scipy import ndimage
 
 from solver.polygon import normalize_polygon
-from solver.robust3.api import solve
+from service.kinds_robust3 import solve_json as solve
 from solver.robust3.geometry import convex_geometry
 from solver.robust3.search import spanning_triads
 from solver.robust3.shape_space import ShapeGrid, sample_h

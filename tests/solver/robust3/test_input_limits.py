@@ -7,10 +7,10 @@ import warnings
 import numpy as np
 import pytest
 
-from solver.cli import main
+from caging_cli.main import main
 from solver.errors import CagingError
 from solver.polygon import normalize_polygon
-from solver.robust3.api import check_request, solve
+from service.kinds_robust3 import check_json as check_request, solve_json as solve
 from solver.robust3.geometry import convex_geometry
 from solver.robust3.search import MAX_RANKED, count_spanning_triads, spanning_triads
 from solver.robust3.shape_space import sample_h

@@ -6,7 +6,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from solver.errors import CagingError
-from solver.robust3.api import solve
+from service.kinds_robust3 import solve_json as solve
 
 coords = st.floats(min_value=-100, max_value=100, allow_nan=False, allow_infinity=False)
 points = st.lists(st.tuples(coords, coords), min_size=3, max_size=14)

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from schemas.cage3d import Cage3DResult, Grasps3DResult
-from solver.cli import main
+from caging_cli.main import main
 from solver.errors import CagingError, GraspError
 from solver.spatial.api import solve
 

@@ -112,7 +112,7 @@ def test_the_documented_automatic_limit_is_the_one_applied():
     from solver.spatial.tunnels import AUTO_TABLE_MAX_FACES, wants_table
 
     assert f"{AUTO_TABLE_MAX_FACES:,} faces" in Cage3DOptions.model_fields["complete_tunnels"].description
-    from solver.cli import build_parser
+    from caging_cli.main import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert f"{AUTO_TABLE_MAX_FACES:,} faces" in " ".join(sub.choices["cage3d"].format_help().split())

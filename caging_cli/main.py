@@ -1,7 +1,7 @@
 """The ``caging`` command line.
 
-Each solver family registers its own subcommands from its ``cli`` module, so
-that this file stays a thin dispatcher.
+Each solver family registers its own subcommands from its module of this
+package, so that this file stays a thin dispatcher.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import re
 import sys
 from typing import Any, Callable, Sequence
 
-from .errors import CagingError, GraspError
-from .progress_bar import progress_bar
+from solver.errors import CagingError, GraspError
+from solver.progress_bar import progress_bar
 
 __all__ = ["main", "build_parser", "parse_floats", "positive_float", "join_negative_values", "start_verdict"]
 
@@ -87,11 +87,10 @@ def start_verdict(res: dict[str, Any]) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every family's subcommands."""
-    from service import cli as service_cli  # light: the service itself loads only when `serve` runs
-
-    from .planar import cli as planar_cli
-    from .robust3 import cli as robust3_cli
-    from .spatial import cli as spatial_cli
+    from . import planar as planar_cli
+    from . import robust3 as robust3_cli
+    from . import serve as service_cli
+    from . import spatial as spatial_cli
 
     parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -114,7 +113,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             print(f"error [{exc.code}]: {exc.message}", file=sys.stderr)
         return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

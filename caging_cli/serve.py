@@ -1,7 +1,7 @@
 """``caging serve``: run the HTTP service with uvicorn; ``caging hash-key``: make an API key entry.
 
-Registered from :mod:`solver.cli`, which imports this module only when the
-subcommand runs, so the solver never imports the service at module level.
+The service itself (uvicorn, FastAPI) loads only when a subcommand runs, so
+``caging --help`` stays light.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ def serve(args: argparse.Namespace) -> int:
     """Start uvicorn on the app built from the environment (plus the flags)."""
     import uvicorn
 
-    from .app import create_app
-    from .auth import check_bind
-    from .settings import Settings
+    from service.app import create_app
+    from service.auth import check_bind
+    from service.settings import Settings
 
     overrides = {k: v for k, v in (("host", args.host), ("port", args.port), ("log_level", args.log_level)) if v is not None}
     settings = Settings(**overrides)
@@ -49,7 +49,7 @@ def serve(args: argparse.Namespace) -> int:
 
 def hash_key(args: argparse.Namespace) -> int:
     """Print ``key=<new key>`` and ``entry=sha256:<hex>:<tenant>`` (only the entry with ``--stdin``)."""
-    from . import keys
+    from service import keys
 
     tenant = args.tenant.strip()
     if not tenant or "," in tenant:

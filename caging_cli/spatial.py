@@ -6,9 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from ..cli import parse_floats, positive_float, start_verdict
-from ..drawing.files import add_drawing_options, write_mesh
-from ..errors import GraspError
+from .main import parse_floats, positive_float, start_verdict
+from solver.drawing.files import add_drawing_options, write_mesh
+from solver.errors import GraspError
 
 __all__ = ["register"]
 
@@ -44,8 +44,8 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _cmd_cage3d(args: argparse.Namespace) -> int:
-    from .api import solve
-    from .table_cache import cached_table
+    from solver.spatial.api import solve
+    from solver.spatial.table_cache import cached_table
 
     x1, y1, z1, x2, y2, z2 = parse_floats(args.grasp, 6, "--grasp")
     grasp: dict[str, Any] = {"finger1": {"point": (x1, y1, z1)}, "finger2": {"point": (x2, y2, z2)}}
@@ -56,7 +56,7 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
                              "complete_tunnels": args.tunnel_table}},
                 table_source=cached_table, table_option="--tunnel-table")
     if args.svg or args.glb:
-        from .mesh import load_mesh
+        from solver.spatial.mesh import load_mesh
 
         write_mesh(args, load_mesh(args.mesh, repair=args.repair)[0], res)
     if args.json:
@@ -67,8 +67,8 @@ def _cmd_cage3d(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasps3d(args: argparse.Namespace) -> int:
-    from .api import solve
-    from .table_cache import cached_table
+    from solver.spatial.api import solve
+    from solver.spatial.table_cache import cached_table
 
     request: dict[str, Any] = {"mesh": args.mesh, "operation": "grasps", "repair": args.repair,
                                "escapes": not args.no_escapes, "caging_only": args.caging,

@@ -7,8 +7,8 @@ import json
 import math
 from typing import Any
 
-from ..drawing.files import add_drawing_options, write_robust3
-from ..errors import GraspError
+from solver.drawing.files import add_drawing_options, write_robust3
+from solver.errors import GraspError
 
 __all__ = ["register"]
 
@@ -62,8 +62,8 @@ def _print(res: dict[str, Any]) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
-    from .api import solve
+    from solver.readers2d import read_polygon
+    from service.kinds_robust3 import solve_json as solve
 
     poly, _ = read_polygon(args.file, part=args.part)
     request: dict[str, Any] = {

@@ -1,6 +1,6 @@
 """``caging cage2d --at`` (fingers anywhere) and ``caging cage2d --radius`` (disc fingers).
 
-Kept apart from :mod:`solver.planar.cli` so that the boundary-grasp command
+Kept apart from :mod:`caging_cli.planar` so that the boundary-grasp command
 stays as it is; ``cli.register`` adds the options and hands such requests here.
 """
 
@@ -10,8 +10,8 @@ import argparse
 import json
 from typing import Any
 
-from ..cli import parse_floats, positive_float
-from ..errors import GraspError
+from .main import parse_floats, positive_float
+from solver.errors import GraspError
 
 __all__ = ["add_options", "wants_fingers", "run_fingers"]
 
@@ -65,9 +65,9 @@ def _print_discs(res: dict[str, Any]) -> None:
 
 def run_fingers(args: argparse.Namespace) -> int:
     """Answer ``cage2d --at`` / ``--radius`` and print it."""
-    from ..readers2d import read_polygon
-    from .discs import cage_discs, centre_from_contact
-    from .placement import cage_placement
+    from solver.readers2d import read_polygon
+    from solver.planar.discs import cage_discs, centre_from_contact
+    from solver.planar.placement import cage_placement
 
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")

@@ -7,14 +7,14 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..cli import parse_floats, positive_float, start_verdict
-from ..drawing.files import add_drawing_options, write_planar
-from ..errors import GraspError
-from . import cli_fingers
+from .main import parse_floats, positive_float, start_verdict
+from solver.drawing.files import add_drawing_options, write_planar
+from solver.errors import GraspError
+from . import fingers as cli_fingers
 
 __all__ = ["register"]
 
-DEMO_FILE = Path(__file__).resolve().parents[2] / "examples" / "wrench.dxf"
+DEMO_FILE = Path(__file__).resolve().parents[1] / "examples" / "wrench.dxf"
 
 
 def _grasp_from_args(args: argparse.Namespace) -> dict[str, Any]:
@@ -70,8 +70,8 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
-    from .cage import cage2d
+    from solver.readers2d import read_polygon
+    from solver.planar.cage import cage2d
 
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
@@ -87,9 +87,9 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasps2d(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
-    from .listing import critical_points, immobilizing_grasps
-    from .mergetree import build_merge_tree
+    from solver.readers2d import read_polygon
+    from solver.planar.listing import critical_points, immobilizing_grasps
+    from solver.planar.mergetree import build_merge_tree
 
     poly, report = read_polygon(args.file, part=args.part)
     tree = build_merge_tree(poly)
@@ -111,9 +111,9 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from ..readers2d import read_polygon
-    from .cage import cage2d
-    from .mergetree import build_merge_tree
+    from solver.readers2d import read_polygon
+    from solver.planar.cage import cage2d
+    from solver.planar.mergetree import build_merge_tree
 
     poly, report = read_polygon(str(DEMO_FILE))
     print(f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "
