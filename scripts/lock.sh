@@ -7,6 +7,7 @@
 # uv's resolver writes pip-compatible files, so installing from a lock needs only pip:
 #   requirements/service.txt  the service (pyproject's dependencies): README, Dockerfile
 #   requirements/test.txt     the service and the test extra: README's test command, .ci/run
+#   requirements/dev.txt      the above plus the docs and lint extras: .ci/run's docs build and lint
 # The uv version is pinned here so that two people refreshing the lock get the same file format.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,4 +23,7 @@ export SSL_CERT_FILE="${SSL_CERT_FILE:-${PIP_CERT:-/etc/ssl/certs/ca-certificate
 common=(--universal --python-version 3.11 --generate-hashes --quiet "$@")
 "$uv_bin" pip compile pyproject.toml "${common[@]}" -o requirements/service.txt
 "$uv_bin" pip compile pyproject.toml --extra test "${common[@]}" -o requirements/test.txt
-echo "locks written: requirements/service.txt requirements/test.txt"
+# A first dev lock starts from the test lock's versions (uv keeps an output file's pins where it can).
+[[ -f requirements/dev.txt ]] || cp requirements/test.txt requirements/dev.txt
+"$uv_bin" pip compile pyproject.toml --extra test --extra docs --extra lint "${common[@]}" -o requirements/dev.txt
+echo "locks written: requirements/service.txt requirements/test.txt requirements/dev.txt"

@@ -1,6 +1,6 @@
 """Service settings, read from ``CAGING_*`` environment variables (pydantic-settings).
 
-Every field is documented in the README section "Service"; the env var is
+Every field is documented on docs/settings.md; the env var is
 ``CAGING_`` plus the field name in capitals (``CAGING_DATABASE_URL``).
 """
 

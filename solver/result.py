@@ -9,7 +9,7 @@ starts at ``|P|``, and the squeeze path followed by ``G``'s best way out is
 a path whose largest opening is ``max(|P|, sigma_esc)``; when ``|P| <
 sigma_esc`` the squeeze path stays in ``G``'s caging set, so no path does
 better. Hence the bottleneck from the start is ``B(P) = max(|P|,
-sigma_esc)`` (DESIGN.md section 9), and ``P`` is caged at its own opening
+sigma_esc)`` (docs/design.md#free-space-placements), and ``P`` is caged at its own opening
 exactly when ``B(P) > |P|``, i.e. ``sigma_esc > |P|`` (beyond the
 tolerance). A start at or above ``sigma_esc`` can escape at its own opening;
 squeezing brings it into the cage once the opening falls below

@@ -1,4 +1,4 @@
-"""Disc fingers of radius r: a certified escape-opening interval (thesis 2.11, DESIGN.md section 9).
+"""Disc fingers of radius r: a certified escape-opening interval (thesis 2.11, docs/design.md#disc-fingers).
 
 The disc centres move outside CB, the polygon B grown by r (its boundary has
 circular arcs of radius r around vertices). The solver brackets CB between two

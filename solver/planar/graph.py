@@ -1,6 +1,6 @@
 """The augmented caging graph, generated lazily as a search expands it.
 
-Edges (DESIGN.md section 3): every node of a rectangle is joined to the
+Edges (docs/design.md#planar-graph): every node of a rectangle is joined to the
 rectangle's minimum node (a star; for bottleneck paths it is equivalent to
 the thesis's complete graph), and the tunnel (retraction) edges of the
 per-object :class:`~.minima.MinimaTable` join non-immobilizing local minima

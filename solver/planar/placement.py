@@ -1,4 +1,4 @@
-"""Fingers anywhere: a placement of two point fingers in free space (DESIGN.md section 9).
+"""Fingers anywhere: a placement of two point fingers in free space (docs/design.md#free-space-placements).
 
 Notation: F is the plane minus the polygon's interior, P = (p1, p2) in F x F,
 |P| its opening and B(P) the bottleneck: the smallest, over paths in F x F

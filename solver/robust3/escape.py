@@ -3,7 +3,7 @@
 Transition ``t``: finger ``f`` crosses bounding line ``b_m`` while the other two
 fingers stay in their regions. Shape ``sigma`` is in the escape region
 ``E_t`` iff some placement of that shape has ``f`` on the ray ``b_m`` and the
-other two fingers in their closed regions (DESIGN.md section 5; no finger is
+other two fingers in their closed regions (docs/design.md#three-finger-escape; no finger is
 then inside the polygon).
 
 Parametrise such placements by ``f = v_m + s u_m`` (``s >= 0`` along the ray)

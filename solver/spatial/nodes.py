@@ -7,7 +7,7 @@ strictly inside the edge), vertex-face and face-vertex (foot strictly inside
 the triangle), edge-edge (non-parallel lines, both parameters strictly
 inside). Parallel edges and faces give segments or polygons of tied minima
 whose extreme points are already vertex-edge or vertex-face nodes, so
-leaving such pairs out loses nothing (DESIGN.md section 4).
+leaving such pairs out loses nothing (docs/design.md#spatial-nodes).
 
 A node's key is ``a * n_features + b`` (a Python int). The boundary nodes
 of polychoron ``P_ij`` are the valid pairs of the 7 features of face ``i``

@@ -1,7 +1,7 @@
 """Synthetic meshes for checks and benchmarks: spools, dimpled slabs, crater bipyramids.
 
 * :func:`spool` — a prism of a polygon between two large flanges
-  (DESIGN.md section 4): between the flanges every 3D path projects to a 2D
+  (docs/design.md#spatial-nodes): between the flanges every 3D path projects to a 2D
   path around the polygon with no larger opening, so a grasp in the groove
   has the polygon's 2D escape opening.
 * :func:`dimpled_slab` — a slab with two opposing conical dimples, the

@@ -33,6 +33,10 @@ def _locked_names(lock: Path) -> set[str]:
     return names
 
 
+def _pins(lock: Path) -> dict[str, str]:
+    return dict(re.findall(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==(\S+)", lock.read_text(encoding="utf-8"), flags=re.M))
+
+
 def _requirement_name(spec: str) -> str:
     name = re.match(r"^[A-Za-z0-9][A-Za-z0-9._-]*", spec).group(0)
     return re.sub(r"[-_.]+", "-", name).lower()
@@ -57,17 +61,35 @@ def test_both_commands_make_a_virtual_environment_and_install_from_a_lock() -> N
 def test_locks_cover_every_declared_dependency_with_hashes() -> None:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     runtime = {_requirement_name(s) for s in project["dependencies"]}
-    tests = {_requirement_name(s) for s in project["optional-dependencies"]["test"]}
+    extras = project["optional-dependencies"]
+    tests = {_requirement_name(s) for s in extras["test"]}
+    tools = {_requirement_name(s) for s in extras["docs"] + extras["lint"]}
     service_lock = ROOT / "requirements" / "service.txt"
     test_lock = ROOT / "requirements" / "test.txt"
+    dev_lock = ROOT / "requirements" / "dev.txt"
     assert runtime <= _locked_names(service_lock), runtime - _locked_names(service_lock)
     assert runtime | tests <= _locked_names(test_lock), (runtime | tests) - _locked_names(test_lock)
-    for lock in (service_lock, test_lock):
+    assert runtime | tests | tools <= _locked_names(dev_lock), (runtime | tests | tools) - _locked_names(dev_lock)
+    for lock in (service_lock, test_lock, dev_lock):
         text = lock.read_text(encoding="utf-8")
         pins = len(re.findall(r"^[A-Za-z0-9][A-Za-z0-9._-]*==", text, flags=re.M))
         entries = re.split(r"\n(?=[A-Za-z0-9])", text.split("\n", 2)[2])
         unhashed = [e.split()[0] for e in entries if "==" in e and "--hash=sha256:" not in e]
         assert pins > 0 and not unhashed, f"{lock.name}: pins without hashes: {unhashed}"
+
+
+def test_ci_lints_type_checks_and_builds_the_docs_from_the_dev_lock() -> None:
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()]
+    assert any("pip install -r requirements/dev.txt" in line for line in ci)
+    for step in ("ruff check .", "ruff format --check .", "mypy"):
+        assert step in ci, step
+    assert any(line.startswith("mkdocs build --strict") for line in ci)
+
+
+def test_the_dev_lock_pins_the_test_locks_versions() -> None:
+    # Lint and types look at the same library versions the tests run against.
+    test, dev = _pins(ROOT / "requirements" / "test.txt"), _pins(ROOT / "requirements" / "dev.txt")
+    assert {k: (v, dev.get(k)) for k, v in test.items() if dev.get(k) != v} == {}
 
 
 def test_dockerfile_installs_from_the_service_lock() -> None:

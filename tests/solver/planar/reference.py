@@ -10,7 +10,7 @@ Two references live here, both independent of ``solver.planar``:
   (p1, p2); for a trial c the sub-level set {|p1 - p2| <= c} of that grid is
   labelled with ``scipy.ndimage.label`` (face connectivity: one finger makes
   one axis step at a time) and c is bisected over the finitely many distances
-  the grid can realise. This is DESIGN.md section 6.
+  the grid can realise. See docs/design.md#checking.
 
 * :func:`contact_space_escape` -- the same bottleneck restricted to contact
   space U (both fingers on the boundary, no tunnel curves), on a fine grid of

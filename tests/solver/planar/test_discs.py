@@ -272,7 +272,7 @@ def _arc_grasps(poly, approx, r: float) -> list[float]:
 
 
 def test_approximations_add_shallow_grasps_on_arcs():
-    """DESIGN.md section 9 says the approximations have the same immobilizing grasps as CB; they do
+    """The design notes (docs/design.md#disc-fingers) say the approximations have the same immobilizing grasps as CB; they do
     not: a finger on a tangent (or chord) has a perpendicular foot, a local minimum CB lacks (on the
     true arc d has a local maximum there). These grasps are shallow and flatten under refinement, so
     B(P) is certified but caging-set lists of an approximation are not those of CB."""

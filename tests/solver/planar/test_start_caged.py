@@ -1,6 +1,6 @@
 """Is the start placement caged at its own opening? (issue 16, item 1)
 
-By definition (DESIGN.md section 9) a placement P on the boundary is caged
+By definition (docs/design.md#free-space-placements) a placement P on the boundary is caged
 when its bottleneck B(P) -- the least, over paths to the coincident-finger
 set, of the largest opening on the path -- exceeds its own opening |P|. The
 solver reports ``caged`` (the start), ``grasp_caged`` (the grasp it squeezes

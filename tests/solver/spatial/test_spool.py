@@ -1,4 +1,4 @@
-"""Spools: a 2D polygon's escape opening equals its spool's 3D one (DESIGN.md section 4).
+"""Spools: a 2D polygon's escape opening equals its spool's 3D one (docs/design.md#spatial-nodes).
 
 Between two large, thick flanges every 3D path around the prism projects to
 a 2D path around the polygon with no larger opening, and every 2D path lifts
