@@ -43,10 +43,13 @@ is checked empirically on rotated closed-form cases in ``test_reference.py``.
 
 Examples
 --------
+Fingers on opposite sides of a square escape at opening 4; one finger moves one grid step
+at a time, so the reference reads sqrt(4^2 + h^2), inside its window:
+
 >>> square = [(0, 0), (4, 0), (4, 4), (0, 4)]
 >>> r = free_space_escape(square, (2, 0), (2, 4), h=0.5)
 >>> round(r.value, 6), r.aligned
-(4.0, True)
+(4.031129, True)
 """
 
 from __future__ import annotations
