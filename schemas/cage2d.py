@@ -11,6 +11,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .base import FiniteModel
+
 __all__ = [
     "FeatureRef",
     "StartVerdict",
@@ -41,12 +43,7 @@ Coord = Annotated[float, Field(ge=-MAX_COORD, le=MAX_COORD, allow_inf_nan=False)
 """A finite coordinate of at most 1e100 in magnitude."""
 
 
-class _Model(BaseModel):
-    # No NaN or infinity in any number of a request or a result.
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-
-
-class FeatureRef(_Model):
+class FeatureRef(FiniteModel):
     """A boundary feature of the normalised polygon.
 
     Numbering: over the API, the object's canonical polygon (``GET /v1/objects/{id}``:
@@ -60,7 +57,7 @@ class FeatureRef(_Model):
     index: int = Field(ge=0, description="Vertex i, or edge i from vertex i to vertex i+1.")
 
 
-class FingerContact(_Model):
+class FingerContact(FiniteModel):
     """Where one finger touches the boundary."""
 
     point: tuple[float, float] = Field(description="Finger position (x, y).")
@@ -68,7 +65,7 @@ class FingerContact(_Model):
     feature: FeatureRef
 
 
-class Grasp2D(_Model):
+class Grasp2D(FiniteModel):
     """A two-finger placement on the boundary (a point of contact space)."""
 
     finger1: FingerContact
@@ -96,14 +93,14 @@ class CriticalGrasp2D(Grasp2D):
     )
 
 
-class Extent(_Model):
+class Extent(FiniteModel):
     """Projection of a caging set onto each finger's boundary parameter."""
 
     finger1: list[tuple[float, float]] = Field(description="Disjoint intervals [s_lo, s_hi] of s1, within [0, L].")
     finger2: list[tuple[float, float]] = Field(description="Disjoint intervals [s_lo, s_hi] of s2, within [0, L].")
 
 
-class CagingSet(_Model):
+class CagingSet(FiniteModel):
     """One squeezing caging set around the target grasp."""
 
     kind: Literal["initial", "intermediate", "maximal"]
@@ -113,7 +110,7 @@ class CagingSet(_Model):
     extent: Extent | None = None
 
 
-class TraceEntry(_Model):
+class TraceEntry(FiniteModel):
     """One node of the closed list, in the order the search closed it."""
 
     finger1: tuple[float, float]
@@ -125,7 +122,7 @@ class TraceEntry(_Model):
     node_type: NodeType
 
 
-class SolveStats(_Model):
+class SolveStats(FiniteModel):
     nodes_explored: int = Field(description="Nodes closed by the search (0 for a merge-tree lookup).")
     nodes_total: int | None = Field(default=None, description="Nodes of the whole caging graph, where known.")
     tunnel_edges: int = Field(default=0, description="Retraction (tunnel) edges followed or built.")
@@ -138,7 +135,7 @@ class NormalizationChange(BaseModel):
     kind: str
 
 
-class PolygonReport(_Model):
+class PolygonReport(FiniteModel):
     """The normalised polygon the answer refers to."""
 
     vertices: list[tuple[float, float]]
@@ -148,7 +145,7 @@ class PolygonReport(_Model):
     holes_ignored: int = 0
 
 
-class StartVerdict(_Model):
+class StartVerdict(FiniteModel):
     """Whether a start placement is caged, as the planar and spatial results both report it."""
 
     caged: bool = Field(
@@ -187,7 +184,7 @@ class Cage2DResult(StartVerdict):
         return self
 
 
-class Grasps2DResult(_Model):
+class Grasps2DResult(FiniteModel):
     """All immobilizing grasps of a polygon, or all critical points."""
 
     grasps: list[CriticalGrasp2D]
@@ -198,7 +195,7 @@ class Grasps2DResult(_Model):
     polygon: PolygonReport | None = None
 
 
-class FingerSpec(_Model):
+class FingerSpec(FiniteModel):
     """One finger of a target grasp: a point, an arc-length value, or a feature.
 
     Indices number the vertices and edges of the object's canonical polygon
@@ -225,7 +222,7 @@ class FingerSpec(_Model):
         return self
 
 
-class GraspSpec2D(_Model):
+class GraspSpec2D(FiniteModel):
     """A target grasp: one spec per finger, plus the snapping tolerance."""
 
     finger1: FingerSpec

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from .base import FiniteModel
 from .cage2d import StartVerdict
 from .jobs import JobRequestBase
 
@@ -52,12 +53,7 @@ Weight = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)]
 Region = Literal["empty", "connected", "disconnected"]
 
 
-class _Model(BaseModel):
-    # No NaN or infinity in any number of a request or a result.
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-
-
-class FeatureRef3D(_Model):
+class FeatureRef3D(FiniteModel):
     """A feature of the validated mesh (indices after vertex merging).
 
     Numbering: over the API, the object's canonical mesh (``GET /v1/objects/{id}``:
@@ -71,14 +67,14 @@ class FeatureRef3D(_Model):
     index: int = Field(ge=0, description="Vertex, unique edge (sorted endpoints) or face index.")
 
 
-class FingerContact3D(_Model):
+class FingerContact3D(FiniteModel):
     """Where one finger touches the surface (the feature's relative interior)."""
 
     point: tuple[float, float, float]
     feature: FeatureRef3D
 
 
-class Criticality(_Model):
+class Criticality(FiniteModel):
     """Theorem 3.7.7 at a double contact, from the medial regions M1 and M2."""
 
     type: Literal["immobilizing", "puncture", "false_immobilizing", "neither", "escape"]
@@ -86,7 +82,7 @@ class Criticality(_Model):
     m2: Region = Field(description="Free space near finger 2 toward finger 1.")
 
 
-class Grasp3D(_Model):
+class Grasp3D(FiniteModel):
     """A two-finger placement on the surface (a point of the 4D contact space)."""
 
     finger1: FingerContact3D
@@ -99,7 +95,7 @@ class Grasp3D(_Model):
     )
 
 
-class CagingSet3D(_Model):
+class CagingSet3D(FiniteModel):
     """One squeezing caging set around the target grasp."""
 
     kind: Literal["initial", "intermediate", "maximal"]
@@ -108,7 +104,7 @@ class CagingSet3D(_Model):
     grasps: list[Grasp3D] = Field(description="Immobilizing grasps the fingers may close onto from this set.")
 
 
-class TraceEntry3D(_Model):
+class TraceEntry3D(FiniteModel):
     """One node of the closed list, in the order the search closed it."""
 
     finger1: tuple[float, float, float]
@@ -118,7 +114,7 @@ class TraceEntry3D(_Model):
     node_type: NodeType3D
 
 
-class SolveStats3D(_Model):
+class SolveStats3D(FiniteModel):
     nodes_explored: int
     nodes_total: int | None = None
     tunnel_edges: int = 0
@@ -132,7 +128,7 @@ class SolveStats3D(_Model):
     )
 
 
-class MeshReport(_Model):
+class MeshReport(FiniteModel):
     """What loading the mesh changed (merging, repairs) and found."""
 
     changes: list[dict] = Field(default_factory=list)
@@ -177,7 +173,7 @@ class ListedGrasp3D(Grasp3D):
     )
 
 
-class ListingStats(_Model):
+class ListingStats(FiniteModel):
     candidates_kept: int
     elapsed_s: float
     searches: int = Field(default=0, description="Escape searches run (grasps answered by another's search need none).")
@@ -187,7 +183,7 @@ class ListingStats(_Model):
     )
 
 
-class Grasps3DResult(_Model):
+class Grasps3DResult(FiniteModel):
     """Immobilizing grasps of a mesh (all, or with a finger near a point), one per plateau."""
 
     grasps: list[ListedGrasp3D]
@@ -196,7 +192,7 @@ class Grasps3DResult(_Model):
     notes: list[str] = Field(default_factory=list)
 
 
-class FingerSpec3D(_Model):
+class FingerSpec3D(FiniteModel):
     """One finger: a point (snapped), a vertex, an edge (+ ``t``) or a face (+ ``barycentric``).
 
     Indices number the features of the object's canonical mesh (``GET /v1/objects/{id}``:
@@ -231,7 +227,7 @@ class FingerSpec3D(_Model):
         return self
 
 
-class GraspSpec3D(_Model):
+class GraspSpec3D(FiniteModel):
     finger1: FingerSpec3D
     finger2: FingerSpec3D
     snap_tolerance: float | None = Field(
@@ -239,7 +235,7 @@ class GraspSpec3D(_Model):
     )
 
 
-class Cage3DOptions(_Model):
+class Cage3DOptions(FiniteModel):
     tunnels: bool = Field(default=True, description="Follow tunnel (retraction) edges; off only to show they matter.")
     trace: bool = Field(default=True, description="Include the closed list.")
     max_nodes: int | None = Field(
@@ -262,7 +258,7 @@ class Cage3DJobRequest(JobRequestBase):
     options: Cage3DOptions = Field(default_factory=Cage3DOptions)
 
 
-class Grasps3DOptions(_Model):
+class Grasps3DOptions(FiniteModel):
     complete_tunnels: bool | None = Field(
         default=None, description="As in Cage3DOptions: the tunnel table for the escape searches."
     )

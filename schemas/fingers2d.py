@@ -14,8 +14,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
+from .base import Model
 from .cage2d import CagingSet, FeatureRef, Grasp2D, PolygonReport, SolveStats
 from .jobs import JobRequestBase
 
@@ -36,18 +37,14 @@ __all__ = [
 Point = tuple[float, float]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class FingerPoints(_Model):
+class FingerPoints(Model):
     """Two points, one per finger."""
 
     finger1: Point
     finger2: Point
 
 
-class FirstContact(_Model):
+class FirstContact(Model):
     """The first finger to touch the object when both close along the line between them."""
 
     finger: Literal[1, 2]
@@ -57,7 +54,7 @@ class FirstContact(_Model):
     travel: float = Field(ge=0, description="Distance the finger moved before touching.")
 
 
-class Placement2DResult(_Model):
+class Placement2DResult(Model):
     """Whether two point fingers placed anywhere outside the polygon cage it."""
 
     caged: bool = Field(description="Caged at its own opening: escape_opening > opening.")
@@ -76,7 +73,7 @@ class Placement2DResult(_Model):
     notes: list[str] = Field(default_factory=list)
 
 
-class Placement2DOptions(_Model):
+class Placement2DOptions(Model):
     """How to answer a fingers-anywhere query."""
 
     method: Literal["auto", "search", "merge_tree"] = Field(
@@ -105,14 +102,14 @@ class Placement2DJobRequest(JobRequestBase):
     )
 
 
-class DiscGraspFinger(_Model):
+class DiscGraspFinger(Model):
     """One disc of a grasp: its centre and where it touches the polygon."""
 
     centre: Point
     contacts: list[Point] = Field(description="Points of the polygon the disc touches (two in a concave corner).")
 
 
-class DiscGrasp(_Model):
+class DiscGrasp(Model):
     """The grasp of two discs the squeeze ends at."""
 
     finger1: DiscGraspFinger
@@ -121,7 +118,7 @@ class DiscGrasp(_Model):
     gap: float = Field(description="Centre distance minus 2 r.")
 
 
-class DiscFirstContact(_Model):
+class DiscFirstContact(Model):
     """The first disc to touch the polygon when both close along the line between the centres."""
 
     finger: Literal[1, 2]
@@ -130,7 +127,7 @@ class DiscFirstContact(_Model):
     travel: float = Field(ge=0)
 
 
-class DiscStats(_Model):
+class DiscStats(Model):
     """Cost of the certified refinement."""
 
     rounds: int = Field(ge=1, description="Refinement rounds run.")
@@ -141,7 +138,7 @@ class DiscStats(_Model):
     method: Literal["search"] = "search"
 
 
-class Discs2DResult(_Model):
+class Discs2DResult(Model):
     """Two disc fingers of radius r: a certified interval for the escape opening."""
 
     caged: bool | None = Field(description="True/False when certain; None when the opening is inside the interval.")

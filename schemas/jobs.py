@@ -8,16 +8,19 @@ carries the geometry inline in ``object``.
 
 from __future__ import annotations
 
+from enum import StrEnum
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
+from .base import Model
 from .cage2d import GraspSpec2D
 from .objects import ObjectCreate
 from .problem import Problem
 
 __all__ = [
     "JobStatus",
+    "JobStatusField",
     "JobRequestBase",
     "Cage2DOptions",
     "Cage2DJobRequest",
@@ -29,13 +32,50 @@ __all__ = [
     "JobList",
 ]
 
-JobStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+class JobStatus(StrEnum):
+    """Where a job is: ``queued`` and ``running`` are unfinished, the other three finished.
+
+    Members are strings (``JobStatus.QUEUED == "queued"``), so store rows and JSON compare
+    with them directly.
+
+    Examples
+    --------
+    >>> JobStatus("failed").is_finished
+    True
+    >>> [str(s) for s in JobStatus.unfinished()]
+    ['queued', 'running']
+    """
+
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    @classmethod
+    def finished(cls) -> tuple[JobStatus, ...]:
+        """The statuses a job never leaves by itself: succeeded, failed, cancelled."""
+        return (cls.SUCCEEDED, cls.FAILED, cls.CANCELLED)
+
+    @classmethod
+    def unfinished(cls) -> tuple[JobStatus, ...]:
+        """The statuses of a job that still runs or waits to: queued, running."""
+        return (cls.QUEUED, cls.RUNNING)
+
+    @property
+    def is_finished(self) -> bool:
+        """Whether this status is one of :meth:`finished`."""
+        return self in JobStatus.finished()
 
 
-class JobRequestBase(BaseModel):
+JobStatusField = Literal[JobStatus.QUEUED, JobStatus.RUNNING, JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.CANCELLED]
+"""The type of a status field or query: validates to :class:`JobStatus` members and is published
+inline as a string enum, as it always was (a plain enum field would add a ``JobStatus`` schema
+and change generated clients). ``tests/service/test_job_status.py`` checks it lists every member."""
+
+
+class JobRequestBase(Model):
     """Fields every job request has: the object, by id or inline."""
-
-    model_config = ConfigDict(extra="forbid")
 
     object_id: str | None = Field(default=None, description="Id of a registered object.")
     object: ObjectCreate | None = Field(default=None, description="Inline geometry (registered on the way in).")
@@ -47,10 +87,8 @@ class JobRequestBase(BaseModel):
         return self
 
 
-class Cage2DOptions(BaseModel):
+class Cage2DOptions(Model):
     """How to answer a planar two-finger caging query."""
-
-    model_config = ConfigDict(extra="forbid")
 
     method: Literal["auto", "search", "merge_tree"] = Field(
         default="auto",
@@ -94,10 +132,8 @@ class Grasps2DJobRequest(JobRequestBase):
     )
 
 
-class JobProgress(BaseModel):
+class JobProgress(Model):
     """What a job is doing, updated while it runs."""
-
-    model_config = ConfigDict(extra="forbid")
 
     phase: str = Field(
         description=(
@@ -110,7 +146,7 @@ class JobProgress(BaseModel):
     nodes_explored: int | None = Field(default=None, ge=0, description="Nodes the running search has closed so far.")
 
 
-class JobBase(BaseModel):
+class JobBase(Model):
     """Fields every job has, whatever its kind.
 
     The published job resource is one model per kind (``Cage2DJob``,
@@ -119,10 +155,8 @@ class JobBase(BaseModel):
     from the kind registry and discriminated by ``kind``.
     """
 
-    model_config = ConfigDict(extra="forbid")
-
     id: str = Field(description="Derived from the tenant, the canonical request and the solver version.")
-    status: JobStatus
+    status: JobStatusField
     progress: JobProgress
     object_id: str
     attempts: int = Field(ge=0, description="Times the job was handed to a worker.")
@@ -144,10 +178,8 @@ class Job(JobBase):
     result: dict[str, Any] | None = Field(default=None, description="On success: the kind's result.")
 
 
-class JobListBase(BaseModel):
+class JobListBase(Model):
     """A page of jobs: the published model adds ``items`` typed by :func:`service.kinds.job_union`."""
-
-    model_config = ConfigDict(extra="forbid")
 
     next_cursor: str | None = Field(default=None, description="Pass as ?cursor= to get the next page.")
 

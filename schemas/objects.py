@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from .base import Model
 from .cage2d import NormalizationChange
 
 __all__ = [
@@ -24,10 +25,6 @@ __all__ = [
     "ObjectGeometry",
     "ObjectOut",
 ]
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 # Coordinates and face indices of an object are bounded by the geometry checks the
@@ -45,7 +42,7 @@ def _bounded_items(**bounds: float) -> Any:
     return extra
 
 
-class PolygonInput(_Model):
+class PolygonInput(Model):
     """A simple polygon as a vertex list, in either orientation, closed or not."""
 
     type: Literal["polygon"] = "polygon"
@@ -57,7 +54,7 @@ class PolygonInput(_Model):
     )
 
 
-class GeoJSONInput(_Model):
+class GeoJSONInput(Model):
     """A GeoJSON ``Polygon`` geometry or a ``Feature`` holding one (holes are dropped)."""
 
     type: Literal["geojson"] = "geojson"
@@ -67,7 +64,7 @@ class GeoJSONInput(_Model):
     )
 
 
-class MeshInput(_Model):
+class MeshInput(Model):
     """A closed triangle mesh given inline (files go through the multipart upload)."""
 
     type: Literal["mesh"] = "mesh"
@@ -86,7 +83,7 @@ ObjectCreate = Annotated[Union[PolygonInput, GeoJSONInput, MeshInput], Field(dis
 """The JSON body of ``POST /v1/objects`` (discriminated on ``type``)."""
 
 
-class ValidationCheck(_Model):
+class ValidationCheck(Model):
     """One validation check on the object and its outcome."""
 
     name: str = Field(description="e.g. simple, watertight, winding_consistent.")
@@ -94,7 +91,7 @@ class ValidationCheck(_Model):
     detail: str | None = None
 
 
-class ObjectReport(_Model):
+class ObjectReport(Model):
     """What was checked and what normalisation changed."""
 
     checks: list[ValidationCheck]
@@ -110,14 +107,14 @@ class ObjectReport(_Model):
                            description="Grid step (object units) the coordinates were rounded to before hashing.")
 
 
-class ObjectGeometry(_Model):
+class ObjectGeometry(Model):
     """The canonical geometry every answer about this object refers to."""
 
     vertices: list[list[float]] = Field(description="Polygon: (n, 2) counter-clockwise; mesh: (n, 3).")
     faces: list[tuple[int, int, int]] | None = Field(default=None, description="Mesh triangles, outward winding.")
 
 
-class ObjectOut(_Model):
+class ObjectOut(Model):
     """A registered object."""
 
     id: str = Field(description="Content hash of the canonical geometry.", examples=["ob_3f2a9c..."])

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 from pydantic_core import PydanticCustomError
 
+from .base import Model
 from .cage2d import PolygonReport
 from .jobs import JobRequestBase
 
@@ -62,11 +63,7 @@ OutTriad = tuple[int, int, int]
 OutShape = tuple[float, float, float]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class GridSpec(_Model):
+class GridSpec(Model):
     """How to sample the caging region H."""
 
     resolution: int = Field(default=32, ge=4, le=128, description="Samples per axis (the grid has resolution**3).")
@@ -92,14 +89,14 @@ class GridSpec(_Model):
         return bounds
 
 
-class PlacementSpec(_Model):
+class PlacementSpec(Model):
     """Physical placement regions of the fingers for one shape (Figs. 4.3, 4.5)."""
 
     shape: Shape | None = Field(default=None, description="Default: the centre of H's inscribed ball.")
     samples: int = Field(default=360, ge=8, le=4096, description="Hand rotations sampled.")
 
 
-class GrowSpec(_Model):
+class GrowSpec(Model):
     """Greedy union growth (the thesis's future work)."""
 
     resolution: int = Field(default=20, ge=8, le=64, description="Grid per axis for scoring each candidate union.")
@@ -114,7 +111,7 @@ class GrowSpec(_Model):
     top: int = Field(default=3, ge=1, le=20)
 
 
-class Robust3Options(_Model):
+class Robust3Options(Model):
     """What to compute for a union of triads."""
 
     triads: list[Triad] = Field(min_length=1, max_length=512, description="The union; f1, f2, f3 regions each.")
@@ -136,21 +133,21 @@ class Robust3JobRequest(JobRequestBase, Robust3Options):
     kind: Literal["robust3"] = "robust3"
 
 
-class TransitionOut(_Model):
+class TransitionOut(Model):
     finger: int = Field(ge=1, le=3, description="The finger crossing the bounding line.")
     bounding_line: int = Field(ge=0, description="b_m starts at vertex m.")
     from_triad: OutTriad
     to_triad: OutTriad
 
 
-class UnionOut(_Model):
+class UnionOut(Model):
     triads: list[OutTriad]
     pruned: list[OutTriad] = Field(description="Triads whose edge normals do not span the plane (escape for any shape).")
     internal: list[TransitionOut]
     external: list[TransitionOut]
 
 
-class ShapeQueryOut(_Model):
+class ShapeQueryOut(Model):
     """Verdict on one shape, and what decided it (see ``solver.robust3.query``)."""
 
     shape: OutShape
@@ -162,19 +159,19 @@ class ShapeQueryOut(_Model):
     feasibility: list[dict[str, Any]] | None = Field(default=None, description="For infeasible: per-triad checks.")
 
 
-class BallOut(_Model):
+class BallOut(Model):
     centre: OutShape | None = Field(description="The most robust hand shape (null if H is empty).")
     radius: float = Field(ge=0, description="Ball: Euclidean radius; cube: half-width (each distance's tolerance).")
     checked: int = Field(ge=0, description="Shapes classified exactly to confirm it.")
 
 
-class SurfaceOut(_Model):
+class SurfaceOut(Model):
     vertices: list[tuple[float, float, float]]
     faces: list[tuple[int, int, int]]
     area: float
 
 
-class HSearchOut(_Model):
+class HSearchOut(Model):
     """How H was looked for and how well the grid shows it (all sampled, see ``solver.robust3.h_search``)."""
 
     seeds: int = Field(ge=0, description="Shapes tried as seeds: the request's shapes and the triads' contact triangles.")
@@ -186,7 +183,7 @@ class HSearchOut(_Model):
     )
 
 
-class HRegionOut(_Model):
+class HRegionOut(Model):
     """The shape-space caging region H on a grid."""
 
     resolution: int
@@ -208,33 +205,33 @@ class HRegionOut(_Model):
     elapsed_s: float
 
 
-class FingerRegionOut(_Model):
+class FingerRegionOut(Model):
     finger: int = Field(ge=1, le=3)
     area: float
     polygons: list[list[tuple[float, float]]] = Field(description="Exterior rings of the region's parts.")
 
 
-class PlacementOut(_Model):
+class PlacementOut(Model):
     shape: OutShape
     in_h: bool
     fingers: list[FingerRegionOut]
 
 
-class UnionScoreOut(_Model):
+class UnionScoreOut(Model):
     triads: list[OutTriad]
     volume: float
     ball_radius: float
     ball_centre: OutShape | None
 
 
-class GrowOut(_Model):
+class GrowOut(Model):
     best: UnionScoreOut
     history: list[UnionScoreOut] = Field(
         description="first: the accepted unions in order; ranked: the union grown from each start, best first."
     )
 
 
-class Robust3Result(_Model):
+class Robust3Result(Model):
     """Robust three-finger caging of a convex polygon by a union of triads."""
 
     polygon: PolygonReport

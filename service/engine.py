@@ -29,12 +29,13 @@ from typing import Any
 
 from anyio import to_thread
 
+from schemas.jobs import JobStatus
 from solver import SOLVER_VERSION
 
 from .errors import ServiceUnavailable
 from .metrics import Metrics
 from .settings import Settings
-from .store import FINISHED, UNFINISHED, Store
+from .store import Store
 from .tasks import TOPIC, cancel_key, run_job
 
 __all__ = ["JobEngine", "HEARTBEAT_S"]
@@ -200,7 +201,7 @@ class JobEngine:
 
     async def _worker_failed(self, job_id: str, kind: str, exc: Exception) -> None:
         job = await to_thread.run_sync(self.store.get_job, job_id)
-        if job is None or job["status"] in FINISHED:
+        if job is None or job["status"] in JobStatus.finished():
             return
         crashes = await to_thread.run_sync(self.store.bump, job_id, "crashes")
         log.warning("worker lost during job", extra={"job_id": job_id, "crashes": crashes, "error": repr(exc)})
@@ -215,7 +216,7 @@ class JobEngine:
                 },
             )
             return
-        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, status="queued", progress=0.0,
+        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), status="queued", progress=0.0,
                                                                  progress_detail=None))
         await self.submit(job)
 
@@ -226,7 +227,7 @@ class JobEngine:
             values.update(result=result, progress=1.0, problem=None)
         else:
             values.update(problem=problem)
-        changed = await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, **values))
+        changed = await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values))
         if changed:
             self.metrics.jobs_finished.labels(kind=kind, status=status).inc()
             log.info("job finished", extra={"job_id": job_id, "status": status, "code": (problem or {}).get("code")})
@@ -247,7 +248,7 @@ class JobEngine:
             values["started_at"] = float(msg["started_at"])
             if job_id in self._futures:
                 self._running_since[job_id] = time.monotonic()
-        task = asyncio.ensure_future(to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=UNFINISHED, **values)))
+        task = asyncio.ensure_future(to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values)))
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
 
@@ -256,7 +257,7 @@ class JobEngine:
         """Cancel an unfinished job; returns False if it had already finished."""
         changed = await to_thread.run_sync(
             lambda: self.store.update_job(
-                job["id"], only_if=UNFINISHED, status="cancelled", finished_at=time.time(),
+                job["id"], only_if=JobStatus.unfinished(), status="cancelled", finished_at=time.time(),
                 problem={"code": "cancelled", "detail": "cancelled by the client"},
             )
         )
@@ -283,7 +284,7 @@ class JobEngine:
             # Register before reading so that a finish in between still wakes us.
             event = self._waiters.setdefault(job_id, asyncio.Event())
             job = await to_thread.run_sync(self.store.get_job, job_id)
-            if job is None or job["status"] in FINISHED:
+            if job is None or job["status"] in JobStatus.finished():
                 return
             left = deadline - time.monotonic()
             if left <= 0:
@@ -321,7 +322,7 @@ class JobEngine:
                 await self._finish(job_id, kind, "failed", problem={
                     "code": "time_limit", "detail": f"no answer from the worker {overdue:g} s after the job started"})
                 continue
-            await to_thread.run_sync(lambda j=job_id: self.store.update_job(j, only_if=UNFINISHED))
+            await to_thread.run_sync(lambda j=job_id: self.store.update_job(j, only_if=JobStatus.unfinished()))
         stale = time.time() - 3 * HEARTBEAT_S
         for job in await to_thread.run_sync(self.store.unfinished_jobs):
             if job["id"] not in self._futures and job["updated_at"] < stale:

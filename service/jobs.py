@@ -18,7 +18,7 @@ from typing import Any
 from anyio import to_thread
 from pydantic import BaseModel
 
-from schemas.jobs import Job, JobList, JobProgress
+from schemas.jobs import Job, JobList, JobProgress, JobStatus
 from solver import SOLVER_VERSION
 
 from .engine import JobEngine
@@ -46,6 +46,7 @@ def job_id_for(tenant: str, canonical: dict[str, Any]) -> str:
 
 
 _REQUEUE_CODES = {"cancelled", "worker_lost", "job_crashed"}
+_REQUEUE_STATUSES = (JobStatus.CANCELLED, JobStatus.FAILED)
 
 _JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "worker_lost": 500, "object_missing": 500}
 
@@ -53,13 +54,13 @@ _JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "
 def job_progress(row: dict[str, Any]) -> JobProgress:
     """The ``progress`` of a stored job: its status, or what its worker last reported."""
     detail = row.get("progress_detail") or {}
-    if row["status"] == "queued":
+    if row["status"] == JobStatus.QUEUED:
         return JobProgress(phase="queued", fraction=0.0)
-    if row["status"] in ("succeeded", "failed", "cancelled"):
+    if row["status"] in JobStatus.finished():
         # A finished search's own count is authoritative (the last report may be throttled away).
         stats = (row.get("result") or {}).get("stats") or {}
         nodes = stats.get("nodes_explored", detail.get("nodes"))
-        return JobProgress(phase="finished", fraction=1.0 if row["status"] == "succeeded" else None,
+        return JobProgress(phase="finished", fraction=1.0 if row["status"] == JobStatus.SUCCEEDED else None,
                            nodes_explored=nodes if isinstance(nodes, int) else None)
     fraction = float(row["progress"])
     return JobProgress(phase=detail.get("phase") or "running", fraction=fraction if fraction > 0 else None,
@@ -125,16 +126,16 @@ class JobService:
         row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": request.kind, "object_id": obj["id"], "request": canonical}
         if self.quotas is not None:
             existing = await to_thread.run_sync(self.store.get_job, row["id"])
-            if existing is None or (existing["status"] in ("cancelled", "failed")
+            if existing is None or (existing["status"] in _REQUEUE_STATUSES
                                     and (existing["problem"] or {}).get("code") in _REQUEUE_CODES):
                 await to_thread.run_sync(self.quotas.check_jobs, tenant)
         job, created = await to_thread.run_sync(self.store.create_job, row)
         if created:
             await self.engine.submit(job)
-        elif job["status"] in ("cancelled", "failed") and (job["problem"] or {}).get("code") in _REQUEUE_CODES:
+        elif job["status"] in _REQUEUE_STATUSES and (job["problem"] or {}).get("code") in _REQUEUE_CODES:
             requeued = await to_thread.run_sync(
                 lambda: self.store.update_job(
-                    job["id"], only_if=(job["status"],), status="queued", progress=0.0, progress_detail=None, problem=None, result=None,
+                    job["id"], only_if=(job["status"],), status=JobStatus.QUEUED, progress=0.0, progress_detail=None, problem=None, result=None,
                     crashes=0
                 )
             )

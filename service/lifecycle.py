@@ -21,12 +21,14 @@ from typing import Any
 
 from anyio import to_thread
 
+from schemas.jobs import JobStatus
+
 from .answers import TreeAnswers
 from .engine import JobEngine
 from .errors import NotFound, ServiceUnavailable
 from .objects import ObjectService
 from .settings import Settings
-from .store import FINISHED, Store
+from .store import Store
 
 __all__ = ["Lifecycle"]
 
@@ -73,7 +75,7 @@ class Lifecycle:
         row = await to_thread.run_sync(self.store.get_job, job_id, tenant)
         if row is None:
             raise NotFound("not_found", f"no job {job_id!r}", {"job_id": job_id})
-        if row["status"] not in FINISHED:
+        if row["status"] not in JobStatus.finished():
             return False
         if not await to_thread.run_sync(self.store.delete_finished_job, tenant, job_id):
             raise NotFound("not_found", f"no job {job_id!r}", {"job_id": job_id})

@@ -46,7 +46,8 @@ from solver.errors import CagingError
 from .errors import ServiceError
 from .logs import REQUEST_ID_SCOPE_KEY, request_id_var
 
-__all__ = ["PROBLEM_JSON", "problem_response", "install_handlers", "PROBLEM_RESPONSES"]
+__all__ = ["PROBLEM_JSON", "problem_response", "install_handlers", "PROBLEM_RESPONSES", "OBJECT_NOT_FOUND", "JOB_NOT_FOUND",
+           "NO_RESULT_YET"]
 
 PROBLEM_JSON = "application/problem+json"
 log = logging.getLogger("caging.api")
@@ -177,3 +178,10 @@ PROBLEM_RESPONSES: dict[int | str, dict[str, Any]] = {
     503: _problem_ref("A backing service is unavailable."),
 }
 """Responses every authenticated route documents."""
+
+OBJECT_NOT_FOUND = _problem_ref("No such object for this tenant.")
+"""The 404 of a route that names an object (``object_id`` in the path or the body)."""
+JOB_NOT_FOUND = _problem_ref("No such job for this tenant.")
+"""The 404 of a route under ``/v1/jobs/{job_id}``."""
+NO_RESULT_YET = _problem_ref("The job has no result yet.")
+"""The 409 of a drawing of a job that has not succeeded."""

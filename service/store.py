@@ -18,12 +18,20 @@ from typing import Any, Callable, TypeVar
 import sqlalchemy as sa
 from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError, ProgrammingError
 
+from schemas.jobs import JobStatus
+
 from .errors import ServiceUnavailable
 
-__all__ = ["Store", "UNFINISHED", "FINISHED"]
+__all__ = ["Store"]
 
-UNFINISHED = ("queued", "running")
-FINISHED = ("succeeded", "failed", "cancelled")
+
+def _names(statuses: tuple[str, ...]) -> list[str]:
+    # Plain strings for the driver: JobStatus members are str subclasses, and a driver may adapt by exact type.
+    return [str(s) for s in statuses]
+
+
+_UNFINISHED = _names(JobStatus.unfinished())
+_FINISHED = _names(JobStatus.finished())
 
 _meta = sa.MetaData()
 
@@ -264,10 +272,12 @@ class Store:
         for k in ("result", "problem"):
             if k in values and values[k] is not None:
                 values[k] = json.dumps(values[k])
+        if "status" in values:
+            values["status"] = str(values["status"])
         values["updated_at"] = time.time()
         q = jobs.update().where(jobs.c.id == job_id)
         if only_if:
-            q = q.where(jobs.c.status.in_(only_if))
+            q = q.where(jobs.c.status.in_(_names(only_if)))
         with self.engine.begin() as conn:
             return conn.execute(q.values(**values)).rowcount > 0
 
@@ -285,7 +295,7 @@ class Store:
         self.ensure_schema()
         q = jobs.select().where(jobs.c.tenant == tenant)
         if status:
-            q = q.where(jobs.c.status == status)
+            q = q.where(jobs.c.status == str(status))
         if cursor:
             created, job_id = decode_cursor(cursor)
             q = q.where(sa.or_(jobs.c.created_at < created, sa.and_(jobs.c.created_at == created, jobs.c.id < job_id)))
@@ -303,14 +313,14 @@ class Store:
         """Every queued or running job, oldest first (resubmitted after a restart)."""
         self.ensure_schema()
         with self.engine.connect() as conn:
-            rows = conn.execute(jobs.select().where(jobs.c.status.in_(UNFINISHED)).order_by(jobs.c.created_at))
+            rows = conn.execute(jobs.select().where(jobs.c.status.in_(_UNFINISHED)).order_by(jobs.c.created_at))
             return [_job_row(r) for r in rows]
 
     @_guarded
     def unfinished_jobs_of(self, tenant: str, object_id: str) -> list[dict[str, Any]]:
         """``tenant``'s queued or running jobs on one object."""
         self.ensure_schema()
-        q = jobs.select().where(jobs.c.tenant == tenant, jobs.c.object_id == object_id, jobs.c.status.in_(UNFINISHED))
+        q = jobs.select().where(jobs.c.tenant == tenant, jobs.c.object_id == object_id, jobs.c.status.in_(_UNFINISHED))
         with self.engine.connect() as conn:
             return [_job_row(r) for r in conn.execute(q)]
 
@@ -318,7 +328,7 @@ class Store:
     def delete_finished_job(self, tenant: str, job_id: str) -> bool:
         """Remove a finished job of ``tenant``; False if there is none (or it is not finished)."""
         self.ensure_schema()
-        q = jobs.delete().where(jobs.c.id == job_id, jobs.c.tenant == tenant, jobs.c.status.in_(FINISHED))
+        q = jobs.delete().where(jobs.c.id == job_id, jobs.c.tenant == tenant, jobs.c.status.in_(_FINISHED))
         with self.engine.begin() as conn:
             return conn.execute(q).rowcount > 0
 
@@ -326,7 +336,7 @@ class Store:
     def active_jobs(self, tenant: str) -> int:
         """How many of ``tenant``'s jobs are queued or running."""
         self.ensure_schema()
-        q = sa.select(sa.func.count()).where(jobs.c.tenant == tenant, jobs.c.status.in_(UNFINISHED))
+        q = sa.select(sa.func.count()).where(jobs.c.tenant == tenant, jobs.c.status.in_(_UNFINISHED))
         with self.engine.connect() as conn:
             return int(conn.execute(q).scalar_one())
 
@@ -334,7 +344,7 @@ class Store:
     def purge_finished_jobs(self, before: float) -> int:
         """Remove every job that finished before the time ``before``; returns how many."""
         self.ensure_schema()
-        q = jobs.delete().where(jobs.c.status.in_(FINISHED), jobs.c.finished_at < before)
+        q = jobs.delete().where(jobs.c.status.in_(_FINISHED), jobs.c.finished_at < before)
         with self.engine.begin() as conn:
             return int(conn.execute(q).rowcount)
 

@@ -11,7 +11,7 @@ from schemas.jobs import Cage2DJobRequest
 
 from ..deps import ServicesDep, Tenant
 from ..kinds import get_kind, job_model
-from ..problems import PROBLEM_RESPONSES
+from ..problems import OBJECT_NOT_FOUND, PROBLEM_RESPONSES
 from .objects import finished_or_accepted
 from .responses import json_response
 from .strict import strict_body
@@ -32,7 +32,7 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
     ),
     response_model=Cage2DResult,
     responses={202: {"model": job_model(get_kind("cage2d")), "description": "Taking longer than the budget; poll the Location."},
-               404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+               404: OBJECT_NOT_FOUND},
 )
 async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
     body = await strict_body(request, _adapter)

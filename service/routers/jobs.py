@@ -11,20 +11,19 @@ from anyio import to_thread
 from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import TypeAdapter
 
-from schemas.jobs import JobStatus
+from schemas.jobs import JobStatus, JobStatusField
 
 from ..deps import ServicesDep, Tenant
 from ..errors import Conflict, NotFound, ServiceError
 from ..jobs import to_job
 from ..kinds import job_list_model, job_union, request_union
 from ..render import GLB_VIEWS, svg_views
-from ..problems import PROBLEM_RESPONSES
+from ..problems import JOB_NOT_FOUND, NO_RESULT_YET, OBJECT_NOT_FOUND, PROBLEM_RESPONSES
 from .responses import accepted, json_response
 from .strict import strict_body
 
 __all__ = ["make_router"]
 
-_NOT_FOUND = PROBLEM_RESPONSES[422] | {"description": "No such job for this tenant."}
 
 
 def make_router() -> APIRouter:
@@ -46,7 +45,7 @@ def make_router() -> APIRouter:
         response_model=Job,
         status_code=202,
         responses={200: {"model": Job, "description": "The same request was submitted before."},
-                   404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+                   404: OBJECT_NOT_FOUND},
     )
     async def create_job(
         request: Request, body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant  # type: ignore[valid-type]
@@ -61,7 +60,7 @@ def make_router() -> APIRouter:
         tenant: Tenant,
         limit: Annotated[int, Query(ge=1, le=100, description="Page size.")] = 20,
         cursor: Annotated[str | None, Query(max_length=512, description="next_cursor of the previous page.")] = None,
-        status: Annotated[JobStatus | None, Query(description="Only jobs in this status.")] = None,
+        status: Annotated[JobStatusField | None, Query(description="Only jobs in this status.")] = None,
     ) -> Response:
         page = await services.jobs.list(tenant, limit, cursor, status)
         return json_response(page.model_dump(mode="json"))
@@ -71,7 +70,7 @@ def make_router() -> APIRouter:
         name="get",
         summary="Read a job (optionally waiting for it to finish)",
         response_model=Job,
-        responses={404: _NOT_FOUND},
+        responses={404: JOB_NOT_FOUND},
     )
     async def get_job(
         job_id: str,
@@ -92,7 +91,7 @@ def make_router() -> APIRouter:
             "204, and the id is 404 afterwards."
         ),
         response_model=Job,
-        responses={204: {"description": "The finished job was deleted."}, 404: _NOT_FOUND},
+        responses={204: {"description": "The finished job was deleted."}, 404: JOB_NOT_FOUND},
     )
     async def cancel_job(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
         if await services.lifecycle.delete_job(tenant, job_id):
@@ -102,7 +101,7 @@ def make_router() -> APIRouter:
 
     async def _drawing(job_id: str, services: Any, tenant: str, views: Any, view: str | None, fmt: str) -> Any:
         row = await services.jobs.get(tenant, job_id)
-        if row["status"] != "succeeded":
+        if row["status"] != JobStatus.SUCCEEDED:
             raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
         kind_views = views(row["kind"])
         if not kind_views:
@@ -125,8 +124,8 @@ def make_router() -> APIRouter:
             "robust3 `regions` (bounding lines, regions, placement regions of the most robust shape, slices of H)."
         ),
         response_class=Response,
-        responses={200: {"content": {"image/svg+xml": {}}, "description": "The drawing."}, 404: _NOT_FOUND,
-                   409: PROBLEM_RESPONSES[422] | {"description": "The job has no result yet."}},
+        responses={200: {"content": {"image/svg+xml": {}}, "description": "The drawing."}, 404: JOB_NOT_FOUND,
+                   409: NO_RESULT_YET},
     )
     async def render_job(
         job_id: str,
@@ -143,8 +142,8 @@ def make_router() -> APIRouter:
         summary="A job's answer as a 3D scene (binary glTF)",
         description="cage3d: the mesh (node `object`) with the fingers of the grasp, punctures, start and escape point.",
         response_class=Response,
-        responses={200: {"content": {"model/gltf-binary": {}}, "description": "The scene."}, 404: _NOT_FOUND,
-                   409: PROBLEM_RESPONSES[422] | {"description": "The job has no result yet."}},
+        responses={200: {"content": {"model/gltf-binary": {}}, "description": "The scene."}, 404: JOB_NOT_FOUND,
+                   409: NO_RESULT_YET},
     )
     async def render_job_glb(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
         glb = await _drawing(job_id, services, tenant, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {},

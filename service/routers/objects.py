@@ -17,7 +17,7 @@ from ..errors import ServiceError
 from ..kinds import get_kind, job_model
 from ..jobs import to_job
 from ..objects import MESH_FORMATS, OUTLINE_FORMATS, to_out
-from ..problems import PROBLEM_RESPONSES
+from ..problems import OBJECT_NOT_FOUND, PROBLEM_RESPONSES
 from .responses import accepted, json_response
 from .strict import strict_body
 
@@ -100,7 +100,7 @@ async def _from_upload(request: Request, services: ServicesDep) -> Any:
 
 
 @router.get("/{object_id}", name="get", summary="Read a registered object", response_model=ObjectOut,
-            responses={404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}})
+            responses={404: OBJECT_NOT_FOUND})
 async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
     row = await to_thread.run_sync(services.objects.get, tenant, object_id)
     return json_response(to_out(row).model_dump(mode="json"))
@@ -117,7 +117,7 @@ async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> R
     ),
     status_code=204,
     response_class=Response,
-    responses={204: {"description": "Deleted."}, 404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+    responses={204: {"description": "Deleted."}, 404: OBJECT_NOT_FOUND},
 )
 async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
     await services.lifecycle.delete_object(tenant, object_id)
@@ -134,7 +134,7 @@ async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -
     ),
     response_model=Grasps2DResult,
     responses={202: {"model": job_model(get_kind("grasps2d")), "description": "Still computing; poll the Location."},
-               404: PROBLEM_RESPONSES[422] | {"description": "No such object for this tenant."}},
+               404: OBJECT_NOT_FOUND},
 )
 async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
     obj = await to_thread.run_sync(services.objects.get, tenant, object_id)
