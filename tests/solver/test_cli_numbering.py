@@ -13,7 +13,7 @@ import json
 import numpy as np
 import pytest
 
-from solver.cli import main
+from caging_cli.main import main
 
 U_FILE = [[2, 1], [2, 3], [3, 3], [3, 0], [1.5, 0], [0, 0], [0, 3], [0, 3], [1, 3], [1, 1]]
 

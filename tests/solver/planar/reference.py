@@ -10,7 +10,7 @@ Two references live here, both independent of ``solver.planar``:
   (p1, p2); for a trial c the sub-level set {|p1 - p2| <= c} of that grid is
   labelled with ``scipy.ndimage.label`` (face connectivity: one finger makes
   one axis step at a time) and c is bisected over the finitely many distances
-  the grid can realise. This is DESIGN.md section 6.
+  the grid can realise. See docs/design.md#checking.
 
 * :func:`contact_space_escape` -- the same bottleneck restricted to contact
   space U (both fingers on the boundary, no tunnel curves), on a fine grid of
@@ -43,10 +43,13 @@ is checked empirically on rotated closed-form cases in ``test_reference.py``.
 
 Examples
 --------
+Fingers on opposite sides of a square escape at opening 4; one finger moves one grid step
+at a time, so the reference reads sqrt(4^2 + h^2), inside its window:
+
 >>> square = [(0, 0), (4, 0), (4, 4), (0, 4)]
 >>> r = free_space_escape(square, (2, 0), (2, 4), h=0.5)
 >>> round(r.value, 6), r.aligned
-(4.0, True)
+(4.031129, True)
 """
 
 from __future__ import annotations

@@ -7,9 +7,9 @@ import json
 import math
 from typing import Any
 
-from ..cli import add_numbering_option, read_numbered_polygon
-from ..drawing.files import add_drawing_options, write_robust3
-from ..errors import GraspError
+from .main import add_numbering_option, read_numbered_polygon
+from solver.drawing.files import add_drawing_options, write_robust3
+from solver.errors import GraspError
 
 __all__ = ["register"]
 
@@ -63,7 +63,7 @@ def _print(res: dict[str, Any]) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from .api import solve
+    from service.kinds_robust3 import solve_json as solve
 
     poly, _, numbering = read_numbered_polygon(args)
     triads = [_triple(t, int, "bad_triad", "--triad") for t in args.triad]
