@@ -53,6 +53,7 @@ nav:
   - Solvers:
       - Two fingers, 2D: planar.md
       - Fingers anywhere, discs: fingers.md
+      - Fingers inside a hole: holes.md
       - Two fingers, 3D: spatial.md
       - One numbering: numbering.md
       - Three fingers: robust3.md

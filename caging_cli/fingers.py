@@ -72,6 +72,9 @@ def run_fingers(args: argparse.Namespace) -> int:
 
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")
+    if getattr(args, "hole", None) is not None:
+        raise GraspError("finger_in_hole", "--hole takes point fingers on the hole's boundary (--grasp, --s, "
+                         "--features); fingers anywhere and disc fingers inside a hole are not supported yet")
     poly, report = read_polygon(args.file, part=args.part)
     if args.radius is None:
         x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")

@@ -94,14 +94,24 @@ def add_numbering_option(p: argparse.ArgumentParser) -> None:
 
 
 def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
-    """The polygon of ``args.file``, its report, and the translation of references (None for ``--numbering polygon``)."""
+    """The polygon of ``args.file``, its report, and the translation of references (None for ``--numbering polygon``).
+
+    With ``args.hole`` set, the polygon is that hole's boundary (:func:`solver.planar.holes.hole_polygon`) and
+    the references count the hole's ring as the file writes it.
+    """
     from solver.numbering import PolygonNumbering
     from solver.polygon import normalize_polygon
-    from solver.readers2d import read_ring
+    from solver.readers2d import read_rings
 
-    ring, holes = read_ring(args.file, part=args.part)
-    poly, report = normalize_polygon(ring, holes=holes)
-    numbering = PolygonNumbering(ring, poly.vertices, report.index_map) if args.numbering == "file" else None
+    ring, holes = read_rings(args.file, part=args.part)
+    if getattr(args, "hole", None) is not None:
+        from solver.planar.holes import hole_polygon
+
+        poly, report = hole_polygon(ring, holes, args.hole)
+        ring = holes[args.hole]
+    else:
+        poly, report = normalize_polygon(ring, holes=len(holes))
+    numbering = PolygonNumbering(ring, poly.vertices, report.index_map) if getattr(args, "numbering", "polygon") == "file" else None
     return poly, report, numbering
 
 

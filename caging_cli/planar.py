@@ -69,6 +69,13 @@ def _print_cage(res: dict[str, Any]) -> None:
     print(f"nodes explored: {st['nodes_explored']}, tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.2f} ms")
 
 
+def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
+    if getattr(args, "hole", None) is not None:
+        from solver.planar.holes import HOLE_NOTE
+
+        res["notes"].append(HOLE_NOTE.format(k=args.hole))
+
+
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from solver.planar.cage import cage2d
 
@@ -81,6 +88,7 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
         for k, finger in enumerate(("finger1", "finger2"), start=1):
             spec[finger] = numbering.finger(spec[finger], f"finger {k}")
     res = cage2d(poly, spec, report=report, trace=True).to_dict()
+    _note_hole(args, res)
     write_planar(args, poly, res)
     if args.json:
         print(json.dumps(res, indent=2))
@@ -90,11 +98,10 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasps2d(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from solver.planar.listing import critical_points, immobilizing_grasps
     from solver.planar.mergetree import build_merge_tree
 
-    poly, report = read_polygon(args.file, part=args.part)
+    poly, _, _ = read_numbered_polygon(args)
     tree = build_merge_tree(poly)
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
     write_planar(args, poly, {"grasps": grasps})
@@ -136,6 +143,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help="DXF/SVG outline, .json vertex list or GeoJSON, .wkt, or inline WKT/JSON")
     p.add_argument("--part", type=int, default=None, help="which outline of a drawing with several (by decreasing area)")
     p.add_argument("--json", action="store_true", help="print JSON (the API's result shape)")
+    p.add_argument("--hole", type=int, default=None, metavar="K",
+                   help="both fingers inside hole K of the outline (0 = the first interior ring; a drawing's by "
+                        "decreasing area): contact space is that hole's boundary")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

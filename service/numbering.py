@@ -18,15 +18,23 @@ from .hashing import CanonicalObject, mesh_numbering
 __all__ = ["input_numbering", "to_canonical_numbering"]
 
 
-def input_numbering(body: PolygonInput | GeoJSONInput | MeshInput, canon: CanonicalObject) -> Any:
+def input_numbering(
+    body: PolygonInput | GeoJSONInput | MeshInput, canon: CanonicalObject
+) -> Any:
     """The translation from the inline ``body`` as sent to its canonical form ``canon``."""
     from solver.numbering import PolygonNumbering
 
     from .objects import geojson_ring
 
     if isinstance(body, MeshInput):
-        return mesh_numbering(body.vertices, body.faces, canon.vertices, canon.faces, canon.quantum)
-    ring = body.vertices if isinstance(body, PolygonInput) else geojson_ring(body.geojson)[0]
+        return mesh_numbering(
+            body.vertices, body.faces, canon.vertices, canon.faces, canon.quantum
+        )
+    ring = (
+        body.vertices
+        if isinstance(body, PolygonInput)
+        else geojson_ring(body.geojson)[0]
+    )
     return PolygonNumbering(ring, canon.vertices, canon.index_map)
 
 
@@ -53,6 +61,11 @@ def to_canonical_numbering(request: dict[str, Any], numbering: Any) -> dict[str,
             mapped = numbering.finger(spec, f"grasp.{finger}")
             grasp[finger] = {key: None for key in spec} | mapped
     if out.get("triads") is not None:
-        out["triads"] = [[numbering.edge(e, f"triads[{k}][{j}]", "bad_triad") for j, e in enumerate(triad)]
-                         for k, triad in enumerate(out["triads"])]
+        out["triads"] = [
+            [
+                numbering.edge(e, f"triads[{k}][{j}]", "bad_triad")
+                for j, e in enumerate(triad)
+            ]
+            for k, triad in enumerate(out["triads"])
+        ]
     return out

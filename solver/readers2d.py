@@ -22,7 +22,8 @@ from .formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
 from .polygon import NormalizationReport, Polygon, normalize_polygon
 from .tolerance import TOL, Tolerance
 
-__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "read_ring", "read_polygon"]
+__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "outline_rings", "read_ring", "read_rings",
+           "read_polygon"]
 
 
 def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -30,8 +31,8 @@ def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, Normaliza
     return normalize_polygon(coords, tol=tol)
 
 
-def _geojson_outer(obj: Any) -> tuple[Any, int]:
-    """The outer ring and the number of holes of a GeoJSON Polygon or Feature."""
+def _geojson_outer(obj: Any) -> tuple[Any, list[Any]]:
+    """The outer ring and the holes of a GeoJSON Polygon or Feature."""
     if not isinstance(obj, dict):
         raise GeometryError("bad_geojson", "GeoJSON must be an object")
     if obj.get("type") == "Feature":
@@ -41,22 +42,22 @@ def _geojson_outer(obj: Any) -> tuple[Any, int]:
     rings = obj.get("coordinates")
     if not isinstance(rings, list) or not rings or not isinstance(rings[0], list):
         raise GeometryError("bad_geojson", "a GeoJSON Polygon needs at least one ring")
-    outer = [pt[:2] if isinstance(pt, (list, tuple)) else pt for pt in rings[0]]
-    return outer, len(rings) - 1
+    outer, *holes = ([pt[:2] if isinstance(pt, (list, tuple)) else pt for pt in ring] for ring in rings)
+    return outer, holes
 
 
-def _wkt_outer(text: str) -> tuple[np.ndarray, int]:
-    """The outer ring, (n, 2) float, and the number of holes of a WKT POLYGON."""
+def _wkt_outer(text: str) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The outer ring, (n, 2) float, and the holes of a WKT POLYGON."""
     try:
         geom = shapely.wkt.loads(text)
     except Exception as exc:  # shapely raises GEOSException subclasses for bad WKT
         raise GeometryError("bad_wkt", f"not valid WKT: {exc}") from None
     if geom.geom_type != "Polygon" or geom.is_empty:
         raise GeometryError("bad_wkt", f"expected a non-empty WKT POLYGON, got {geom.geom_type}")
-    return np.asarray(geom.exterior.coords)[:, :2], len(geom.interiors)
+    return np.asarray(geom.exterior.coords)[:, :2], [np.asarray(r.coords)[:, :2] for r in geom.interiors]
 
 
-def _geojson_any(obj: dict[str, Any] | str) -> tuple[Any, int]:
+def _geojson_any(obj: dict[str, Any] | str) -> tuple[Any, list[Any]]:
     if isinstance(obj, str):
         try:
             obj = json.loads(obj)
@@ -68,17 +69,17 @@ def _geojson_any(obj: dict[str, Any] | str) -> tuple[Any, int]:
 def from_geojson(obj: dict[str, Any] | str, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """Normalise a GeoJSON ``Polygon`` geometry or a ``Feature`` holding one."""
     outer, holes = _geojson_any(obj)
-    return normalize_polygon(outer, holes=holes, tol=tol)
+    return normalize_polygon(outer, holes=len(holes), tol=tol)
 
 
 def from_wkt(text: str, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """Normalise a WKT ``POLYGON``."""
     outer, holes = _wkt_outer(text)
-    return normalize_polygon(outer, holes=holes, tol=tol)
+    return normalize_polygon(outer, holes=len(holes), tol=tol)
 
 
-def _drawing_outer(data: bytes, fmt: str, part: int | None, name: str) -> tuple[np.ndarray, int]:
-    """The outer ring and hole count of one closed outline of a DXF or SVG drawing."""
+def _drawing_outer(data: bytes, fmt: str, part: int | None, name: str) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The outer ring and the holes (by decreasing area) of one closed outline of a DXF or SVG drawing."""
     import trimesh
 
     try:
@@ -108,7 +109,8 @@ def _drawing_outer(data: bytes, fmt: str, part: int | None, name: str) -> tuple[
     if not 0 <= part < len(polys):
         raise GeometryError("bad_part", f"part {part} does not exist; {name} holds {len(polys)}", {"part": part})
     chosen = polys[part]
-    return np.asarray(chosen.exterior.coords)[:, :2], len(chosen.interiors)
+    holes = sorted(chosen.interiors, key=lambda r: -shapely.Polygon(r).area)
+    return np.asarray(chosen.exterior.coords)[:, :2], [np.asarray(r.coords)[:, :2] for r in holes]
 
 
 def _text(data: bytes, name: str) -> str:
@@ -125,8 +127,8 @@ def _json(data: bytes, name: str) -> Any:
         raise GeometryError("bad_json", f"{name} is not valid JSON: {exc}") from None
 
 
-def outline_ring(data: bytes, fmt: str | None, part: int | None = None, name: str = "the data") -> tuple[Any, int]:
-    """The outer ring and hole count of an outline file's content, not yet normalised.
+def outline_rings(data: bytes, fmt: str | None, part: int | None = None, name: str = "the data") -> tuple[Any, list[Any]]:
+    """The outer ring and the holes of an outline file's content, not yet normalised.
 
     Parameters
     ----------
@@ -144,8 +146,9 @@ def outline_ring(data: bytes, fmt: str | None, part: int | None = None, name: st
     -------
     ring : (n, 2) array-like
         The outer ring as read (closing vertex, duplicates and orientation untouched).
-    holes : int
-        How many holes the outline had.
+    holes : list of (m, 2) array-like
+        The interior rings as read (a drawing's by decreasing area; GeoJSON and WKT in the
+        file's order).
     """
     if fmt is None or fmt not in OUTLINE_FORMATS:
         told = "could not be told from its name or content" if fmt is None else f"{fmt!r}"
@@ -161,8 +164,14 @@ def outline_ring(data: bytes, fmt: str | None, part: int | None = None, name: st
         return _wkt_outer(_text(data, name))
     obj = _json(data, name)
     if isinstance(obj, list):
-        return obj, 0
+        return obj, []
     return _geojson_outer(obj)
+
+
+def outline_ring(data: bytes, fmt: str | None, part: int | None = None, name: str = "the data") -> tuple[Any, int]:
+    """The outer ring and the number of holes (see `outline_rings`)."""
+    ring, holes = outline_rings(data, fmt, part, name)
+    return ring, len(holes)
 
 
 def read_outline(
@@ -173,7 +182,7 @@ def read_outline(
     return normalize_polygon(ring, holes=holes, tol=tol)
 
 
-def _file_ring(path: str | Path, part: int | None) -> tuple[Any, int]:
+def _file_rings(path: str | Path, part: int | None) -> tuple[Any, list[Any]]:
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -181,7 +190,7 @@ def _file_ring(path: str | Path, part: int | None) -> tuple[Any, int]:
         raise GeometryError("file_not_found", f"no such file: {path}") from None
     except OSError as exc:
         raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
-    return outline_ring(data, resolve_format(path.name, data), part, path.name)
+    return outline_rings(data, resolve_format(path.name, data), part, path.name)
 
 
 def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -197,19 +206,20 @@ def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -
         Which closed outline to use when the drawing holds several
         (outlines are numbered by decreasing area).
     """
-    ring, holes = _file_ring(path, part)
-    return normalize_polygon(ring, holes=holes, tol=tol)
+    ring, holes = _file_rings(path, part)
+    return normalize_polygon(ring, holes=len(holes), tol=tol)
 
 
-def read_ring(source: str, part: int | None = None) -> tuple[Any, int]:
-    """The outer ring (as read, not normalised) and hole count of a path or of inline WKT, GeoJSON or JSON text.
+def read_rings(source: str, part: int | None = None) -> tuple[Any, list[Any]]:
+    """The outer ring and the holes (as read, not normalised) of a path or of inline WKT, GeoJSON or JSON text.
 
     Returns
     -------
     ring : (n, 2) array-like
         The caller's own vertex order: what feature references in the input numbering count
         (`solver.numbering.PolygonNumbering`).
-    holes : int
+    holes : list of (m, 2) array-like
+        Interior rings (see `outline_rings` for their order).
     """
     text = source.strip()
     if text.upper().startswith("POLYGON"):
@@ -218,10 +228,16 @@ def read_ring(source: str, part: int | None = None) -> tuple[Any, int]:
         return _geojson_any(text)
     if text.startswith("["):
         try:
-            return json.loads(text), 0
+            return json.loads(text), []
         except (json.JSONDecodeError, RecursionError) as exc:
             raise GeometryError("bad_coordinates", f"not a JSON vertex list: {exc}") from None
-    return _file_ring(source, part)
+    return _file_rings(source, part)
+
+
+def read_ring(source: str, part: int | None = None) -> tuple[Any, int]:
+    """The outer ring and the number of holes (see `read_rings`)."""
+    ring, holes = read_rings(source, part)
+    return ring, len(holes)
 
 
 def read_polygon(source: str, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:

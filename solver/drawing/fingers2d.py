@@ -9,26 +9,36 @@ disc centres may not enter, faintly behind the object.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from html import escape
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from .plane2d import _COLORS, _document, _Panel, _panels
 
-__all__ = ["render_placement2d", "render_discs2d"]
+__all__ = ["render_discs2d", "render_placement2d"]
 
 
 def _fmt(x: float | None) -> str:
     return "none" if x is None else f"{x:.6g}"
 
 
-def _disc(p: _Panel, centre: Sequence[float], r: float, color: str, label: str, dash: bool = False) -> None:
+def _disc(
+    p: _Panel,
+    centre: Sequence[float],
+    r: float,
+    color: str,
+    label: str,
+    dash: bool = False,
+) -> None:
     x, y = p.xy(centre)
     style = ' stroke-dasharray="4,3"' if dash else ""
-    p.parts.append(f'<g><title>{escape(label)}</title><circle cx="{x:.2f}" cy="{y:.2f}" r="{r * p.k:.2f}" '
-                   f'fill="{color}" fill-opacity="0.15" stroke="{color}" stroke-width="1.5"{style}/>'
-                   f'<circle cx="{x:.2f}" cy="{y:.2f}" r="2" fill="{color}"/></g>')
+    p.parts.append(
+        f'<g><title>{escape(label)}</title><circle cx="{x:.2f}" cy="{y:.2f}" r="{r * p.k:.2f}" '
+        f'fill="{color}" fill-opacity="0.15" stroke="{color}" stroke-width="1.5"{style}/>'
+        f'<circle cx="{x:.2f}" cy="{y:.2f}" r="2" fill="{color}"/></g>'
+    )
 
 
 def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
@@ -36,15 +46,27 @@ def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
 
     grown = shapely.Polygon(vertices).buffer(r, quad_segs=32)
     rings = [grown.exterior] + list(grown.interiors)
-    d = "".join("M" + "L".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(c) for c in ring.coords)) + "Z" for ring in rings)
-    p.parts.append(f'<path d="{d}" fill="#eeeeee" fill-rule="evenodd" stroke="#aaa" stroke-width="0.8" '
-                   f'stroke-dasharray="3,3"><title>object grown by the disc radius</title></path>')
+    d = "".join(
+        "M"
+        + "L".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(c) for c in ring.coords))
+        + "Z"
+        for ring in rings
+    )
+    p.parts.append(
+        f'<path d="{d}" fill="#eeeeee" fill-rule="evenodd" stroke="#aaa" stroke-width="0.8" '
+        f'stroke-dasharray="3,3"><title>object grown by the disc radius</title></path>'
+    )
 
 
-def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
+def render_placement2d(
+    vertices: Sequence[Sequence[float]], result: dict[str, Any]
+) -> str:
     """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
     v = np.asarray(vertices, dtype=float)
-    start, contact, grasp, first = (result.get(k) for k in ("start", "contact", "immobilizing_grasp", "first_contact"))
+    start, contact, grasp, first = (
+        result.get(k)
+        for k in ("start", "contact", "immobilizing_grasp", "first_contact")
+    )
     marks: list[Sequence[float]] = [start["finger1"], start["finger2"]]
     for g in (contact, grasp):
         if g:
@@ -52,20 +74,48 @@ def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, An
 
     def draw(p: _Panel) -> None:
         if contact:
-            p.fingers(contact["finger1"]["point"], contact["finger2"]["point"], _COLORS["puncture"],
-                      f"first contacts, opening {contact['opening']:.6g}", dash=True)
-        p.fingers(start["finger1"], start["finger2"], _COLORS["start"], f"start, opening {result['opening']:.6g}", scale=1.4)
+            p.fingers(
+                contact["finger1"]["point"],
+                contact["finger2"]["point"],
+                _COLORS["puncture"],
+                f"first contacts, opening {contact['opening']:.6g}",
+                dash=True,
+            )
+        p.fingers(
+            start["finger1"],
+            start["finger2"],
+            _COLORS["start"],
+            f"start, opening {result['opening']:.6g}",
+            scale=1.4,
+        )
         if grasp:
-            p.fingers(grasp["finger1"]["point"], grasp["finger2"]["point"], _COLORS["grasp"],
-                      f"immobilizing grasp, opening {grasp['opening']:.6g}", scale=0.8)
+            p.fingers(
+                grasp["finger1"]["point"],
+                grasp["finger2"]["point"],
+                _COLORS["grasp"],
+                f"immobilizing grasp, opening {grasp['opening']:.6g}",
+                scale=0.8,
+            )
         if first:
-            p.cross(first["point"], _COLORS["puncture"], f"finger {first['finger']} touches first")
+            p.cross(
+                first["point"],
+                _COLORS["puncture"],
+                f"finger {first['finger']} touches first",
+            )
 
     panels = _panels(v, marks, draw)
     lines = [
-        (f"caged: {result.get('caged')}    opening: {result['opening']:.6g}    escape opening: "
-         f"{_fmt(result.get('escape_opening'))}", "#000"),
-        ("blue: start (filled dot = finger 1)    orange dashed: first contacts    orange x: first touch", "#333"),
+        (
+            (
+                f"caged: {result.get('caged')}    opening: {result['opening']:.6g}    "
+                f"escape opening: {_fmt(result.get('escape_opening'))}"
+            ),
+            "#000",
+        ),
+        (
+            "blue: start (filled dot = finger 1)    orange dashed: first contacts    orange x: first touch",
+            "#333",
+        ),
         ("green: the immobilizing grasp the squeeze ends at", "#333"),
     ]
     return _document(panels, lines)
@@ -75,9 +125,15 @@ def render_discs2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) 
     """SVG of a ``Discs2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
     v = np.asarray(vertices, dtype=float)
     r = float(result["finger_radius"])
-    start, grasp, first = result["start"], result.get("immobilizing_grasp"), result.get("first_contact")
+    start, grasp, first = (
+        result["start"],
+        result.get("immobilizing_grasp"),
+        result.get("first_contact"),
+    )
     marks: list[Sequence[float]] = []
-    for c in [start["finger1"], start["finger2"]] + ([grasp["finger1"]["centre"], grasp["finger2"]["centre"]] if grasp else []):
+    for c in [start["finger1"], start["finger2"]] + (
+        [grasp["finger1"]["centre"], grasp["finger2"]["centre"]] if grasp else []
+    ):
         marks += [(c[0] - r, c[1] - r), (c[0] + r, c[1] + r)]
 
     def draw(p: _Panel) -> None:
@@ -89,18 +145,46 @@ def render_discs2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) 
             _disc(p, start[k], r, _COLORS["start"], f"start disc {k[-1]}")
         if grasp:
             for k in ("finger1", "finger2"):
-                _disc(p, grasp[k]["centre"], r, _COLORS["grasp"], f"grasp disc {k[-1]}, centre distance {grasp['opening']:.6g}")
-            p.fingers(grasp["finger1"]["centre"], grasp["finger2"]["centre"], _COLORS["grasp"], "grasp centres", scale=0.5)
+                _disc(
+                    p,
+                    grasp[k]["centre"],
+                    r,
+                    _COLORS["grasp"],
+                    f"grasp disc {k[-1]}, centre distance {grasp['opening']:.6g}",
+                )
+            p.fingers(
+                grasp["finger1"]["centre"],
+                grasp["finger2"]["centre"],
+                _COLORS["grasp"],
+                "grasp centres",
+                scale=0.5,
+            )
         if first:
             for c in first["contacts"]:
                 p.cross(c, _COLORS["puncture"], f"disc {first['finger']} touches first")
 
     panels = _panels(v, marks, draw)
-    verdict = {True: "caged", False: "not caged", None: "undecided (opening inside the interval)"}[result.get("caged")]
+    verdict = {
+        True: "caged",
+        False: "not caged",
+        None: "undecided (opening inside the interval)",
+    }[result.get("caged")]
     lines = [
-        (f"{verdict}    radius {r:.6g}    centre distance {result['opening']:.6g} (gap {result['gap']:.6g})", "#000"),
-        (f"escape opening in [{result['escape_opening']:.9g}, {result['escape_opening_upper']:.9g}] (centre distance)", "#000"),
-        ("blue: start discs    green: the grasp the squeeze ends at    orange x: first touch", "#333"),
-        ("grey dashed: the object grown by the radius (disc centres stay outside it)", "#333"),
+        (
+            f"{verdict}    radius {r:.6g}    centre distance {result['opening']:.6g} (gap {result['gap']:.6g})",
+            "#000",
+        ),
+        (
+            f"escape opening in [{result['escape_opening']:.9g}, {result['escape_opening_upper']:.9g}] (centre distance)",
+            "#000",
+        ),
+        (
+            "blue: start discs    green: the grasp the squeeze ends at    orange x: first touch",
+            "#333",
+        ),
+        (
+            "grey dashed: the object grown by the radius (disc centres stay outside it)",
+            "#333",
+        ),
     ]
     return _document(panels, lines)

@@ -85,16 +85,24 @@ def test_polygon_indices_beyond_the_input_are_refused() -> None:
     ring = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
     poly, report = normalize_polygon(ring)
     num = PolygonNumbering(ring, poly.vertices, report.index_map)
-    for call in (lambda: num.vertex(4), lambda: num.edge(-1), lambda: num.finger({"edge": 7}, "grasp.finger2")):
+    for call in (
+        lambda: num.vertex(4),
+        lambda: num.edge(-1),
+        lambda: num.finger({"edge": 7}, "grasp.finger2"),
+    ):
         with pytest.raises(GraspError) as err:
             call()
         assert err.value.code == "bad_feature_index"
     with pytest.raises(GraspError) as err:
         num.edge(9, "triads[0][1]", "bad_triad")
-    assert err.value.code == "bad_triad" and err.value.location["field"] == "triads[0][1]"
+    assert (
+        err.value.code == "bad_triad" and err.value.location["field"] == "triads[0][1]"
+    )
 
 
-def _shuffled_mesh(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, trimesh.Trimesh]:
+def _shuffled_mesh(
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, trimesh.Trimesh]:
     """An icosphere with shuffled vertices and faces, rotated corners, some faces flipped... kept consistent."""
     base = trimesh.creation.icosphere(subdivisions=1)
     perm = rng.permutation(len(base.vertices))
@@ -125,7 +133,9 @@ def test_mesh_references_keep_their_place(trial: int) -> None:
     for j in rng.integers(0, len(f), 8):
         w = rng.dirichlet([2, 2, 2])
         out = num.finger({"face": int(j), "barycentric": w.tolist()}, "g")
-        assert np.allclose(np.asarray(out["barycentric"]) @ tv[tf[out["face"]]], w @ v[f[j]])
+        assert np.allclose(
+            np.asarray(out["barycentric"]) @ tv[tf[out["face"]]], w @ v[f[j]]
+        )
     edges_in, edges_t = mesh_edges(f), mesh_edges(tf)
     for e in rng.integers(0, len(edges_in), 8):
         t = float(rng.uniform(0.05, 0.95))
@@ -143,7 +153,10 @@ def test_mesh_removed_and_missing_features_are_refused() -> None:
     num = MeshNumbering(extra, faces, v, f, snap=1e-9)
     with pytest.raises(GraspError) as err:
         num.finger({"vertex": len(v)}, "grasp.finger1")
-    assert err.value.code == "feature_removed" and err.value.location["field"] == "grasp.finger1.vertex"
+    assert (
+        err.value.code == "feature_removed"
+        and err.value.location["field"] == "grasp.finger1.vertex"
+    )
     with pytest.raises(GraspError) as err:
         num.finger({"face": len(f)}, "grasp.finger2")
     assert err.value.code == "feature_removed"

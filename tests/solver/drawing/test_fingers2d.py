@@ -28,7 +28,10 @@ def _circles(root: ET.Element, title_start: str) -> list[ET.Element]:
 @pytest.mark.parametrize("r", [0.05, 0.2])
 def test_discs_are_drawn_at_their_radius_and_centres(r: float) -> None:
     poly, _ = normalize_polygon(U)
-    c1, c2 = centre_from_contact(poly, (1.5, 1.0), r), centre_from_contact(poly, (1.5, 0.0), r)
+    c1, c2 = (
+        centre_from_contact(poly, (1.5, 1.0), r),
+        centre_from_contact(poly, (1.5, 0.0), r),
+    )
     res = cage_discs(poly, r, c1, c2).to_dict()
     root = ET.fromstring(render_discs2d(poly.vertices, res))
     polygon = root.find(f".//{NS}polygon")
@@ -38,7 +41,10 @@ def test_discs_are_drawn_at_their_radius_and_centres(r: float) -> None:
     assert len(discs) == 2
     for disc in discs:
         assert float(disc.get("r")) == pytest.approx(r * scale, rel=1e-2)
-    gap = np.hypot(float(discs[0].get("cx")) - float(discs[1].get("cx")), float(discs[0].get("cy")) - float(discs[1].get("cy")))
+    gap = np.hypot(
+        float(discs[0].get("cx")) - float(discs[1].get("cx")),
+        float(discs[0].get("cy")) - float(discs[1].get("cy")),
+    )
     assert gap == pytest.approx(res["opening"] * scale, rel=1e-2)
     text = " ".join(t.text or "" for t in root.iter(f"{NS}text"))
     assert f"{res['escape_opening']:.9g}" in text
@@ -51,4 +57,6 @@ def test_placement_drawing_names_the_verdict_and_the_grasp() -> None:
     text = " ".join(t.text or "" for t in root.iter(f"{NS}text"))
     assert f"caged: {res['caged']}" in text and f"{res['escape_opening']:.6g}" in text
     titles = [t.text or "" for t in root.iter(f"{NS}title")]
-    assert any(t.startswith("immobilizing grasp") for t in titles) == (res["immobilizing_grasp"] is not None)
+    assert any(t.startswith("immobilizing grasp") for t in titles) == (
+        res["immobilizing_grasp"] is not None
+    )

@@ -235,20 +235,24 @@ def _lowest_escaping(levels: np.ndarray, escapes: Callable[[Any], bool]) -> Any:
 class _FreeGrid:
     """The 4D occupancy grid of one polygon and its sub-level labelling."""
 
-    def __init__(self, vertices: Sequence[Sequence[float]], h: float, margin: int = 2):
+    def __init__(self, vertices: Sequence[Sequence[float]], h: float, margin: int = 2,
+                 holes: Sequence[Sequence[Sequence[float]]] = ()):
         v = _ring(vertices)
         self.h = h
         self.lo = np.floor(v.min(axis=0) / h) * h - margin * h
         hi = np.ceil(v.max(axis=0) / h) * h + margin * h
         nx, ny = (np.round((hi - self.lo) / h).astype(int) + 1).tolist()
-        local = (v - self.lo) / h
-        if is_grid_aligned(v, h):
+        rings = [v] + [_ring(hole) for hole in holes]
+        aligned = all(is_grid_aligned(r, h) for r in rings)
+        local = [(r - self.lo) / h for r in rings]
+        if aligned:
             # The vertices are grid points; remove the rounding noise of the division.
-            local = np.round(local)
-        self.core = _core(shapely.Polygon(local))
+            local = [np.round(r) for r in local]
+        # Holes are free space: a finger in a hole stays there, and fingers meeting in it escape.
+        self.core = _core(shapely.Polygon(local[0], local[1:]))
         self.free, self.dropped = _free_grid(self.core, nx, ny)
         self.shape = (nx, ny)
-        self.aligned = is_grid_aligned(v, h) and self.dropped == 0
+        self.aligned = aligned and self.dropped == 0
         self.bound = (ALIGNED_BOUND if self.aligned else GENERAL_BOUND) * h
         di = np.arange(nx)[:, None] - np.arange(nx)[None, :]
         dj = np.arange(ny)[:, None] - np.arange(ny)[None, :]
@@ -295,6 +299,7 @@ def free_space_escape(
     p1: Sequence[float],
     p2: Sequence[float],
     h: float,
+    holes: Sequence[Sequence[Sequence[float]]] = (),
 ) -> FreeSpaceResult:
     """Escape opening of the grasp (p1, p2) by the 4D free-space grid.
 
@@ -303,15 +308,19 @@ def free_space_escape(
     vertices : (n, 2) float
         The polygon's outer ring, either orientation.
     p1, p2 : (2,) float
-        Finger points on the boundary.
+        Finger points on the boundary (of the outer ring or of a hole).
     h : float
         Grid step in object units. Cost grows as ``(extent / h) ** 4``.
+    holes : sequence of (m, 2) float, optional
+        The object's holes, free space like the outside. With both fingers in one hole
+        the escape is their meeting inside it (thesis Fig. 2.19a); a finger in a hole
+        and one outside never meet, which raises ``RuntimeError``.
 
     Returns
     -------
     FreeSpaceResult
     """
-    grid = _FreeGrid(vertices, h)
+    grid = _FreeGrid(vertices, h, holes=holes)
     k2, _ = grid.bottleneck(grid.config(p1, p2), ())
     value = max(float(np.sqrt(k2)) * h, float(np.hypot(*(np.asarray(p1, float) - np.asarray(p2, float)))))
     return FreeSpaceResult(value, h, grid.aligned, grid.bound, grid.shape, grid.dropped)
