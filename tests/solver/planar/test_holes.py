@@ -15,6 +15,9 @@ import json
 import numpy as np
 import pytest
 import shapely
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from shapely.ops import unary_union
 
 from caging_cli.main import main
 from solver.errors import GeometryError
@@ -26,6 +29,7 @@ from solver.readers2d import read_rings
 from tests.datafiles import DATA_2D
 
 from . import reference as ref
+from .strategies import orthogonal_polygons, star_polygons
 
 FRAME = [(-1, -1), (7, -1), (7, 7), (-1, 7)]
 MUSHROOM = [
@@ -312,3 +316,69 @@ def test_cli_hole_option(capsys, tmp_path) -> None:
     assert "bad_hole" in capsys.readouterr().err
     assert main(["cage2d", str(path), "--hole", "0", "--at", "2,1,4,1"]) != 0
     assert "finger_in_hole" in capsys.readouterr().err
+
+
+def _frame_around(ring: np.ndarray) -> list[tuple[float, float]]:
+    lo, hi = ring.min(axis=0), ring.max(axis=0)
+    m = float((hi - lo).max())
+    return [
+        (lo[0] - m, lo[1] - m),
+        (hi[0] + m, lo[1] - m),
+        (hi[0] + m, hi[1] + m),
+        (lo[0] - m, hi[1] + m),
+    ]
+
+
+@st.composite
+def mushroom_holes(draw) -> np.ndarray:
+    """A rectangular hole with 1 to 3 mushrooms (stem and wider cap) standing on its floor, turned at random.
+
+    Star-shaped and orthogonal rings have no overhang to squeeze from inside (a wedge lets the
+    fingers slide off its tip), so these are what makes a hole hold immobilizing grasps.
+    """
+    width = 10.0
+    parts = []
+    x = 0.5
+    for _ in range(draw(st.integers(1, 3))):
+        stem = draw(st.floats(0.2, 0.8))
+        cap = stem + draw(st.floats(0.2, 1.2))
+        left = x + cap / 2 - stem / 2
+        if x + cap > width - 0.5:
+            break
+        height, thick = draw(st.floats(0.5, 3.0)), draw(st.floats(0.2, 1.5))
+        parts += [
+            shapely.box(left, -1.0, left + stem, height),
+            shapely.box(x, height, x + cap, height + thick),
+        ]
+        x += cap + draw(st.floats(0.3, 2.0))
+    hole = shapely.box(0, 0, width, 6.0).difference(unary_union(parts))
+    assume(hole.geom_type == "Polygon" and not hole.interiors)
+    angle = draw(st.floats(0, 2 * np.pi))
+    c, s_ = np.cos(angle), np.sin(angle)
+    ring = np.asarray(hole.exterior.coords)[:-1]
+    return ring @ np.array([[c, -s_], [s_, c]]).T * 10.0 ** draw(st.integers(-2, 2))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(mushroom_holes(), star_polygons(), orthogonal_polygons()))
+def test_random_holes_never_crash_and_their_openings_are_ordered(
+    hole: np.ndarray,
+) -> None:
+    """Any simple ring as a hole: grasps, escape openings and caging sets are consistent, two algorithms agree."""
+    poly, grasps = _grasps(_frame_around(hole), [hole], 0)
+    for g in grasps:
+        assert (
+            g["escape_opening"] is not None
+            and g["escape_opening"] >= g["opening"] - poly.eps
+        )
+        res = cage2d(
+            poly,
+            {"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}},
+        ).to_dict()
+        assert res["escape_opening"] == pytest.approx(
+            g["escape_opening"], rel=1e-9, abs=poly.eps
+        )
+        limits = [c["max_opening"] for c in res["caging_sets"]]
+        assert limits == sorted(limits) and (
+            not limits or limits[-1] == pytest.approx(res["escape_opening"])
+        )
