@@ -38,12 +38,12 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
 async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
     body = await strict_body(request, _adapter)
     # Hot path: a known object and an answer already computed cost no I/O and no thread hop.
-    obj = services.objects.peek(tenant, body.object_id) if body.object_id is not None else None
-    checked = obj is None or obj["kind"] != "polygon"
-    if checked:
+    known = services.objects.peek(tenant, body.object_id) if body.object_id is not None else None
+    checked = known is None or known["kind"] != "polygon"
+    if known is None or checked:
         obj, canonical = await services.jobs.resolve(tenant, body)
     else:
-        canonical = canonical_request(body, obj["id"])
+        obj, canonical = known, canonical_request(body, known["id"])
     query = {key: value for key, value in canonical.items() if key != "object_id"}
     result = services.answers.cached_cage2d(obj["id"], query)
     if result is None:
