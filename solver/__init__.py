@@ -14,6 +14,7 @@ search      the dimension-free best-first search and closed-list reading
 result      the answer of a two-finger caging query (shared by planar, spatial)
 drawing     SVG and glTF drawings of every answer (plane, contact space, mesh, robust3)
 progress    what long work reports while it runs; progress_bar shows it in the CLI
+unionfind   the one union-find (merge tree, 3D plateaus, medial regions)
 (the ``caging`` command line lives above this package, in ``caging_cli``)
 lazy        package exports loaded on first use (a fast command line)
 

@@ -27,6 +27,7 @@ from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
 from ..polygon import NormalizationReport, Polygon
 from ..result import judge_start
+from ..unionfind import UnionFind
 from .cage import CageResult, caging_sets_from
 from .classify import feasibility
 from .contact import ContactSpace, first_rectangle, node_geometry
@@ -154,16 +155,9 @@ def _spanning_edges(num_leaves: int, lo, hi, w, s):
 
 def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
     """Join tree from edges sorted by weight: one tree node per union."""
-    parent_uf = list(range(num_leaves))
+    sets = UnionFind(num_leaves)
+    find = sets.find
     top = list(range(num_leaves))
-
-    def find(x: int) -> int:
-        root = x
-        while parent_uf[root] != root:
-            root = parent_uf[root]
-        while parent_uf[x] != root:
-            parent_uf[x], x = root, parent_uf[x]
-        return root
 
     level = leaf_min.tolist()
     saddle = [-1] * num_leaves
@@ -182,8 +176,7 @@ def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo,
         right.append(tb)
         parent.append(-1)
         parent[ta] = parent[tb] = j
-        parent_uf[rb] = ra
-        top[ra] = j
+        top[sets.union(ra, rb)] = j
     return np.array(parent), np.array(level), np.array(saddle), np.array(left), np.array(right)
 
 

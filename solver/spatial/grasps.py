@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 
 from ..errors import LimitError
+from ..unionfind import UnionFind
 from .contact import ContactSpace3D
 from .features import Features
 from .graph import CagingGraph3D
@@ -231,27 +232,16 @@ def group_plateaus(space: ContactSpace3D, keys: list[int]) -> list[list[int]]:
     """Split immobilizing nodes into plateaus (equal opening, sharing a polychoron)."""
     feat = space.feat
     order = sorted(keys, key=space.value)
-    parent = {k: k for k in order}
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    faces = {k: tuple(set(feat.incident_faces(f).tolist()) for f in space.features_of(k)) for k in order}
+    sets = UnionFind(len(order))
+    faces = [tuple(set(feat.incident_faces(f).tolist()) for f in space.features_of(k)) for k in order]
     for i, k in enumerate(order):
-        for m in order[i + 1:]:
-            if space.value(m) > space.value(k) + space.eps:
+        for j in range(i + 1, len(order)):
+            if space.value(order[j]) > space.value(k) + space.eps:
                 break
-            if faces[k][0] & faces[m][0] and faces[k][1] & faces[m][1]:
-                parent[find(m)] = find(k)
-            elif faces[k][0] & faces[m][1] and faces[k][1] & faces[m][0]:
-                parent[find(m)] = find(k)
-    groups: dict[int, list[int]] = {}
-    for k in order:
-        groups.setdefault(find(k), []).append(k)
-    return list(groups.values())
+            a, b = faces[i], faces[j]
+            if (a[0] & b[0] and a[1] & b[1]) or (a[0] & b[1] and a[1] & b[0]):
+                sets.union(i, j)
+    return [[order[i] for i in group] for group in sets.groups()]
 
 
 def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = None,

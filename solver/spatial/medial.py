@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..tolerance import TOL
+from ..unionfind import UnionFind
 from .features import EDGE, FACE, VERTEX, Features
 from .nodes import cross as _cross
 
@@ -248,19 +249,11 @@ def medial_class(link: Link, w: np.ndarray) -> str:
     partner = [0] * n
     for a, b in where.values():
         partner[a], partner[b] = b, a
-    parent = list(range(n))
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
+    sets = UnionFind(n)
     # Walking a region's boundary: rim arc m, then the chord at its far end,
     # then the rim arc that starts at that chord's other end.
     for m in range(n):
-        a, b = find(m), find(partner[(m + 1) % n])
-        parent[a] = b
+        sets.union(partner[(m + 1) % n], m)
     # Colour rim arc m from the faces of the chords at its ends: the free side
     # of a chord is its face's outward side, and moving counter-clockwise
     # (w x c) from a chord end enters arc m; the better conditioned end decides.
@@ -269,7 +262,7 @@ def medial_class(link: Link, w: np.ndarray) -> str:
     for m in range(n):
         here, there = side[m], -side[(m + 1) % n]
         if (here if abs(here) >= abs(there) else there) > 0:
-            free_roots.add(find(m))
+            free_roots.add(sets.find(m))
     if not free_roots:
         return "empty"
     return "connected" if len(free_roots) == 1 else "disconnected"
