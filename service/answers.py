@@ -16,6 +16,7 @@ import time
 from collections import OrderedDict
 from typing import Any
 
+from .cache import Cache
 from .kinds import grasp_spec
 from .kinds_planar import grasps_result, merge_tree_key, tree_from_bytes
 from .metrics import Metrics
@@ -34,7 +35,7 @@ class TreeAnswers:
         Trees kept in memory.
     """
 
-    def __init__(self, cache: Any, metrics: Metrics, capacity: int, results: int = 4096):
+    def __init__(self, cache: Cache, metrics: Metrics, capacity: int, results: int = 4096):
         self.cache = cache
         self.metrics = metrics
         self.capacity = max(1, capacity)

@@ -32,6 +32,7 @@ from anyio import to_thread
 from schemas.jobs import JobStatus
 from solver import SOLVER_VERSION
 
+from .cache import Cache
 from .errors import ServiceUnavailable
 from .metrics import Metrics
 from .settings import Settings
@@ -56,7 +57,7 @@ class JobEngine:
     metrics : Metrics
     """
 
-    def __init__(self, settings: Settings, store: Store, cache: Any, metrics: Metrics):
+    def __init__(self, settings: Settings, store: Store, cache: Cache, metrics: Metrics):
         self.settings = settings
         self.store = store
         self.cache = cache

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any
+from typing import Any, Callable
 
 from anyio import to_thread
 from pydantic import BaseModel
@@ -22,7 +22,7 @@ from schemas.jobs import Job, JobList, JobProgress, JobStatus
 from solver import SOLVER_VERSION
 
 from .engine import JobEngine
-from .errors import NotFound, ServiceError
+from .errors import Conflict, NotFound, ServiceError
 from .kinds import get_kind
 from .objects import ObjectService
 from .quotas import Quotas
@@ -96,6 +96,32 @@ class JobService:
         self.engine = engine
         self.objects = objects
         self.quotas = quotas
+
+    async def drawing(self, tenant: str, job_id: str, views: Callable[[str], dict[str, Callable[..., Any]]],
+                      view: str | None, fmt: str) -> Any:
+        """A succeeded job's drawing: ``views(kind)`` maps view names to renderers, the first the default.
+
+        Raises
+        ------
+        Conflict
+            ``job_not_finished`` (409) while the job has not succeeded.
+        NotFound
+            ``no_rendering`` when the kind has no drawing in ``fmt``.
+        ServiceError
+            ``unknown_view`` for a view the kind does not have.
+        """
+        row = await self.get(tenant, job_id)
+        if row["status"] != JobStatus.SUCCEEDED:
+            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
+        kind_views = views(row["kind"])
+        if not kind_views:
+            raise NotFound("no_rendering", f"job kind {row['kind']!r} has no {fmt} drawing", {"job_id": job_id})
+        name = view or next(iter(kind_views))
+        if name not in kind_views:
+            raise ServiceError("unknown_view", f"job kind {row['kind']!r} has the views {', '.join(kind_views)}, not {name!r}",
+                               {"field": "view"})
+        obj = await to_thread.run_sync(self.objects.get, tenant, row["object_id"])
+        return await to_thread.run_sync(kind_views[name], obj["geometry"], row["request"], row["result"])
 
     async def resolve_object(self, tenant: str, request: Any) -> dict[str, Any]:
         """The stored object a request refers to (registering inline geometry first)."""

@@ -24,6 +24,7 @@ from anyio import to_thread
 from schemas.jobs import JobStatus
 
 from .answers import TreeAnswers
+from .cache import Cache
 from .engine import JobEngine
 from .errors import NotFound, ServiceUnavailable
 from .objects import ObjectService
@@ -38,7 +39,7 @@ log = logging.getLogger("caging.lifecycle")
 class Lifecycle:
     """Deletes and the retention sweep of one app instance."""
 
-    def __init__(self, settings: Settings, store: Store, cache: Any, engine: JobEngine, objects: ObjectService,
+    def __init__(self, settings: Settings, store: Store, cache: Cache, engine: JobEngine, objects: ObjectService,
                  answers: TreeAnswers):
         self.settings = settings
         self.store = store

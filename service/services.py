@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from .answers import TreeAnswers
 from .auth import Authenticator, RateLimiter, SharedRateLimiter, make_limiter
-from .cache import make_cache
+from .cache import Cache, make_cache
 from .engine import JobEngine
 from .jobs import JobService
 from .lifecycle import Lifecycle
@@ -26,7 +25,7 @@ class Services:
 
     settings: Settings
     store: Store
-    cache: Any
+    cache: Cache
     metrics: Metrics
     engine: JobEngine
     objects: ObjectService

@@ -7,14 +7,12 @@ built at run time from the kind registry and must be a real object.
 
 from typing import Annotated, Any
 
-from anyio import to_thread
 from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import TypeAdapter
 
-from schemas.jobs import JobStatus, JobStatusField
+from schemas.jobs import JobStatusField
 
 from ..deps import ServicesDep, Tenant
-from ..errors import Conflict, NotFound, ServiceError
 from ..jobs import to_job
 from ..kinds import job_list_model, job_union, request_union
 from ..render import GLB_VIEWS, svg_views
@@ -99,20 +97,6 @@ def make_router() -> APIRouter:
         row = await services.jobs.cancel(tenant, job_id)
         return json_response(to_job(row).model_dump(mode="json"))
 
-    async def _drawing(job_id: str, services: Any, tenant: str, views: Any, view: str | None, fmt: str) -> Any:
-        row = await services.jobs.get(tenant, job_id)
-        if row["status"] != JobStatus.SUCCEEDED:
-            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
-        kind_views = views(row["kind"])
-        if not kind_views:
-            raise NotFound("no_rendering", f"job kind {row['kind']!r} has no {fmt} drawing", {"job_id": job_id})
-        name = view or next(iter(kind_views))
-        if name not in kind_views:
-            raise ServiceError("unknown_view", f"job kind {row['kind']!r} has the views {', '.join(kind_views)}, not {name!r}",
-                               {"field": "view"})
-        obj = await to_thread.run_sync(services.objects.get, tenant, row["object_id"])
-        return await to_thread.run_sync(kind_views[name], obj["geometry"], row["request"], row["result"])
-
     @router.get(
         "/{job_id}/render.svg",
         name="render",
@@ -133,7 +117,7 @@ def make_router() -> APIRouter:
         tenant: Tenant,
         view: Annotated[str | None, Query(max_length=32, description="Which drawing (default: the kind's first view).")] = None,
     ) -> Response:
-        svg = await _drawing(job_id, services, tenant, svg_views, view, "SVG")
+        svg = await services.jobs.drawing(tenant, job_id, svg_views, view, "SVG")
         return Response(svg, media_type="image/svg+xml")
 
     @router.get(
@@ -146,7 +130,7 @@ def make_router() -> APIRouter:
                    409: NO_RESULT_YET},
     )
     async def render_job_glb(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
-        glb = await _drawing(job_id, services, tenant, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {},
+        glb = await services.jobs.drawing(tenant, job_id, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {},
                              None, "glTF")
         return Response(glb, media_type="model/gltf-binary")
 
