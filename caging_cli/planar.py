@@ -91,7 +91,7 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
     from solver.planar.listing import critical_points, immobilizing_grasps
     from solver.planar.mergetree import build_merge_tree
 
-    poly, report = read_polygon(args.file, part=args.part)
+    poly, _ = read_polygon(args.file, part=args.part)
     tree = build_merge_tree(poly)
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
     write_planar(args, poly, {"grasps": grasps})

@@ -7,6 +7,7 @@ HTTP API: the solver's ``to_dict()`` output validates against
 
 from __future__ import annotations
 
+from itertools import pairwise
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -179,7 +180,7 @@ class Cage2DResult(StartVerdict):
     @model_validator(mode="after")
     def _ordered(self) -> "Cage2DResult":
         openings = [c.max_opening for c in self.caging_sets]
-        if any(b < a for a, b in zip(openings, openings[1:])):
+        if any(b < a for a, b in pairwise(openings)):
             raise ValueError("caging sets must be ordered by increasing max_opening")
         return self
 

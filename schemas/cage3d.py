@@ -7,6 +7,7 @@ library's ``to_dict()`` results and the HTTP API, shaped like
 
 from __future__ import annotations
 
+from itertools import pairwise
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -154,7 +155,7 @@ class Cage3DResult(StartVerdict):
     @model_validator(mode="after")
     def _ordered(self) -> "Cage3DResult":
         openings = [c.max_opening for c in self.caging_sets]
-        if any(b < a for a, b in zip(openings, openings[1:])):
+        if any(b < a for a, b in pairwise(openings)):
             raise ValueError("caging sets must be ordered by increasing max_opening")
         return self
 

@@ -70,12 +70,13 @@ def _operation(path: str, method: str, op: dict[str, Any]) -> list[str]:
         out.append("")
     body = _body(op)
     if body:
-        out += body + [""]
+        out += [*body, ""]
     out += ["| status | description | body |", "|---|---|---|"]
     for status, resp in op.get("responses", {}).items():
         media = ", ".join(f"`{m}` {type_of(s.get('schema', {}))}" for m, s in resp.get("content", {}).items())
         out.append(f"| {status} | {_cell(resp.get('description', ''))} | {media} |")
-    return out + [""]
+    out.append("")
+    return out
 
 
 def _schema(name: str, schema: dict[str, Any]) -> list[str]:
@@ -84,12 +85,13 @@ def _schema(name: str, schema: dict[str, Any]) -> list[str]:
         out += [_cell(schema["description"]), ""]
     props = schema.get("properties", {})
     if not props:
-        return out + [f"Type: {type_of(schema)}", ""]
+        return [*out, f"Type: {type_of(schema)}", ""]
     required = set(schema.get("required", ()))
     out += ["| field | type | required | description |", "|---|---|---|---|"]
     out += [f"| `{k}` | {type_of(v)} | {'yes' if k in required else 'no'} | {_cell(v.get('description', ''))} |"
             for k, v in props.items()]
-    return out + [""]
+    out.append("")
+    return out
 
 
 def render(spec: dict[str, Any]) -> str:

@@ -69,7 +69,7 @@ def _polygon_panel(doc: SvgDoc, union: Any, fingers: list[list[np.ndarray]], lef
         a, b = xy(v[i])[0], xy(end)[0]
         body.append(f'<line x1="{fmt(a[0])}" y1="{fmt(a[1])}" x2="{fmt(b[0])}" y2="{fmt(b[1])}" stroke="#888" stroke-dasharray="5,3"><title>bounding line b{i}</title></line>')
     doc.add(f'<g clip-path="url(#r3clip)">{"".join(body)}</g>')
-    for c, (rings, name) in enumerate(zip(fingers, ("f1", "f2", "f3"))):
+    for rings, name in zip(fingers, ("f1", "f2", "f3"), strict=True):
         d = "".join(path_d(xy(r)) for r in rings)
         if d:
             doc.group(f"placements of {name}", [f'<path d="{d}" fill="{PALETTE[name]}" fill-opacity="0.55" stroke="{PALETTE[name]}" stroke-width="0.6" fill-rule="nonzero" clip-path="url(#r3clip)"/>'])
@@ -98,7 +98,7 @@ def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | Non
     grid = sample_h(union, SLICE_RESOLUTION, tight)
     inside = grid.inside
     z_idx = np.nonzero(inside.any(axis=(0, 1)))[0]
-    picks = {int(z_idx[int(round(q * (len(z_idx) - 1)))]) for q in (0.1, 0.5, 0.9)}
+    picks = {int(z_idx[round(q * (len(z_idx) - 1))]) for q in (0.1, 0.5, 0.9)}
     if centre is not None:
         picks.add(int(np.argmin(np.abs(grid.axes[2] - centre[2]))))
     picks_sorted = sorted(picks)[:4]
@@ -112,7 +112,7 @@ def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | Non
         inner = cell - 34
         px0, py0 = x0 + 30, y0 + 4
 
-        def to_xy(rc: np.ndarray) -> np.ndarray:
+        def to_xy(rc: np.ndarray, px0: float = px0, py0: float = py0, inner: float = inner) -> np.ndarray:
             return np.column_stack([px0 + (rc[:, 0] + 0.5) / g * inner, py0 + inner - (rc[:, 1] + 0.5) / g * inner])
 
         d = "".join(path_d(to_xy(o)) for o in mask_outlines(inside[:, :, iz]))

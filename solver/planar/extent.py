@@ -36,10 +36,10 @@ def _near_segment_interval(poly: Polygon, a: np.ndarray, b: np.ndarray, sigma: f
     lo = np.full(a.shape, np.inf)
     hi = np.full(a.shape, -np.inf)
 
-    def merge(l: np.ndarray, h: np.ndarray) -> None:
-        ok = l < h
-        lo[ok] = np.minimum(lo[ok], l[ok])
-        hi[ok] = np.maximum(hi[ok], h[ok])
+    def merge(low_end: np.ndarray, high_end: np.ndarray) -> None:
+        ok = low_end < high_end
+        lo[ok] = np.minimum(lo[ok], low_end[ok])
+        hi[ok] = np.maximum(hi[ok], high_end[ok])
 
     for q in (pb, pb + tb * lb[:, None]):
         # |pa + u ta - q|^2 < sigma^2  <=>  u^2 + 2 u w.ta + |w|^2 - sigma^2 < 0, w = pa - q
@@ -48,25 +48,25 @@ def _near_segment_interval(poly: Polygon, a: np.ndarray, b: np.ndarray, sigma: f
         c = np.einsum("ij,ij->i", w, w) - sigma * sigma
         disc = half_b * half_b - c
         root = np.sqrt(np.maximum(disc, 0.0))
-        l, h = -half_b - root, -half_b + root
-        l[disc <= 0] = np.inf
-        merge(l, h)
+        u_lo, u_hi = -half_b - root, -half_b + root
+        u_lo[disc <= 0] = np.inf
+        merge(u_lo, u_hi)
     # Slab: perpendicular distance below sigma and foot inside edge b, both linear in u.
     w = pa - pb
     cross0 = w[:, 0] * tb[:, 1] - w[:, 1] * tb[:, 0]
     cross1 = ta[:, 0] * tb[:, 1] - ta[:, 1] * tb[:, 0]
     dot0 = np.einsum("ij,ij->i", w, tb)
     dot1 = np.einsum("ij,ij->i", ta, tb)
-    l, h = np.full(a.shape, -np.inf), np.full(a.shape, np.inf)
+    u_lo, u_hi = np.full(a.shape, -np.inf), np.full(a.shape, np.inf)
     for c0, c1, low, high in ((cross0, cross1, -sigma, sigma), (dot0, dot1, 0.0, lb)):
         with np.errstate(divide="ignore", invalid="ignore"):
             u1 = (low - c0) / c1
             u2 = (high - c0) / c1
         flat = np.abs(c1) < poly.tol.angle
         inside = (c0 > low) & (c0 < high)
-        l = np.where(flat, np.where(inside, l, np.inf), np.maximum(l, np.minimum(u1, u2)))
-        h = np.where(flat, h, np.minimum(h, np.maximum(u1, u2)))
-    merge(l, h)
+        u_lo = np.where(flat, np.where(inside, u_lo, np.inf), np.maximum(u_lo, np.minimum(u1, u2)))
+        u_hi = np.where(flat, u_hi, np.minimum(u_hi, np.maximum(u1, u2)))
+    merge(u_lo, u_hi)
     return np.maximum(lo, 0.0), np.minimum(hi, la)
 
 

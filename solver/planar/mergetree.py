@@ -345,7 +345,7 @@ class MergeTree:
         graph = CagingGraph2D(space, self.table)
         placement = place_grasp(space, grasp)
         start = placement_grasp(space, placement)
-        node, path = squeeze(graph, placement)
+        node, _ = squeeze(graph, placement)
         squeezed = placement.node != node
         stats = {"nodes_explored": 0, "nodes_total": self.nodes_total, "tunnel_edges": graph.tunnel_edges,
                  "elapsed_s": 0.0, "method": "merge_tree"}

@@ -136,7 +136,7 @@ def retraction_targets(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarr
     """
     nodes = np.asarray(nodes, dtype=np.int64)
     free1, free2 = free_fingers(space, nodes)
-    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    _, i, j, p1, p2 = node_geometry(space, nodes)
     srcs, dsts = [], []
     for mover, free in ((0, free1), (1, free2)):
         sel = np.flatnonzero(free)

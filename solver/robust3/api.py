@@ -63,36 +63,51 @@ request model's ``MAX_BOUND`` is the same number (a test keeps them equal)."""
 class GridQuery(Protocol):
     """How to sample H: ``resolution`` per axis, optional ``bounds`` (3 (lo, hi) pairs), ``surface``."""
 
-    resolution: int
-    bounds: Sequence[Sequence[float]] | None
-    surface: bool
+    @property
+    def resolution(self) -> int: ...
+    @property
+    def bounds(self) -> Sequence[Sequence[float]] | None: ...
+    @property
+    def surface(self) -> bool: ...
 
 
 class PlacementQuery(Protocol):
     """Placement regions for ``shape`` (3 distances; ``None``: H's ball centre), ``samples`` rotations."""
 
-    shape: Sequence[float] | None
-    samples: int
+    @property
+    def shape(self) -> Sequence[float] | None: ...
+    @property
+    def samples(self) -> int: ...
 
 
 class GrowQuery(Protocol):
     """Greedy union growth from the first triad (``start="first"``) or the ``top`` ranked ones."""
 
-    resolution: int
-    max_triads: int
-    start: Literal["first", "ranked"]
-    top: int
+    @property
+    def resolution(self) -> int: ...
+    @property
+    def max_triads(self) -> int: ...
+    @property
+    def start(self) -> Literal["first", "ranked"]: ...
+    @property
+    def top(self) -> int: ...
 
 
 class Robust3Query(Protocol):
-    """A validated request: the polygon (n, 2), triads (m, 3) and what to compute."""
+    """A validated request: the polygon (n, 2), triads (m, 3) and what to compute (read-only view)."""
 
-    polygon: Sequence[Sequence[float]]
-    triads: Sequence[Sequence[int]]
-    shapes: Sequence[Sequence[float]]
-    grid: GridQuery | None
-    placement: PlacementQuery | None
-    grow: GrowQuery | None
+    @property
+    def polygon(self) -> Sequence[Sequence[float]]: ...
+    @property
+    def triads(self) -> Sequence[Sequence[int]]: ...
+    @property
+    def shapes(self) -> Sequence[Sequence[float]]: ...
+    @property
+    def grid(self) -> GridQuery | None: ...
+    @property
+    def placement(self) -> PlacementQuery | None: ...
+    @property
+    def grow(self) -> GrowQuery | None: ...
 
 
 def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:

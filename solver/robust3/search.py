@@ -170,7 +170,7 @@ def grow_union(
         }
         if not frontier:
             break
-        cands = [score_union(geom, current.triads + [f], resolution) for f in sorted(frontier)]
+        cands = [score_union(geom, [*current.triads, f], resolution) for f in sorted(frontier)]
         best = max(cands, key=lambda sc: sc.key)
         if best.key <= current.key:
             break

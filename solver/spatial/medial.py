@@ -101,7 +101,7 @@ def _edge_link(feat: Features, e: int) -> Link:
     u = _unit(X[b] - X[a])
     dirs, normals = [], []
     for f in feat.edge_faces[e]:
-        c = [v for v in feat.faces[f] if v != a and v != b][0]
+        c = next(v for v in feat.faces[f] if v != a and v != b)
         d = X[c] - X[a]
         dirs.append(_unit(d - np.dot(d, u) * u))
         normals.append(feat.normals[f])
