@@ -10,8 +10,9 @@ import argparse
 import json
 from typing import Any
 
-from .main import parse_floats, positive_float
 from solver.errors import GraspError
+
+from .main import parse_floats, positive_float
 
 __all__ = ["add_options", "wants_fingers", "run_fingers"]
 
@@ -65,9 +66,9 @@ def _print_discs(res: dict[str, Any]) -> None:
 
 def run_fingers(args: argparse.Namespace) -> int:
     """Answer ``cage2d --at`` / ``--radius`` and print it."""
-    from solver.readers2d import read_polygon
     from solver.planar.discs import cage_discs, centre_from_contact
     from solver.planar.placement import cage_placement
+    from solver.readers2d import read_polygon
 
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")

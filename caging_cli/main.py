@@ -11,7 +11,8 @@ import json
 import math
 import re
 import sys
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from solver.errors import CagingError, GraspError
 from solver.progress_bar import progress_bar

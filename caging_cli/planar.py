@@ -7,10 +7,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .main import parse_floats, positive_float, start_verdict
 from solver.drawing.files import add_drawing_options, write_planar
 from solver.errors import GraspError
+
 from . import fingers as cli_fingers
+from .main import parse_floats, positive_float, start_verdict
 
 __all__ = ["register"]
 
@@ -70,8 +71,8 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from solver.planar.cage import cage2d
+    from solver.readers2d import read_polygon
 
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
@@ -87,9 +88,9 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_grasps2d(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from solver.planar.listing import critical_points, immobilizing_grasps
     from solver.planar.mergetree import build_merge_tree
+    from solver.readers2d import read_polygon
 
     poly, _ = read_polygon(args.file, part=args.part)
     tree = build_merge_tree(poly)
@@ -111,9 +112,9 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from solver.planar.cage import cage2d
     from solver.planar.mergetree import build_merge_tree
+    from solver.readers2d import read_polygon
 
     poly, report = read_polygon(str(DEMO_FILE))
     print(f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "

@@ -62,8 +62,8 @@ def _print(res: dict[str, Any]) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from service.kinds_robust3 import solve_json as solve
+    from solver.readers2d import read_polygon
 
     poly, _ = read_polygon(args.file, part=args.part)
     request: dict[str, Any] = {

@@ -6,9 +6,10 @@ import argparse
 import json
 from typing import Any
 
-from .main import parse_floats, positive_float, start_verdict
 from solver.drawing.files import add_drawing_options, write_mesh
 from solver.errors import GraspError
+
+from .main import parse_floats, positive_float, start_verdict
 
 __all__ = ["register"]
 

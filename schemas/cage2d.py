@@ -178,7 +178,7 @@ class Cage2DResult(StartVerdict):
     notes: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Cage2DResult":
+    def _ordered(self) -> Cage2DResult:
         openings = [c.max_opening for c in self.caging_sets]
         if any(b < a for a, b in pairwise(openings)):
             raise ValueError("caging sets must be ordered by increasing max_opening")
@@ -216,7 +216,7 @@ class FingerSpec(FiniteModel):
     edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")
 
     @model_validator(mode="after")
-    def _exactly_one(self) -> "FingerSpec":
+    def _exactly_one(self) -> FingerSpec:
         given = [k for k in ("point", "s", "vertex", "edge") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of point, s, vertex, edge (got {given or 'none'})")

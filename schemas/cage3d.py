@@ -153,7 +153,7 @@ class Cage3DResult(StartVerdict):
     notes: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Cage3DResult":
+    def _ordered(self) -> Cage3DResult:
         openings = [c.max_opening for c in self.caging_sets]
         if any(b < a for a, b in pairwise(openings)):
             raise ValueError("caging sets must be ordered by increasing max_opening")
@@ -215,7 +215,7 @@ class FingerSpec3D(FiniteModel):
     )
 
     @model_validator(mode="after")
-    def _exactly_one(self) -> "FingerSpec3D":
+    def _exactly_one(self) -> FingerSpec3D:
         given = [k for k in ("point", "vertex", "edge", "face") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of point, vertex, edge, face (got {given or 'none'})")
@@ -284,7 +284,7 @@ class Grasps3DJobRequest(JobRequestBase):
     options: Grasps3DOptions = Field(default_factory=Grasps3DOptions)
 
     @model_validator(mode="after")
-    def _radius_needs_near(self) -> "Grasps3DJobRequest":
+    def _radius_needs_near(self) -> Grasps3DJobRequest:
         if self.radius is not None and self.near is None:
             raise ValueError("radius needs near")
         return self

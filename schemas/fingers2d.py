@@ -160,7 +160,7 @@ class Discs2DResult(Model):
     notes: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Discs2DResult":
+    def _ordered(self) -> Discs2DResult:
         if self.escape_opening_upper < self.escape_opening:
             raise ValueError("escape_opening_upper must not be below escape_opening")
         return self
@@ -192,7 +192,7 @@ class Discs2DJobRequest(JobRequestBase):
     )
 
     @model_validator(mode="after")
-    def _one_grasp(self) -> "Discs2DJobRequest":
+    def _one_grasp(self) -> Discs2DJobRequest:
         if (self.centres is None) == (self.contacts is None):
             raise ValueError("give exactly one of centres or contacts")
         return self

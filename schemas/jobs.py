@@ -81,7 +81,7 @@ class JobRequestBase(Model):
     object: ObjectCreate | None = Field(default=None, description="Inline geometry (registered on the way in).")
 
     @model_validator(mode="after")
-    def _one_object(self) -> "JobRequestBase":
+    def _one_object(self) -> JobRequestBase:
         if (self.object_id is None) == (self.object is None):
             raise ValueError("give exactly one of object_id or object")
         return self

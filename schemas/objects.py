@@ -8,7 +8,7 @@ the same id.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
@@ -79,7 +79,7 @@ class MeshInput(Model):
     )
 
 
-ObjectCreate = Annotated[Union[PolygonInput, GeoJSONInput, MeshInput], Field(discriminator="type")]
+ObjectCreate = Annotated[PolygonInput | GeoJSONInput | MeshInput, Field(discriminator="type")]
 """The JSON body of ``POST /v1/objects`` (discriminated on ``type``)."""
 
 

@@ -292,7 +292,7 @@ class JobEngine:
                 return
             try:
                 await asyncio.wait_for(event.wait(), timeout=min(left, 1.0))
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 pass
 
     # watchdog ---------------------------------------------------------------

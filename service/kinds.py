@@ -49,13 +49,13 @@ a dumped two-finger grasp request into the solvers' grasp dict.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Annotated, Any, Callable, Literal, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, create_model
 
 from schemas.jobs import JobBase, JobListBase
-
 from solver.progress import report
 
 if TYPE_CHECKING:
@@ -101,7 +101,7 @@ class RunContext:
     """
 
     object_id: str
-    cache: "Cache"
+    cache: Cache
     progress: Callable[[float], None]
     events: dict[str, list[str]]
 
@@ -197,7 +197,7 @@ def request_union() -> Any:
     models = tuple(k.request_model for k in kinds())
     if len(models) == 1:
         return models[0]
-    return Annotated[Union[models], Field(discriminator="kind")]
+    return Annotated[models, Field(discriminator="kind")]
 
 
 _JOB_MODELS: dict[str, type[BaseModel]] = {}
@@ -230,7 +230,7 @@ def job_union() -> Any:
     models = tuple(job_model(k) for k in kinds())
     if len(models) == 1:
         return models[0]
-    return Annotated[Union[models], Field(discriminator="kind")]
+    return Annotated[models, Field(discriminator="kind")]
 
 
 _JOB_LIST: list[type[BaseModel]] = []

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
 import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
+from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
 
 from .kinds import JobKind, RunContext, register
 from .kinds_planar import tree_for

@@ -12,9 +12,9 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
 from schemas.cage2d import Cage2DResult, Grasps2DResult
 from schemas.jobs import Cage2DJobRequest, Grasps2DJobRequest
-import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays

@@ -10,7 +10,8 @@ module only turns a stored object and result into their arguments.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from .kinds import get_kind
 

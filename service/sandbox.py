@@ -20,7 +20,8 @@ import select
 import signal
 import time
 import traceback
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import psutil
 

@@ -8,7 +8,8 @@ and gets module-level ``__getattr__`` and ``__dir__`` from :func:`lazy_exports`.
 from __future__ import annotations
 
 import importlib
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 __all__ = ["lazy_exports"]
 

@@ -17,9 +17,10 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Iterator, Protocol
+from typing import Protocol
 
 __all__ = ["Listener", "reporting", "report", "sink", "NODE_REPORT_EVERY"]
 

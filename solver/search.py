@@ -21,8 +21,9 @@ only strict descents count.
 from __future__ import annotations
 
 import heapq
+from collections.abc import Hashable, Iterable
 from dataclasses import dataclass, field
-from typing import Generic, Hashable, Iterable, Protocol, TypeVar
+from typing import Generic, Protocol, TypeVar
 
 from . import progress
 

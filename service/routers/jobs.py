@@ -15,8 +15,8 @@ from schemas.jobs import JobStatusField
 from ..deps import ServicesDep, Tenant
 from ..jobs import to_job
 from ..kinds import job_list_model, job_union, request_union
-from ..render import GLB_VIEWS, svg_views
 from ..problems import JOB_NOT_FOUND, NO_RESULT_YET, OBJECT_NOT_FOUND, PROBLEM_RESPONSES
+from ..render import GLB_VIEWS, svg_views
 from .responses import accepted, json_response
 from .strict import strict_body
 

@@ -14,8 +14,8 @@ from schemas.objects import ObjectCreate, ObjectOut
 
 from ..deps import ServicesDep, Tenant
 from ..errors import ServiceError
-from ..kinds import get_kind, job_model
 from ..jobs import to_job
+from ..kinds import get_kind, job_model
 from ..objects import MESH_FORMATS, OUTLINE_FORMATS, to_out
 from ..problems import OBJECT_NOT_FOUND, PROBLEM_RESPONSES
 from .responses import accepted, json_response

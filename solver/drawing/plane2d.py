@@ -8,8 +8,9 @@ grasp is small against the object, a second panel zooms onto it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from html import escape
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 

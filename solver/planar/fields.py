@@ -58,7 +58,7 @@ class DistanceField:
     def n(self) -> int:
         return self.rect.shape[1]
 
-    def core(self) -> "DistanceField":
+    def core(self) -> DistanceField:
         """Drop the first row (the extra row ``start - 1`` of :func:`field_rows`)."""
         return DistanceField(*(a[1:] for a in (self.rows, self.vv, self.ve, self.ev, self.side1, self.side1_arg,
                                                self.side2, self.side2_arg, self.rect, self.rect_arg)))

@@ -18,8 +18,9 @@ edges between basins only.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -287,7 +288,7 @@ class MergeTree:
         return out
 
     @classmethod
-    def from_arrays(cls, poly: Polygon, arrays: Mapping[str, np.ndarray]) -> "MergeTree":
+    def from_arrays(cls, poly: Polygon, arrays: Mapping[str, np.ndarray]) -> MergeTree:
         """Rebuild from :meth:`to_arrays` output; the polygon must be the same."""
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")

@@ -37,8 +37,9 @@ False
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -184,7 +185,7 @@ def cage_placement(
     p1: Sequence[float],
     p2: Sequence[float],
     *,
-    tree: "MergeTree | None" = None,
+    tree: MergeTree | None = None,
     space: ContactSpace | None = None,
     table: MinimaTable | None = None,
     report: NormalizationReport | None = None,

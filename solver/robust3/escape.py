@@ -300,7 +300,7 @@ class StackedSystems:
     D1: np.ndarray
 
     @classmethod
-    def of(cls, systems: list[TransitionSystem]) -> "StackedSystems":
+    def of(cls, systems: list[TransitionSystem]) -> StackedSystems:
         k = max((ts.PA.shape[1] for ts in systems), default=1)
         t = len(systems)
         PA, PB = np.zeros((t, 3, k)), np.zeros((t, 3, k))

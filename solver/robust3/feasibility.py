@@ -174,7 +174,7 @@ class StackedFeasibility:
     K: np.ndarray
 
     @classmethod
-    def of(cls, data: list[TriadFeasibility]) -> "StackedFeasibility":
+    def of(cls, data: list[TriadFeasibility]) -> StackedFeasibility:
         return cls(
             triads=np.array([d.triad for d in data], dtype=int).reshape(-1, 3),
             normals=np.array([d.normals for d in data]).reshape(-1, 3, 2),

@@ -15,8 +15,8 @@ region; :attr:`Transition.key` names it.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
 

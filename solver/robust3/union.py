@@ -18,8 +18,8 @@ transitions tried).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import numpy as np
 
@@ -106,7 +106,7 @@ class RobustUnion:
                     self._via[col[t.key], j] = True
 
     @classmethod
-    def of(cls, geom: ConvexGeometry, triads: Iterable[Iterable[int]]) -> "RobustUnion":
+    def of(cls, geom: ConvexGeometry, triads: Iterable[Iterable[int]]) -> RobustUnion:
         """Build from any iterable of index triples."""
         return cls(geom, [tuple(int(x) for x in t) for t in triads])  # type: ignore[misc]
 

@@ -29,7 +29,8 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 from ..errors import CagingError
 from .cage import cage3d

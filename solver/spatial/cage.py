@@ -21,8 +21,9 @@ caged until the opening reaches the slab's thickness.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import trimesh
 

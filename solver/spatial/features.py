@@ -65,7 +65,7 @@ class Features:
     eps: float
 
     @classmethod
-    def from_mesh(cls, mesh: trimesh.Trimesh) -> "Features":
+    def from_mesh(cls, mesh: trimesh.Trimesh) -> Features:
         """Build from a mesh accepted by :func:`solver.spatial.mesh.load_mesh`."""
         v = np.asarray(mesh.vertices, dtype=float)
         f = np.asarray(mesh.faces, dtype=np.int64)

@@ -17,7 +17,8 @@ to one plateau and are reported once, with the plateau's size.
 from __future__ import annotations
 
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import trimesh

@@ -13,7 +13,8 @@ minima and tunnel edges are computed once and shared by all of them.
 from __future__ import annotations
 
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from .cage import caging_graph, grasp_escape
 from .contact import ContactSpace3D

@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -205,7 +206,7 @@ def validate_mesh(mesh: trimesh.Trimesh, where: str = "mesh") -> int:
             "not_watertight",
             f"{where}: the surface is not closed: {len(open_edges)} edge(s) belong to only one face, "
             f"e.g. the edge from vertex {a} {_point(mesh, a)} to vertex {b} {_point(mesh, b)}",
-            {"edge": [a, b], "point": _point(mesh, a), "open_edges": int(len(open_edges))},
+            {"edge": [a, b], "point": _point(mesh, a), "open_edges": len(open_edges)},
         )
     if np.any(counts > 2):
         bad = uniq[counts > 2]
@@ -214,7 +215,7 @@ def validate_mesh(mesh: trimesh.Trimesh, where: str = "mesh") -> int:
             "non_manifold_edge",
             f"{where}: {len(bad)} edge(s) are shared by more than two faces, "
             f"e.g. the edge from vertex {a} {_point(mesh, a)} to vertex {b} {_point(mesh, b)}",
-            {"edge": [a, b], "point": _point(mesh, a), "count": int(len(bad))},
+            {"edge": [a, b], "point": _point(mesh, a), "count": len(bad)},
         )
     directed = mesh.edges
     _, dcounts = np.unique(directed, axis=0, return_counts=True)

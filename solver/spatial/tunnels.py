@@ -58,7 +58,7 @@ class TunnelTable:
         return {"sources": self.sources, "targets": self.targets}
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, np.ndarray]) -> "TunnelTable":
+    def from_arrays(cls, arrays: dict[str, np.ndarray]) -> TunnelTable:
         return cls(np.asarray(arrays["sources"], dtype=np.int64), np.asarray(arrays["targets"], dtype=np.int64))
 
 
