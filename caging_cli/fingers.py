@@ -83,8 +83,8 @@ def run_fingers(args: argparse.Namespace) -> int:
             c1, c2 = (x1, y1), (x2, y2)
         elif args.grasp is not None:
             x1, y1, x2, y2 = parse_floats(args.grasp, 4, "--grasp")
-            c1 = centre_from_contact(poly, (x1, y1), args.radius)
-            c2 = centre_from_contact(poly, (x2, y2), args.radius)
+            c1 = tuple(centre_from_contact(poly, (x1, y1), args.radius))
+            c2 = tuple(centre_from_contact(poly, (x2, y2), args.radius))
         else:
             raise GraspError("bad_grasp", "with --radius give the disc centres (--at) or contact points (--grasp)")
         res = cage_discs(poly, args.radius, c1, c2, tolerance=args.tolerance).to_dict()

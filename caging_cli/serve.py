@@ -12,7 +12,7 @@ import sys
 __all__ = ["register", "serve", "hash_key"]
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``serve`` subcommand."""
     p = subparsers.add_parser("serve", help="run the HTTP service (settings from CAGING_* environment variables)")
     p.add_argument("--host", default=None, help="bind address (default CAGING_HOST or 127.0.0.1)")

@@ -237,7 +237,7 @@ def dumps_arrays(arrays: dict[str, np.ndarray]) -> bytes:
         if np.asarray(arr).dtype == object:
             raise TypeError(f"array {name!r} has dtype object; only plain numeric arrays are cached")
     buf = io.BytesIO()
-    np.savez(buf, **{k: np.asarray(v) for k, v in arrays.items()})
+    np.savez(buf, **{k: np.asarray(v) for k, v in arrays.items()})  # type: ignore[arg-type]  # numpy's stub checks **arrays against savez's allow_pickle: bool too
     return buf.getvalue()
 
 

@@ -25,6 +25,7 @@ import asyncio
 import json
 import logging
 import time
+from functools import partial
 from typing import Any
 
 from anyio import to_thread
@@ -323,7 +324,7 @@ class JobEngine:
                 await self._finish(job_id, kind, "failed", problem={
                     "code": "time_limit", "detail": f"no answer from the worker {overdue:g} s after the job started"})
                 continue
-            await to_thread.run_sync(lambda j=job_id: self.store.update_job(j, only_if=JobStatus.unfinished()))
+            await to_thread.run_sync(partial(self.store.update_job, job_id, only_if=JobStatus.unfinished()))
         stale = time.time() - 3 * HEARTBEAT_S
         for job in await to_thread.run_sync(self.store.unfinished_jobs):
             if job["id"] not in self._futures and job["updated_at"] < stale:

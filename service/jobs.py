@@ -166,8 +166,9 @@ class JobService:
                     crashes=0
                 )
             )
-            if requeued:
-                job = await to_thread.run_sync(self.store.get_job, job["id"])
+            fresh = await to_thread.run_sync(self.store.get_job, job["id"]) if requeued else None
+            if fresh is not None:
+                job = fresh
                 await self.engine.submit(job)
                 created = True
         return job, created

@@ -51,7 +51,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, Field, create_model
 
@@ -197,7 +197,7 @@ def request_union() -> Any:
     models = tuple(k.request_model for k in kinds())
     if len(models) == 1:
         return models[0]
-    return Annotated[models, Field(discriminator="kind")]
+    return Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007  # a run-time tuple has no X | Y spelling
 
 
 _JOB_MODELS: dict[str, type[BaseModel]] = {}
@@ -218,9 +218,11 @@ def job_model(kind: JobKind) -> type[BaseModel]:
             name,
             __base__=JobBase,
             __doc__=f"A {kind.name} job: {kind.summary}.",
-            kind=(Literal[kind.name], Field(description="The job kind (the discriminator).")),  # type: ignore[valid-type]
+            # The model is built at run time from the registry: a Literal of a variable and a union of classes are
+            # real types to pydantic, not to a static checker.
+            kind=(Literal[kind.name], Field(description="The job kind (the discriminator).")),  # type: ignore[arg-type]
             request=(kind.request_model, Field(description="The canonical request (geometry replaced by object_id).")),
-            result=(kind.result_model | None, Field(default=None, description=f"On success: a {kind.result_model.__name__}.")),
+            result=(kind.result_model | None, Field(default=None, description=f"On success: a {kind.result_model.__name__}.")),  # type: ignore[arg-type]
         )
     return _JOB_MODELS[kind.name]
 
@@ -230,7 +232,7 @@ def job_union() -> Any:
     models = tuple(job_model(k) for k in kinds())
     if len(models) == 1:
         return models[0]
-    return Annotated[models, Field(discriminator="kind")]
+    return Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007  # a run-time tuple has no X | Y spelling
 
 
 _JOB_LIST: list[type[BaseModel]] = []
@@ -244,7 +246,7 @@ def job_list_model() -> type[BaseModel]:
                 "JobList",
                 __base__=JobListBase,
                 __doc__="One page of the tenant's jobs, newest first.",
-                items=(list[job_union()], ...),  # type: ignore[misc]
+                items=(list[job_union()], ...),  # type: ignore[misc,arg-type]  # a run-time union, see job_model
             )
         )
     return _JOB_LIST[0]

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from numpy.typing import ArrayLike
 from shapely.validation import explain_validity
 
 from .errors import GeometryError
@@ -114,7 +115,7 @@ class Polygon:
         segs = np.stack([self.vertices, np.roll(self.vertices, -1, axis=0)], axis=1)
         return shapely.STRtree(shapely.linestrings(segs))
 
-    def point_at(self, s: np.ndarray | float) -> np.ndarray:
+    def point_at(self, s: ArrayLike) -> np.ndarray:
         """Boundary points at arc-length parameters.
 
         Parameters

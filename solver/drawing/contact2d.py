@@ -28,6 +28,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from skimage.measure import find_contours
@@ -70,7 +71,7 @@ def distance_grid(poly: Polygon, window: tuple[float, float, float, float], reso
     return s1, s2, d
 
 
-def edge_of(poly: Polygon, s: np.ndarray) -> np.ndarray:
+def edge_of(poly: Polygon, s: ArrayLike) -> np.ndarray:
     """Edge index of each arc-length parameter (taken modulo the perimeter)."""
     t = np.mod(np.asarray(s, dtype=float), poly.perimeter)
     return np.clip(np.searchsorted(poly.arc, t, side="right") - 1, 0, poly.n - 1)

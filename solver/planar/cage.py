@@ -209,7 +209,7 @@ def cage2d(
         squeezed=squeezed,
         immobilizing_grasp=node_grasp(space, node),
         escape_opening=interp.escape_opening,
-        escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
+        escape_point=None if interp.escape_index is None else node_grasp(space, closed.nodes[interp.escape_index]),
         caging_sets=sets,
         trace=_trace(space, closed, interp) if trace else [],
         stats={

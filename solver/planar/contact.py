@@ -19,10 +19,14 @@ graph lazily as it expands nodes.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..polygon import Polygon
+
+if TYPE_CHECKING:  # the table module builds on this one
+    from .minima import MinimaTable
 
 __all__ = ["ContactSpace", "VV", "VE", "EV", "KIND_NAMES", "node_geometry", "finger_directions", "first_rectangle"]
 
@@ -53,7 +57,7 @@ class ContactSpace:
         self._rect: dict[int, tuple[int, list[int]]] = {}
         self._foot: dict[int, float | None] = {}
         self._value: dict[int, float] = {}
-        self.minima_table = None  # set by minima.table_for: the per-object table of minima and tunnels
+        self.minima_table: MinimaTable | None = None  # set by minima.table_for: the per-object table of minima and tunnels
 
     # -- encoding -------------------------------------------------------
     def node(self, kind: int, i: int, j: int) -> int:

@@ -435,7 +435,7 @@ def cage_discs(
                  "finger2": {"centre": g2.tolist(), "contacts": _contacts_on_b(poly, g2, r)},
                  "opening": d, "gap": d - band}
     first = None
-    if hi_side.contact is not None:
+    if hi_side.contact is not None and hi_side.first is not None:
         j = hi_side.first
         c = hi_side.contact[j - 1]
         start_c = a if j == 1 else b

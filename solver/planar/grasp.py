@@ -129,7 +129,7 @@ def place_grasp(space: ContactSpace, spec: Mapping[str, Any], snap_tolerance: fl
     tol = snap_tolerance if snap_tolerance is not None else spec.get("snap_tolerance")
     tol = float(tol) if tol is not None else poly.tol.snap_length(poly.scale)
 
-    s: list[float | None] = [None, None]
+    s = [0.0, 0.0]  # each finger's arc length, set below (an edge finger's from the other finger)
     for k, (kind, value) in enumerate(fingers):
         if kind == "point":
             try:
@@ -138,14 +138,14 @@ def place_grasp(space: ContactSpace, spec: Mapping[str, Any], snap_tolerance: fl
                 raise GraspError("bad_grasp", f"finger{k + 1}: point must be [x, y]", {"finger": k + 1}) from None
             if not np.isfinite(pt).all():
                 raise GraspError("bad_grasp", f"finger{k + 1}: point is not finite", {"finger": k + 1})
-            sv, dist, _ = poly.project(pt[None, :])
+            proj, dist, _ = poly.project(pt[None, :])
             if dist[0] > tol:
                 raise GraspError(
                     "grasp_off_boundary",
                     f"finger{k + 1} at {pt.tolist()} is {dist[0]:.6g} from the boundary, farther than the snapping tolerance {tol:.6g}",
                     {"finger": k + 1, "distance": float(dist[0]), "snap_tolerance": tol},
                 )
-            s[k] = float(sv[0])
+            s[k] = float(proj[0])
         elif kind == "s":
             try:
                 sv = float(value)

@@ -219,8 +219,8 @@ class MergeTree:
         self.table = table
         self._t = tree
         self.elapsed_s = elapsed_s
-        self._sub_min = None
-        self._escape = None
+        self._sub_min: list[float] = []  # set by _derive, per tree node
+        self._escape: list[bool] = []
         self._derive()
 
     def _derive(self) -> None:
@@ -241,7 +241,7 @@ class MergeTree:
         self._set_immobilizing(t.immobilizing)
 
     def _leaf_of(self, node: int) -> int:
-        return int(self._t.labels[int(first_rectangle(self.space, [node])[0])])
+        return int(self._t.labels[int(first_rectangle(self.space, np.array([node]))[0])])
 
     def _set_immobilizing(self, nodes: np.ndarray) -> None:
         """Store immobilizing nodes sorted by leaf position (contiguous per subtree)."""
@@ -293,7 +293,8 @@ class MergeTree:
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")
         fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
-        table = MinimaTable(*(np.asarray(arrays[f"table_{k}"]) for k in ("minima", "candidates", "tunnel_src", "tunnel_dst")),
+        table = MinimaTable(minima=np.asarray(arrays["table_minima"]), candidates=np.asarray(arrays["table_candidates"]),
+                            tunnel_src=np.asarray(arrays["table_tunnel_src"]), tunnel_dst=np.asarray(arrays["table_tunnel_dst"]),
                             nodes_total=int(arrays["table_nodes_total"]))
         return cls(poly, _Tree(**fields), table)
 
@@ -461,7 +462,7 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     table = build_minima_table(poly, space, field=ext)
     field = ext.core()
     # The node openings are no longer needed; free them before the graph work.
-    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = None
+    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = np.empty(0)
     del ext
     labels = _basins(n, field.rect_arg)
     lo, hi, w, s = _cross_edges(space, field, labels, table)

@@ -191,7 +191,7 @@ def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: 
 
 def table_for(space: ContactSpace) -> MinimaTable:
     """The minima table of a contact space's polygon, built once and kept on the space."""
-    table = getattr(space, "minima_table", None)
+    table: MinimaTable | None = getattr(space, "minima_table", None)
     if table is None:
         table = build_minima_table(space.polygon, space)
         space.minima_table = table

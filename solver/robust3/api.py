@@ -176,6 +176,7 @@ def _h(union: RobustUnion, spec: GridQuery, seeds: np.ndarray) -> tuple[dict[str
     bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
     grid = sample_h(union, spec.resolution, bounds, seeds=seeds)
     cov = grid.coverage
+    assert cov is not None  # sample_h(check=True), the default, measures it
     ball = inscribed_ball(union, grid)
     cube = inscribed_ball(union, grid, metric="chessboard")
     out: dict[str, Any] = {
@@ -238,7 +239,7 @@ def solve(req: Robust3Query) -> dict[str, Any]:
     t0 = time.perf_counter()
     poly, report, geom = _polygon(req.polygon)
     _check(geom, req)
-    union = RobustUnion(geom, [tuple(t) for t in req.triads])
+    union = RobustUnion(geom, [(int(t[0]), int(t[1]), int(t[2])) for t in req.triads])
     result: dict[str, Any] = {
         "polygon": {
             "vertices": poly.vertices.tolist(),
@@ -277,8 +278,9 @@ def solve(req: Robust3Query) -> dict[str, Any]:
                     "no_shape",
                     "placement regions need a shape: give placement.shape, or a grid whose H is non-empty",
                 )
-            shape = centre
-        result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
+            result["placement"] = _placement(union, centre, req.placement.samples)
+        else:
+            result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
     if req.grow is not None and req.grow.start == "ranked":
         best, history = best_unions(geom, req.grow.top, req.grow.resolution, req.grow.max_triads)
         result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}

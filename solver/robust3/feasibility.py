@@ -149,7 +149,7 @@ def canonical_in_triad(
     sol = np.linalg.solve(M, b[..., None])[..., 0]
     fingers = sol[:, None, :2] + w
     regions = np.broadcast_to(np.array(tf.triad), (m, 3))
-    inside = geom.in_region(regions, fingers).all(axis=1)
+    inside = np.asarray(geom.in_region(regions, fingers).all(axis=1))
     return inside, fingers
 
 
@@ -210,5 +210,5 @@ class StackedFeasibility:
         sol = np.linalg.solve(M, rhs[..., None])[..., 0]
         fingers = sol[:, :, None, :2] + w
         regions = np.broadcast_to(self.triads, (m, t, 3))
-        inside = geom.in_region(regions, fingers).all(axis=2)
+        inside = np.asarray(geom.in_region(regions, fingers).all(axis=2))
         return relaxed, inside

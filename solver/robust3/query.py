@@ -171,7 +171,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         }
         return out
     if verdict == CAGING:
-        rows = []
+        rows: list[dict[str, Any]] = []
         for k in range(len(union.external)):
             ts = union.external_system(k)
             slack, s_ray, phi = best_slack(ts, s)
@@ -191,11 +191,11 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         feas = []
         for triad in union.triads:
             tf = union.feasibility_data(triad)
-            ok, slack, _ = relaxed_feasible(tf, s[None, :], union.geom.eps)
+            ok, imm_slack, _ = relaxed_feasible(tf, s[None, :], union.geom.eps)
             feas.append(
                 {
                     "triad": list(triad),
-                    "immobilizing_slack": float(slack[0]),
+                    "immobilizing_slack": float(imm_slack[0]),
                     "region_gaps": tf.gaps.tolist(),
                     "relaxed_feasible": bool(ok[0]),
                 }

@@ -74,7 +74,7 @@ def parse_triad(value: Iterable[int], n: int) -> Triad:
                 f"region {r} of finger {c + 1} does not exist; the polygon has regions 0..{n - 1}",
                 {"triad": list(t), "finger": c + 1},
             )
-    return t  # type: ignore[return-value]
+    return t
 
 
 def transitions(triad: Triad, n: int) -> list[Transition]:

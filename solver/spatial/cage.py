@@ -91,9 +91,12 @@ def caging_graph(space: ContactSpace3D, *, tunnels: bool = True, complete_tunnel
     if tunnels and not complete and complete_tunnels is None:
         notes.append(f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
                      f"faces); {table_option} builds the mesh's tunnel table, which may find a lower way out")
-    if complete and tunnel_table is None:
-        tunnel_table = table_for(space)
-    graph = CagingGraph3D(space, tunnels=tunnels, reverse_tunnels=tunnel_table.reverse() if complete else None)
+    reverse = None
+    if complete:
+        if tunnel_table is None:
+            tunnel_table = table_for(space)
+        reverse = tunnel_table.reverse()
+    graph = CagingGraph3D(space, tunnels=tunnels, reverse_tunnels=reverse)
     return graph, ("complete" if complete else ("forward" if tunnels else "off")), notes
 
 
@@ -115,6 +118,7 @@ def grasp_escape(graph: CagingGraph3D, node: int, max_nodes: int | None = None) 
     if not closed.escaped:
         return None, False, len(closed.nodes)
     interp = interpret(closed, graph, graph.space.eps)
+    assert interp.escape_opening is not None  # the search escaped, so it has one
     d0 = graph.space.value(node)
     caged = any(p.level > d0 + graph.space.eps for p in interp.punctures)
     return float(interp.escape_opening), caged, len(closed.nodes)
@@ -228,7 +232,7 @@ def cage3d(
         squeezed=squeezed,
         immobilizing_grasp=_classified(graph, node),
         escape_opening=escape_opening,
-        escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
+        escape_point=None if interp.escape_index is None else node_grasp(space, closed.nodes[interp.escape_index]),
         caging_sets=sets,
         trace=_trace(graph, closed, interp) if trace else [],
         stats=stats(len(closed.nodes)),

@@ -11,12 +11,17 @@ are cached as nodes are met.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import trimesh
 
 from .features import EDGE, FACE, Features
 from .medial import LinkCache
 from .nodes import node_points, polychoron_nodes
+
+if TYPE_CHECKING:  # the table module builds on this one
+    from .tunnels import TunnelTable
 
 __all__ = ["ContactSpace3D"]
 
@@ -41,7 +46,7 @@ class ContactSpace3D:
         self._values: dict[int, float] = {}
         self._minima: dict[int, tuple[int, float]] = {}
         self.polychora_evaluated = 0
-        self.tunnel_table = None  # set by tunnels.table_for: every tunnel edge of the mesh
+        self.tunnel_table: TunnelTable | None = None  # set by tunnels.table_for: every tunnel edge of the mesh
 
     # -- nodes -------------------------------------------------------------
     def features_of(self, key: int) -> tuple[int, int]:

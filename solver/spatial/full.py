@@ -72,16 +72,17 @@ class FullGraph3D:
                       np.concatenate(node_poly_min_v))
         self.local_min = poly_min >= self.values - space.eps
         self._lazy = CagingGraph3D(space, tunnels=tunnels)
-        t_src, t_dst = [], []
+        t_src: list[int] = []
+        t_dst: list[int] = []
         if tunnels:
             for i in np.flatnonzero(self.local_min & (self.values > space.eps)).tolist():
                 for t in self._lazy.tunnel_targets(int(self.keys[i])):
                     t_src.append(i)
                     t_dst.append(int(np.searchsorted(self.keys, t)))
         self.tunnel_edges = len(t_src)
-        t_src, t_dst = np.asarray(t_src, dtype=np.int64), np.asarray(t_dst, dtype=np.int64)
-        a = np.concatenate([src, dst, t_src, t_dst])
-        b = np.concatenate([dst, src, t_dst, t_src])
+        tun_src, tun_dst = np.asarray(t_src, dtype=np.int64), np.asarray(t_dst, dtype=np.int64)
+        a = np.concatenate([src, dst, tun_src, tun_dst])
+        b = np.concatenate([dst, src, tun_dst, tun_src])
         keep = a != b
         a, b = a[keep], b[keep]
         order = np.lexsort((b, a))

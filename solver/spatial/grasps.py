@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 import trimesh
+from numpy.typing import ArrayLike
 
 from ..errors import LimitError
 from ..unionfind import UnionFind
@@ -189,7 +190,7 @@ def count_nodes(space: ContactSpace3D) -> int:
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}
 
 
-def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+def surface_minima(space: ContactSpace3D, first: ArrayLike | None = None) -> list[int]:
     """Keys of nodes where neither finger's surface approaches the other (both ``M'`` empty).
 
     These are the nodes that can be local minima of the opening in contact
@@ -214,16 +215,16 @@ def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) ->
             cands += receding_keys(feat, S, verts, kind, True, scan)
         cands += receding_keys(feat, S, V + np.arange(E), "E", True, scan)
     else:
-        first = np.asarray(first, dtype=np.int64)
+        keys = np.asarray(first, dtype=np.int64)
         bounds = (0, V, V + E, feat.n_features)
         for k in range(3):
-            group = first[(first >= bounds[k]) & (first < bounds[k + 1])]
+            group = keys[(keys >= bounds[k]) & (keys < bounds[k + 1])]
             for kind in _PARTNERS[k]:
                 cands += receding_keys(feat, S, group, kind, False, scan)
     return cands
 
 
-def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+def immobilizing_nodes(space: ContactSpace3D, first: ArrayLike | None = None) -> list[int]:
     """Keys of immobilizing nodes (see :func:`surface_minima` for ``first``)."""
     graph = CagingGraph3D(space)
     return [k for k in surface_minima(space, first) if graph.is_immobilizing(k)]

@@ -211,9 +211,9 @@ def medial_class(link: Link, w: np.ndarray) -> str:
     {"empty", "connected", "disconnected"}
     """
     tol = TOL.mesh_angle
-    e1 = _cross(w, [1.0, 0.0, 0.0])
+    e1 = _cross(w, np.array([1.0, 0.0, 0.0]))
     if np.linalg.norm(e1) < 0.5:
-        e1 = _cross(w, [0.0, 1.0, 0.0])
+        e1 = _cross(w, np.array([0.0, 1.0, 0.0]))
     e1 = _unit(e1)
     e2 = _cross(w, e1)
     heights = [U @ w for U, _ in link.loops]

@@ -206,23 +206,23 @@ def _closest(feat: Features, fa: int, fb: int) -> tuple[np.ndarray, np.ndarray, 
         return X[ia].copy(), X[ib].copy(), True
     if ka == VERTEX and kb == EDGE:
         p, e0, e1 = X[ia], X[feat.edges[ib, 0]], X[feat.edges[ib, 1]]
-        _, ok = _vertex_edge(p, e0, e1, eps)
+        _, hit = _vertex_edge(p, e0, e1, eps)
         u = e1 - e0
         t = float(np.dot(p - e0, u) / np.dot(u, u))
-        return p.copy(), e0 + t * u, bool(ok)
+        return p.copy(), e0 + t * u, bool(hit)
     if ka == VERTEX and kb == FACE:
         p, tri, n = X[ia], X[feat.faces[ib]], feat.normals[ib]
-        _, ok = _vertex_face(p, tri, n, feat.inward[ib], eps)
-        return p.copy(), p - np.dot(p - tri[0], n) * n, bool(ok)
+        _, hit = _vertex_face(p, tri, n, feat.inward[ib], eps)
+        return p.copy(), p - np.dot(p - tri[0], n) * n, bool(hit)
     if ka == EDGE and kb == EDGE:
         a0, a1 = X[feat.edges[ia, 0]], X[feat.edges[ia, 1]]
         b0, b1 = X[feat.edges[ib, 0]], X[feat.edges[ib, 1]]
-        _, ok = _edge_edge(a0, a1, b0, b1, eps)
+        _, hit = _edge_edge(a0, a1, b0, b1, eps)
         u, v, w0 = a1 - a0, b1 - b0, a0 - b0
         A, B, C, D, E = u @ u, u @ v, v @ v, u @ w0, v @ w0
         den = A * C - B * B
         if den <= 0:
             return a0.copy(), b0.copy(), False
         s, t = (B * E - C * D) / den, (A * E - B * D) / den
-        return a0 + s * u, b0 + t * v, bool(ok)
+        return a0 + s * u, b0 + t * v, bool(hit)
     raise ValueError(f"features {fa}, {fb} do not form a node kind")

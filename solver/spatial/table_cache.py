@@ -66,7 +66,7 @@ def _save(path: Path, table: TunnelTable) -> None:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".npz")
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **table.to_arrays())
+                np.savez(fh, **table.to_arrays())  # type: ignore[arg-type]  # numpy's stub checks **arrays against allow_pickle too
             os.replace(tmp, path)
         finally:
             Path(tmp).unlink(missing_ok=True)
