@@ -9,11 +9,13 @@ repos:
         entry: ruff check --fix --force-exclude
         language: system
         types: [python]
+        files: &linted ^(solver|schemas|service|caging_cli|examples|docs/hooks)/  # as [tool.ruff] include
       - id: ruff-format
         name: ruff format
         entry: ruff format --force-exclude
         language: system
         types: [python]
+        files: *linted
       - id: mypy
         name: mypy
         # The whole configured file set: mypy checks the packages as one program, not file by file.
