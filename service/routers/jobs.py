@@ -46,7 +46,10 @@ def make_router() -> APIRouter:
                    404: OBJECT_NOT_FOUND},
     )
     async def create_job(
-        request: Request, body: Annotated[JobRequest, Body()], services: ServicesDep, tenant: Tenant  # type: ignore[valid-type]
+        request: Request,
+        body: Annotated[JobRequest, Body()],  # type: ignore[valid-type]  # a union built at run time
+        services: ServicesDep,
+        tenant: Tenant,
     ) -> Response:
         body = await strict_body(request, adapter)
         row, created = await services.jobs.create(tenant, body)
