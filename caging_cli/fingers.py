@@ -10,9 +10,10 @@ import argparse
 import json
 from typing import Any
 
-from .main import parse_floats, positive_float
 from solver.drawing.files import write_fingers
 from solver.errors import GraspError
+
+from .main import parse_floats, positive_float
 
 __all__ = ["add_options", "wants_fingers", "run_fingers"]
 
@@ -66,9 +67,9 @@ def _print_discs(res: dict[str, Any]) -> None:
 
 def run_fingers(args: argparse.Namespace) -> int:
     """Answer ``cage2d --at`` / ``--radius`` and print it."""
-    from solver.readers2d import read_polygon
     from solver.planar.discs import cage_discs, centre_from_contact
     from solver.planar.placement import cage_placement
+    from solver.readers2d import read_polygon
 
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")
@@ -86,8 +87,8 @@ def run_fingers(args: argparse.Namespace) -> int:
             c1, c2 = (x1, y1), (x2, y2)
         elif args.grasp is not None:
             x1, y1, x2, y2 = parse_floats(args.grasp, 4, "--grasp")
-            c1 = centre_from_contact(poly, (x1, y1), args.radius)
-            c2 = centre_from_contact(poly, (x2, y2), args.radius)
+            c1 = tuple(centre_from_contact(poly, (x1, y1), args.radius))
+            c2 = tuple(centre_from_contact(poly, (x2, y2), args.radius))
         else:
             raise GraspError("bad_grasp", "with --radius give the disc centres (--at) or contact points (--grasp)")
         res = cage_discs(poly, args.radius, c1, c2, tolerance=args.tolerance).to_dict()

@@ -7,10 +7,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .main import add_numbering_option, parse_floats, positive_float, read_numbered_polygon, start_verdict
 from solver.drawing.files import add_drawing_options, write_planar
 from solver.errors import GraspError
+
 from . import fingers as cli_fingers
+from .main import add_numbering_option, parse_floats, positive_float, read_numbered_polygon, start_verdict
 
 __all__ = ["register"]
 
@@ -78,6 +79,7 @@ def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from solver.planar.cage import cage2d
+    from solver.readers2d import read_polygon
 
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
@@ -121,9 +123,9 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from solver.readers2d import read_polygon
     from solver.planar.cage import cage2d
     from solver.planar.mergetree import build_merge_tree
+    from solver.readers2d import read_polygon
 
     poly, report = read_polygon(str(DEMO_FILE))
     print(f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "

@@ -64,6 +64,7 @@ def _print(res: dict[str, Any]) -> None:
 
 def _cmd(args: argparse.Namespace) -> int:
     from service.kinds_robust3 import solve_json as solve
+    from solver.readers2d import read_polygon
 
     poly, _, numbering = read_numbered_polygon(args)
     triads = [_triple(t, int, "bad_triad", "--triad") for t in args.triad]

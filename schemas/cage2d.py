@@ -7,6 +7,7 @@ HTTP API: the solver's ``to_dict()`` output validates against
 
 from __future__ import annotations
 
+from itertools import pairwise
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -178,9 +179,9 @@ class Cage2DResult(StartVerdict):
     notes: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Cage2DResult":
+    def _ordered(self) -> Cage2DResult:
         openings = [c.max_opening for c in self.caging_sets]
-        if any(b < a for a, b in zip(openings, openings[1:])):
+        if any(b < a for a, b in pairwise(openings)):
             raise ValueError("caging sets must be ordered by increasing max_opening")
         return self
 
@@ -217,7 +218,7 @@ class FingerSpec(FiniteModel):
     edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")
 
     @model_validator(mode="after")
-    def _exactly_one(self) -> "FingerSpec":
+    def _exactly_one(self) -> FingerSpec:
         given = [k for k in ("point", "s", "vertex", "edge") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of point, s, vertex, edge (got {given or 'none'})")

@@ -91,7 +91,7 @@ class JobRequestBase(Model):
     )
 
     @model_validator(mode="after")
-    def _one_object(self) -> "JobRequestBase":
+    def _one_object(self) -> JobRequestBase:
         if (self.object_id is None) == (self.object is None):
             raise ValueError("give exactly one of object_id or object")
         if self.numbering == "input" and self.object is None:

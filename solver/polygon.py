@@ -14,12 +14,14 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
+from numpy.typing import ArrayLike
 from shapely.validation import explain_validity
 
 from .errors import GeometryError
@@ -113,7 +115,7 @@ class Polygon:
         segs = np.stack([self.vertices, np.roll(self.vertices, -1, axis=0)], axis=1)
         return shapely.STRtree(shapely.linestrings(segs))
 
-    def point_at(self, s: np.ndarray | float) -> np.ndarray:
+    def point_at(self, s: ArrayLike) -> np.ndarray:
         """Boundary points at arc-length parameters.
 
         Parameters

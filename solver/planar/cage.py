@@ -13,8 +13,9 @@ Examples
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -208,7 +209,7 @@ def cage2d(
         squeezed=squeezed,
         immobilizing_grasp=node_grasp(space, node),
         escape_opening=interp.escape_opening,
-        escape_point=node_grasp(space, closed.nodes[interp.escape_index]) if escaped else None,
+        escape_point=None if interp.escape_index is None else node_grasp(space, closed.nodes[interp.escape_index]),
         caging_sets=sets,
         trace=_trace(space, closed, interp) if trace else [],
         stats={

@@ -18,8 +18,9 @@ edges between basins only.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -27,6 +28,7 @@ from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
 from ..polygon import NormalizationReport, Polygon
 from ..result import judge_start
+from ..unionfind import UnionFind
 from .cage import CageResult, caging_sets_from
 from .classify import feasibility
 from .contact import ContactSpace, first_rectangle, node_geometry
@@ -154,16 +156,9 @@ def _spanning_edges(num_leaves: int, lo, hi, w, s):
 
 def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
     """Join tree from edges sorted by weight: one tree node per union."""
-    parent_uf = list(range(num_leaves))
+    sets = UnionFind(num_leaves)
+    find = sets.find
     top = list(range(num_leaves))
-
-    def find(x: int) -> int:
-        root = x
-        while parent_uf[root] != root:
-            root = parent_uf[root]
-        while parent_uf[x] != root:
-            parent_uf[x], x = root, parent_uf[x]
-        return root
 
     level = leaf_min.tolist()
     saddle = [-1] * num_leaves
@@ -182,8 +177,7 @@ def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo,
         right.append(tb)
         parent.append(-1)
         parent[ta] = parent[tb] = j
-        parent_uf[rb] = ra
-        top[ra] = j
+        top[sets.union(ra, rb)] = j
     return np.array(parent), np.array(level), np.array(saddle), np.array(left), np.array(right)
 
 
@@ -225,8 +219,8 @@ class MergeTree:
         self.table = table
         self._t = tree
         self.elapsed_s = elapsed_s
-        self._sub_min = None
-        self._escape = None
+        self._sub_min: list[float] = []  # set by _derive, per tree node
+        self._escape: list[bool] = []
         self._derive()
 
     def _derive(self) -> None:
@@ -247,7 +241,7 @@ class MergeTree:
         self._set_immobilizing(t.immobilizing)
 
     def _leaf_of(self, node: int) -> int:
-        return int(self._t.labels[int(first_rectangle(self.space, [node])[0])])
+        return int(self._t.labels[int(first_rectangle(self.space, np.array([node]))[0])])
 
     def _set_immobilizing(self, nodes: np.ndarray) -> None:
         """Store immobilizing nodes sorted by leaf position (contiguous per subtree)."""
@@ -294,12 +288,13 @@ class MergeTree:
         return out
 
     @classmethod
-    def from_arrays(cls, poly: Polygon, arrays: Mapping[str, np.ndarray]) -> "MergeTree":
+    def from_arrays(cls, poly: Polygon, arrays: Mapping[str, np.ndarray]) -> MergeTree:
         """Rebuild from :meth:`to_arrays` output; the polygon must be the same."""
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")
         fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
-        table = MinimaTable(*(np.asarray(arrays[f"table_{k}"]) for k in ("minima", "candidates", "tunnel_src", "tunnel_dst")),
+        table = MinimaTable(minima=np.asarray(arrays["table_minima"]), candidates=np.asarray(arrays["table_candidates"]),
+                            tunnel_src=np.asarray(arrays["table_tunnel_src"]), tunnel_dst=np.asarray(arrays["table_tunnel_dst"]),
                             nodes_total=int(arrays["table_nodes_total"]))
         return cls(poly, _Tree(**fields), table)
 
@@ -352,7 +347,7 @@ class MergeTree:
         graph = CagingGraph2D(space, self.table)
         placement = place_grasp(space, grasp)
         start = placement_grasp(space, placement)
-        node, path = squeeze(graph, placement)
+        node, _ = squeeze(graph, placement)
         squeezed = placement.node != node
         stats = {"nodes_explored": 0, "nodes_total": self.nodes_total, "tunnel_edges": graph.tunnel_edges,
                  "elapsed_s": 0.0, "method": "merge_tree"}
@@ -467,7 +462,7 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     table = build_minima_table(poly, space, field=ext)
     field = ext.core()
     # The node openings are no longer needed; free them before the graph work.
-    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = None
+    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = np.empty(0)
     del ext
     labels = _basins(n, field.rect_arg)
     lo, hi, w, s = _cross_edges(space, field, labels, table)

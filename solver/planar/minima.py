@@ -136,7 +136,7 @@ def retraction_targets(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarr
     """
     nodes = np.asarray(nodes, dtype=np.int64)
     free1, free2 = free_fingers(space, nodes)
-    kind, i, j, p1, p2 = node_geometry(space, nodes)
+    _, i, j, p1, p2 = node_geometry(space, nodes)
     srcs, dsts = [], []
     for mover, free in ((0, free1), (1, free2)):
         sel = np.flatnonzero(free)
@@ -191,7 +191,7 @@ def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: 
 
 def table_for(space: ContactSpace) -> MinimaTable:
     """The minima table of a contact space's polygon, built once and kept on the space."""
-    table = getattr(space, "minima_table", None)
+    table: MinimaTable | None = getattr(space, "minima_table", None)
     if table is None:
         table = build_minima_table(space.polygon, space)
         space.minima_table = table

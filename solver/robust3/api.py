@@ -63,36 +63,51 @@ request model's ``MAX_BOUND`` is the same number (a test keeps them equal)."""
 class GridQuery(Protocol):
     """How to sample H: ``resolution`` per axis, optional ``bounds`` (3 (lo, hi) pairs), ``surface``."""
 
-    resolution: int
-    bounds: Sequence[Sequence[float]] | None
-    surface: bool
+    @property
+    def resolution(self) -> int: ...
+    @property
+    def bounds(self) -> Sequence[Sequence[float]] | None: ...
+    @property
+    def surface(self) -> bool: ...
 
 
 class PlacementQuery(Protocol):
     """Placement regions for ``shape`` (3 distances; ``None``: H's ball centre), ``samples`` rotations."""
 
-    shape: Sequence[float] | None
-    samples: int
+    @property
+    def shape(self) -> Sequence[float] | None: ...
+    @property
+    def samples(self) -> int: ...
 
 
 class GrowQuery(Protocol):
     """Greedy union growth from the first triad (``start="first"``) or the ``top`` ranked ones."""
 
-    resolution: int
-    max_triads: int
-    start: Literal["first", "ranked"]
-    top: int
+    @property
+    def resolution(self) -> int: ...
+    @property
+    def max_triads(self) -> int: ...
+    @property
+    def start(self) -> Literal["first", "ranked"]: ...
+    @property
+    def top(self) -> int: ...
 
 
 class Robust3Query(Protocol):
-    """A validated request: the polygon (n, 2), triads (m, 3) and what to compute."""
+    """A validated request: the polygon (n, 2), triads (m, 3) and what to compute (read-only view)."""
 
-    polygon: Sequence[Sequence[float]]
-    triads: Sequence[Sequence[int]]
-    shapes: Sequence[Sequence[float]]
-    grid: GridQuery | None
-    placement: PlacementQuery | None
-    grow: GrowQuery | None
+    @property
+    def polygon(self) -> Sequence[Sequence[float]]: ...
+    @property
+    def triads(self) -> Sequence[Sequence[int]]: ...
+    @property
+    def shapes(self) -> Sequence[Sequence[float]]: ...
+    @property
+    def grid(self) -> GridQuery | None: ...
+    @property
+    def placement(self) -> PlacementQuery | None: ...
+    @property
+    def grow(self) -> GrowQuery | None: ...
 
 
 def _polygon(vertices: Any) -> tuple[Any, Any, ConvexGeometry]:
@@ -161,6 +176,7 @@ def _h(union: RobustUnion, spec: GridQuery, seeds: np.ndarray) -> tuple[dict[str
     bounds = None if spec.bounds is None else np.asarray(spec.bounds, dtype=float)
     grid = sample_h(union, spec.resolution, bounds, seeds=seeds)
     cov = grid.coverage
+    assert cov is not None  # sample_h(check=True), the default, measures it
     ball = inscribed_ball(union, grid)
     cube = inscribed_ball(union, grid, metric="chessboard")
     out: dict[str, Any] = {
@@ -223,7 +239,7 @@ def solve(req: Robust3Query) -> dict[str, Any]:
     t0 = time.perf_counter()
     poly, report, geom = _polygon(req.polygon)
     _check(geom, req)
-    union = RobustUnion(geom, [tuple(t) for t in req.triads])
+    union = RobustUnion(geom, [(int(t[0]), int(t[1]), int(t[2])) for t in req.triads])
     result: dict[str, Any] = {
         "polygon": {
             "vertices": poly.vertices.tolist(),
@@ -262,8 +278,9 @@ def solve(req: Robust3Query) -> dict[str, Any]:
                     "no_shape",
                     "placement regions need a shape: give placement.shape, or a grid whose H is non-empty",
                 )
-            shape = centre
-        result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
+            result["placement"] = _placement(union, centre, req.placement.samples)
+        else:
+            result["placement"] = _placement(union, np.asarray(shape, dtype=float), req.placement.samples)
     if req.grow is not None and req.grow.start == "ranked":
         best, history = best_unions(geom, req.grow.top, req.grow.resolution, req.grow.max_triads)
         result["grow"] = {"best": best.to_dict(), "history": [h.to_dict() for h in history]}

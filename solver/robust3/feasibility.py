@@ -149,7 +149,7 @@ def canonical_in_triad(
     sol = np.linalg.solve(M, b[..., None])[..., 0]
     fingers = sol[:, None, :2] + w
     regions = np.broadcast_to(np.array(tf.triad), (m, 3))
-    inside = geom.in_region(regions, fingers).all(axis=1)
+    inside = np.asarray(geom.in_region(regions, fingers).all(axis=1))
     return inside, fingers
 
 
@@ -174,7 +174,7 @@ class StackedFeasibility:
     K: np.ndarray
 
     @classmethod
-    def of(cls, data: list[TriadFeasibility]) -> "StackedFeasibility":
+    def of(cls, data: list[TriadFeasibility]) -> StackedFeasibility:
         return cls(
             triads=np.array([d.triad for d in data], dtype=int).reshape(-1, 3),
             normals=np.array([d.normals for d in data]).reshape(-1, 3, 2),
@@ -210,5 +210,5 @@ class StackedFeasibility:
         sol = np.linalg.solve(M, rhs[..., None])[..., 0]
         fingers = sol[:, :, None, :2] + w
         regions = np.broadcast_to(self.triads, (m, t, 3))
-        inside = geom.in_region(regions, fingers).all(axis=2)
+        inside = np.asarray(geom.in_region(regions, fingers).all(axis=2))
         return relaxed, inside

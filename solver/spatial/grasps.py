@@ -17,12 +17,15 @@ to one plateau and are reported once, with the plateau's size.
 from __future__ import annotations
 
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import trimesh
+from numpy.typing import ArrayLike
 
 from ..errors import LimitError
+from ..unionfind import UnionFind
 from .contact import ContactSpace3D
 from .features import Features
 from .graph import CagingGraph3D
@@ -187,7 +190,7 @@ def count_nodes(space: ContactSpace3D) -> int:
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}
 
 
-def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+def surface_minima(space: ContactSpace3D, first: ArrayLike | None = None) -> list[int]:
     """Keys of nodes where neither finger's surface approaches the other (both ``M'`` empty).
 
     These are the nodes that can be local minima of the opening in contact
@@ -212,16 +215,16 @@ def surface_minima(space: ContactSpace3D, first: Sequence[int] | None = None) ->
             cands += receding_keys(feat, S, verts, kind, True, scan)
         cands += receding_keys(feat, S, V + np.arange(E), "E", True, scan)
     else:
-        first = np.asarray(first, dtype=np.int64)
+        keys = np.asarray(first, dtype=np.int64)
         bounds = (0, V, V + E, feat.n_features)
         for k in range(3):
-            group = first[(first >= bounds[k]) & (first < bounds[k + 1])]
+            group = keys[(keys >= bounds[k]) & (keys < bounds[k + 1])]
             for kind in _PARTNERS[k]:
                 cands += receding_keys(feat, S, group, kind, False, scan)
     return cands
 
 
-def immobilizing_nodes(space: ContactSpace3D, first: Sequence[int] | None = None) -> list[int]:
+def immobilizing_nodes(space: ContactSpace3D, first: ArrayLike | None = None) -> list[int]:
     """Keys of immobilizing nodes (see :func:`surface_minima` for ``first``)."""
     graph = CagingGraph3D(space)
     return [k for k in surface_minima(space, first) if graph.is_immobilizing(k)]
@@ -231,27 +234,16 @@ def group_plateaus(space: ContactSpace3D, keys: list[int]) -> list[list[int]]:
     """Split immobilizing nodes into plateaus (equal opening, sharing a polychoron)."""
     feat = space.feat
     order = sorted(keys, key=space.value)
-    parent = {k: k for k in order}
-
-    def find(x: int) -> int:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    faces = {k: tuple(set(feat.incident_faces(f).tolist()) for f in space.features_of(k)) for k in order}
+    sets = UnionFind(len(order))
+    faces = [tuple(set(feat.incident_faces(f).tolist()) for f in space.features_of(k)) for k in order]
     for i, k in enumerate(order):
-        for m in order[i + 1:]:
-            if space.value(m) > space.value(k) + space.eps:
+        for j in range(i + 1, len(order)):
+            if space.value(order[j]) > space.value(k) + space.eps:
                 break
-            if faces[k][0] & faces[m][0] and faces[k][1] & faces[m][1]:
-                parent[find(m)] = find(k)
-            elif faces[k][0] & faces[m][1] and faces[k][1] & faces[m][0]:
-                parent[find(m)] = find(k)
-    groups: dict[int, list[int]] = {}
-    for k in order:
-        groups.setdefault(find(k), []).append(k)
-    return list(groups.values())
+            a, b = faces[i], faces[j]
+            if (a[0] & b[0] and a[1] & b[1]) or (a[0] & b[1] and a[1] & b[0]):
+                sets.union(i, j)
+    return [[order[i] for i in group] for group in sets.groups()]
 
 
 def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = None,
