@@ -79,7 +79,6 @@ def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
 
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from solver.planar.cage import cage2d
-    from solver.readers2d import read_polygon
 
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)

@@ -7,9 +7,10 @@ import json
 import math
 from typing import Any
 
-from .main import add_numbering_option, read_numbered_polygon
 from solver.drawing.files import add_drawing_options, write_robust3
 from solver.errors import GraspError
+
+from .main import add_numbering_option, read_numbered_polygon
 
 __all__ = ["register"]
 
@@ -64,7 +65,6 @@ def _print(res: dict[str, Any]) -> None:
 
 def _cmd(args: argparse.Namespace) -> int:
     from service.kinds_robust3 import solve_json as solve
-    from solver.readers2d import read_polygon
 
     poly, _, numbering = read_numbered_polygon(args)
     triads = [_triple(t, int, "bad_triad", "--triad") for t in args.triad]

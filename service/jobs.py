@@ -173,7 +173,8 @@ class JobService:
     async def create_canonical(self, tenant: str, kind: str, object_id: str,
                                canonical: dict[str, Any]) -> tuple[dict[str, Any], bool]:
         """Create (or find) the job of a resolved canonical request (:meth:`resolve`)."""
-        row = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": kind, "object_id": object_id, "request": canonical}
+        row: dict[str, Any] = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": kind,
+                               "object_id": object_id, "request": canonical}
         if self.quotas is not None:
             existing = await to_thread.run_sync(self.store.get_job, row["id"])
             if existing is None or (existing["status"] in _REQUEUE_STATUSES

@@ -27,14 +27,10 @@ def input_numbering(
     from .objects import geojson_ring
 
     if isinstance(body, MeshInput):
-        return mesh_numbering(
-            body.vertices, body.faces, canon.vertices, canon.faces, canon.quantum
-        )
-    ring = (
-        body.vertices
-        if isinstance(body, PolygonInput)
-        else geojson_ring(body.geojson)[0]
-    )
+        if canon.faces is None:
+            raise ValueError("a mesh body canonicalises to a mesh")
+        return mesh_numbering(body.vertices, body.faces, canon.vertices, canon.faces, canon.quantum)
+    ring = body.vertices if isinstance(body, PolygonInput) else geojson_ring(body.geojson)[0]
     return PolygonNumbering(ring, canon.vertices, canon.index_map)
 
 

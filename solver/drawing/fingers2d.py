@@ -45,7 +45,7 @@ def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
     import shapely
 
     grown = shapely.Polygon(vertices).buffer(r, quad_segs=32)
-    rings = [grown.exterior] + list(grown.interiors)
+    rings = [grown.exterior, *grown.interiors]
     d = "".join(
         "M"
         + "L".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(c) for c in ring.coords))
@@ -63,10 +63,8 @@ def render_placement2d(
 ) -> str:
     """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
     v = np.asarray(vertices, dtype=float)
-    start, contact, grasp, first = (
-        result.get(k)
-        for k in ("start", "contact", "immobilizing_grasp", "first_contact")
-    )
+    start = result["start"]
+    contact, grasp, first = (result.get(k) for k in ("contact", "immobilizing_grasp", "first_contact"))
     marks: list[Sequence[float]] = [start["finger1"], start["finger2"]]
     for g in (contact, grasp):
         if g:
