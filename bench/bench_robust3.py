@@ -9,7 +9,8 @@
    ``H`` of a regular 40-gon's triad (0, 13, 26).
 2. Per-shape query time: one shape at a time (``O(k)`` in the union's
    external transitions), amortised over the grid, and the full query with
-   its per-transition diagnostics.
+   its per-transition diagnostics, compiled and on the reference path
+   (``CAGING_JIT=0``) side by side; the two answers must be identical.
 3. Triads surviving pruning (edge normals positively spanning the plane) for
    random convex polygons of 4 to 40 edges.
 
@@ -21,11 +22,13 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import os
 import time
 
 import numpy as np
 import shapely
 
+from solver.jit import jit_enabled
 from solver.polygon import normalize_polygon
 from solver.robust3.geometry import convex_geometry
 from solver.robust3.query import query_shape
@@ -92,14 +95,23 @@ def main() -> None:
     single = lambda: [union.classify(s[None, :]) for s in shapes]  # noqa: E731
     w3, c3, _ = _timed(single, args.repeat)
     inside = shapes[union.classify(shapes).verdict == CAGING][:10]
-    w4, c4, _ = _timed(lambda: [query_shape(union, s) for s in inside], 1)
+    if len(inside):
+        query_shape(union, inside[0])  # loads (or compiles) the kernels outside the timing
+    w4, c4, fast = _timed(lambda: [query_shape(union, s) for s in inside], args.repeat)
+    os.environ["CAGING_JIT"] = "0"
+    w6, c6, ref = _timed(lambda: [query_shape(union, s) for s in inside], 1)
+    del os.environ["CAGING_JIT"]
+    if fast != ref:
+        raise AssertionError("compiled full query differs from the reference path")
     print("| query | per shape (wall) | per shape (CPU) |")
     print("|---|---|---|")
     print(f"| verdict, one shape per call | {1e6 * w3 / len(shapes):.0f} us | {1e6 * c3 / len(shapes):.0f} us |")
     print(f"| verdict, vectorised over the {g}^3 grid | {1e6 * w / g**3:.2f} us | {1e6 * c / g**3:.2f} us |")
     if len(inside):
-        print(f"| full query of a caging shape (slack of all {len(union.external)} external transitions) "
-              f"| {1e3 * w4 / len(inside):.1f} ms | {1e3 * c4 / len(inside):.1f} ms |")
+        print(f"| full query of a caging shape (slack of all {len(union.external)} external transitions), "
+              f"{'compiled' if jit_enabled() else 'reference (no numba)'} | {1e3 * w4 / len(inside):.1f} ms | {1e3 * c4 / len(inside):.1f} ms |")
+        print(f"| the same, reference path (CAGING_JIT=0; answers checked identical) "
+              f"| {1e3 * w6 / len(inside):.1f} ms | {1e3 * c6 / len(inside):.1f} ms |")
 
     print("\n## 3. Triads surviving pruning\n")
     print("| edges | ordered triads n^3 | distinct regions n(n-1)(n-2) | spanning (kept) | kept share of n^3 | prune time |")

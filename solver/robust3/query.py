@@ -26,9 +26,11 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ..jit import jit_enabled
 from ..tolerance import TOL
 from .escape import TransitionSystem, escape_witness, placement_slack, smallest_s
 from .feasibility import relaxed_feasible
+from .slack import TransitionSlack
 from .union import CAGING, ESCAPE, INFEASIBLE, VERDICTS, RobustUnion
 
 __all__ = ["query_shape", "best_slack", "two_finger_checks"]
@@ -96,18 +98,23 @@ def two_finger_checks(union: RobustUnion, ts: TransitionSystem, sigma: np.ndarra
         # The distance between fingers c and who is the side opposite the third finger.
         third = 3 - t.finger - who
         r = float(sigma[third])
-        star = union.geom.point_region_distance(region, ts.pivot)
+        star = union.vertex_region_distance(t.line, region)
         out.append({"finger": who + 1, "region": region, "distance": r, "sigma_star": star, "reaches": r >= star})
     return out
 
 
-def _grasp(union: RobustUnion, ts: TransitionSystem, sigma: np.ndarray, s: float, phi: float, slack: float) -> dict[str, Any]:
+def _placement(ts: TransitionSystem, sigma: np.ndarray, slack: float, s: float, phi: float) -> TransitionSlack:
+    """A placement with the finger on the ray, with its constraints' slack and its fingers."""
+    vals = placement_slack(ts, sigma, np.array([s]), np.array([phi]))[0]
+    return TransitionSlack(slack, s, phi, vals, escape_witness(ts, sigma, phi, s))
+
+
+def _grasp(union: RobustUnion, ts: TransitionSystem, placed: TransitionSlack) -> dict[str, Any]:
     """Finger positions and contacts of a placement with the finger on the ray."""
     t = ts.transition
     scale = union.geom.polygon.scale
     tol = max(TOL.active * scale, union.geom.eps)
-    vals = placement_slack(ts, sigma, np.array([s]), np.array([phi]))[0]
-    fingers = escape_witness(ts, sigma, phi, s)
+    vals, fingers, s, slack = placed.constraints, placed.fingers, placed.s, placed.slack
     at_vertex = s <= tol
     contacts = []
     for k, who in ((0, (t.finger + 1) % 3), (3, (t.finger + 2) % 3)):
@@ -162,7 +169,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         phi = float(c.phi[0])
         s_ray = smallest_s(ts, s, phi)
         slack = float(placement_slack(ts, s, np.array([s_ray]), np.array([phi]))[0].min())
-        grasp = _grasp(union, ts, s, s_ray, phi, slack)
+        grasp = _grasp(union, ts, _placement(ts, s, slack, s_ray, phi))
         out["decided_by"] = {
             "reason": "external_transition",
             "transition": ts.transition.to_dict(),
@@ -171,15 +178,18 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         }
         return out
     if verdict == CAGING:
+        systems = [union.external_system(k) for k in range(len(union.external))]
+        if jit_enabled():
+            placed = union.slack_batch.best(s)
+        else:
+            placed = [_placement(ts, s, *best_slack(ts, s)) for ts in systems]
         rows = []
-        for k in range(len(union.external)):
-            ts = union.external_system(k)
-            slack, s_ray, phi = best_slack(ts, s)
+        for ts, best in zip(systems, placed):
             rows.append(
                 {
                     "transition": ts.transition.to_dict(),
-                    "slack": slack,
-                    "grasp": _grasp(union, ts, s, s_ray, phi, slack),
+                    "slack": best.slack,
+                    "grasp": _grasp(union, ts, best),
                     "two_finger_checks": two_finger_checks(union, ts, s),
                 }
             )

@@ -28,6 +28,7 @@ from .escape import StackedSystems, TransitionSystem, escapes, escapes_z, hand_b
 from .feasibility import StackedFeasibility, TriadFeasibility, canonical_in_triad, relaxed_feasible, triad_feasibility
 from .geometry import ConvexGeometry
 from .hand import valid_shape
+from .slack import SlackBatch
 from .triads import Transition, Triad, parse_triad, spans_plane, transitions, union_transitions
 
 __all__ = ["RobustUnion", "Classification", "INVALID", "ESCAPE", "INFEASIBLE", "CAGING", "VERDICTS"]
@@ -97,6 +98,8 @@ class RobustUnion:
             t: triad_feasibility(self.geom, t) for t in self.triads if t not in self.pruned
         }
         self._feas_stack = StackedFeasibility.of(list(self._feas.values()))
+        self.slack_batch = SlackBatch(self._ext)
+        self._vertex_region: dict[tuple[int, int], float] = {}
         col = {k: i for i, k in enumerate(self._int_keys)}
         # via[c, j]: internal transition c leaves (or enters) triad j.
         self._via = np.zeros((len(self._int_keys), len(self._feas)), dtype=bool)
@@ -119,6 +122,13 @@ class RobustUnion:
     def external_system(self, k: int) -> TransitionSystem:
         """The prepared test of external transition ``k`` (as in :attr:`Classification.transition`)."""
         return self._ext[k]
+
+    def vertex_region_distance(self, vertex: int, region: int) -> float:
+        """Distance from a polygon vertex to a closed region (cached: queries ask for the same few)."""
+        key = (vertex, region)
+        if key not in self._vertex_region:
+            self._vertex_region[key] = self.geom.point_region_distance(region, self.geom.vertices[vertex])
+        return self._vertex_region[key]
 
     def feasibility_data(self, triad: Triad) -> TriadFeasibility:
         """The prepared feasibility test of a spanning triad of the union."""
