@@ -23,16 +23,18 @@ from pydantic import ValidationError
 from schemas.robust3 import MAX_BOUND, Robust3Request, Robust3Result
 
 from ..errors import CagingError, GeometryError, GraspError
+from ..jit import jit_enabled
 from ..polygon import normalize_polygon
 from .geometry import ConvexGeometry, convex_geometry
 from .placement import placement_regions
 from .query import query_shape
 from .search import best_unions, check_rankable, grow_union
 from .shape_space import inscribed_ball, sample_h, surface
+from .slack import kernels_loaded
 from .triads import parse_triad
 from .union import CAGING, VERDICTS, RobustUnion
 
-__all__ = ["solve", "check_request", "DETAIL_LIMIT", "PLACEMENT_SCALE", "MAX_COORDINATE"]
+__all__ = ["solve", "check_request", "DETAIL_LIMIT", "COMPILE_AFTER", "PLACEMENT_SCALE", "MAX_COORDINATE"]
 
 DETAIL_LIMIT = 100
 """Shapes beyond this many get the verdict and deciding transition only, not the
@@ -41,6 +43,11 @@ per-transition slack diagnostics (which cost a numerical optimisation each)."""
 PLACEMENT_SCALE = 1e6
 """A placement shape may be at most this many polygon diameters long: beyond, the
 finger regions are far-away slivers whose areas no longer fit a double."""
+
+COMPILE_AFTER = 8
+"""A request with this many caging shapes to detail loads the compiled kernels if this process
+has not yet (about a second from numba's disk cache, more the first time they compile); fewer
+run on the reference path, which costs about 0.2 s per caging shape of the eight-triad example."""
 
 MAX_COORDINATE = MAX_BOUND
 """Largest coordinate magnitude of a polygon (its squared size must stay finite)."""
@@ -202,10 +209,12 @@ def solve(request: dict[str, Any]) -> dict[str, Any]:
     if req.shapes:
         shapes = np.asarray(req.shapes, dtype=float)
         cls = union.classify(shapes)
+        caging = int((cls.verdict[:DETAIL_LIMIT] == CAGING).sum())
+        compiled = jit_enabled() and (kernels_loaded() or caging >= COMPILE_AFTER)
         queries = []
         for i, s in enumerate(shapes):
             if i < DETAIL_LIMIT:
-                queries.append(query_shape(union, s))
+                queries.append(query_shape(union, s, compiled))
             else:
                 queries.append(_brief(union, s, int(cls.verdict[i]), int(cls.transition[i])))
         result["queries"] = queries

@@ -138,13 +138,17 @@ def _grasp(union: RobustUnion, ts: TransitionSystem, placed: TransitionSlack) ->
     }
 
 
-def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
+def query_shape(union: RobustUnion, sigma: Any, compiled: bool | None = None) -> dict[str, Any]:
     """Classify one shape and explain the verdict.
 
     Parameters
     ----------
     union : RobustUnion
     sigma : (3,) float
+    compiled : bool, optional
+        The compiled path for a caging shape's diagnostics (the same answer; by default
+        when :func:`solver.jit.jit_enabled`). Its first use in a process costs loading
+        (or compiling) the kernels: a one-off query may do better without.
 
     Returns
     -------
@@ -179,7 +183,7 @@ def query_shape(union: RobustUnion, sigma: Any) -> dict[str, Any]:
         return out
     if verdict == CAGING:
         systems = [union.external_system(k) for k in range(len(union.external))]
-        if jit_enabled():
+        if jit_enabled() if compiled is None else compiled:
             placed = union.slack_batch.best(s)
         else:
             placed = [_placement(ts, s, *best_slack(ts, s)) for ts in systems]

@@ -13,6 +13,7 @@ results are the reference's bit for bit (the tests compare them).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,10 +22,15 @@ from ..tolerance import TOL
 from .escape import TransitionSystem
 from .hand import interior_angles
 
-__all__ = ["SlackBatch", "TransitionSlack"]
+__all__ = ["SlackBatch", "TransitionSlack", "kernels_loaded"]
 
 _MAXITER = 500
 """SciPy's default ``maxiter`` of the bounded method."""
+
+
+def kernels_loaded() -> bool:
+    """Whether this process has loaded the compiled kernels already (later uses are free)."""
+    return f"{__package__}.kernels" in sys.modules
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,9 @@ from solver.polygon import normalize_polygon
 from solver.robust3.escape import escape_witness, placement_slack
 from solver.robust3.geometry import convex_geometry
 from solver.robust3.hand import valid_shape
+from solver.robust3.api import COMPILE_AFTER, solve
 from solver.robust3.query import best_slack, query_shape
+from solver.robust3.slack import kernels_loaded
 from solver.robust3.search import spanning_triads
 from solver.robust3.union import CAGING, RobustUnion
 
@@ -67,4 +69,19 @@ def test_full_query_matches_the_reference_path(name: str, monkeypatch: pytest.Mo
     monkeypatch.setenv("CAGING_JIT", "0")
     assert not jit_enabled()
     reference = [query_shape(union, s) for s in shapes]
+    assert compiled == reference
+
+
+def test_a_request_with_many_caging_shapes_answers_as_the_reference(monkeypatch: pytest.MonkeyPatch) -> None:
+    union = UNIONS["nonagon"]
+    shapes = _caging_shapes(union, COMPILE_AFTER)
+    assert len(shapes) == COMPILE_AFTER, "the request must be large enough to take the compiled path"
+    request = {"polygon": NONAGON.tolist(), "triads": [list(t) for t in EIGHT_TRIADS], "shapes": shapes.tolist(), "grid": None}
+    compiled = solve(request)
+    monkeypatch.setenv("CAGING_JIT", "0")
+    reference = solve(request)
+    assert kernels_loaded()
+    for out in (compiled, reference):
+        out.pop("elapsed_s")
+    assert [q["verdict"] for q in compiled["queries"]] == ["caging"] * COMPILE_AFTER
     assert compiled == reference
