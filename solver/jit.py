@@ -16,8 +16,9 @@ from __future__ import annotations
 import functools
 import importlib.util
 import os
+from typing import Any, Callable
 
-__all__ = ["jit_enabled"]
+__all__ = ["jit_enabled", "njit"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -32,3 +33,14 @@ def jit_enabled() -> bool:
     discrepancy (and for side-by-side benchmarks).
     """
     return os.environ.get("CAGING_JIT", "1") != "0" and _numba_installed()
+
+
+def njit(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Compile ``fn`` with numba (imported here, by the kernel modules only), cached on disk where possible."""
+    import numba
+
+    try:
+        return numba.njit(cache=True, nogil=True)(fn)
+    except RuntimeError:
+        # No writable cache location (read-only install, no home): compile in memory per process.
+        return numba.njit(nogil=True)(fn)

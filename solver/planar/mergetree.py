@@ -17,6 +17,7 @@ edges between basins only.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -25,6 +26,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
+from ..jit import jit_enabled
 from ..polygon import NormalizationReport, Polygon
 from ..result import judge_start
 from .cage import CageResult, caging_sets_from
@@ -37,6 +39,10 @@ from .minima import MinimaTable, build_minima_table
 from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = ["MergeTree", "build_merge_tree"]
+
+COMPILED_WALK_MIN = 10_000
+"""A listing of at least this many grasps walks the tree compiled: loading the kernel (about a
+second) then costs less than the Python walks (about 0.1 ms per grasp on a rough outline)."""
 
 _ARRAY_FIELDS = (
     "vertices", "labels", "rect", "leaf_min", "leaf_escape", "parent", "level", "saddle",
@@ -304,10 +310,13 @@ class MergeTree:
         return cls(poly, _Tree(**fields), table)
 
     # -- queries -------------------------------------------------------------
-    def _walk(self, node: int) -> tuple[list[tuple[float, int, int]], float | None]:
-        """Punctures ``(level, saddle node, subtree before the join)`` and the escape opening."""
+    def _walk(self, node: int, leaf: int | None = None) -> tuple[list[tuple[float, int, int]], float | None]:
+        """Punctures ``(level, saddle node, subtree before the join)`` and the escape opening.
+
+        ``leaf``: the node's leaf, when the caller has looked it up already.
+        """
         eps = self.space.eps
-        cur = self._leaf_of(node)
+        cur = self._leaf_of(node) if leaf is None else leaf
         d0 = self.space.value(node)
         parent, level, left, right = self._parent, self._level, self._left, self._right
         sub_min, escape = self._sub_min, self._escape
@@ -328,6 +337,25 @@ class MergeTree:
             if escape[other]:
                 return sets, (sets[-1][0] if sets else lv)
             cur = j
+
+    def _puncture_levels(self, heads: list[int], leaves: list[int]) -> list[tuple[list[float], float | None]]:
+        """Puncture levels and escape opening of many grasps (:meth:`_walk`); compiled for long listings."""
+        if len(heads) < COMPILED_WALK_MIN or not jit_enabled():
+            out = []
+            for h, leaf in zip(heads, leaves):
+                sets, esc = self._walk(h, leaf)
+                out.append(([s[0] for s in sets], esc))
+            return out
+        from .kernels import walk_many
+
+        t = self._t
+        start, levels, _, _, esc = walk_many(
+            np.asarray(heads, dtype=np.int64), np.asarray(leaves, dtype=np.int64),
+            np.array([self.space.value(h) for h in heads], dtype=float), float(self.space.eps),
+            t.parent.astype(np.int64), t.level.astype(float), t.left.astype(np.int64), t.right.astype(np.int64),
+            np.asarray(self._sub_min, dtype=float), np.asarray(self._escape, dtype=bool), t.saddle.astype(np.int64))
+        bounds = start.tolist()
+        return [(levels[bounds[i]:bounds[i + 1]].tolist(), None if math.isnan(e) else e) for i, e in enumerate(esc.tolist())]
 
     def _grasps_in(self, subtree: int) -> list[int]:
         lo, hi = int(self._t.leaf_lo[subtree]), int(self._t.leaf_hi[subtree])
@@ -398,10 +426,10 @@ class MergeTree:
             raise ValueError("the grasp is not a node of the caging graph")
         return placement.node
 
-    def _plateau_key(self, node: int) -> int:
-        """The tree node holding ``node`` once every join at its own level is made."""
+    def _plateau_key(self, node: int, leaf: int) -> int:
+        """The tree node holding ``node`` (in tree leaf ``leaf``) once every join at its own level is made."""
         eps = self.space.eps
-        cur, d0 = self._leaf_of(node), self.space.value(node)
+        cur, d0 = leaf, self.space.value(node)
         while self._parent[cur] >= 0 and self._level[self._parent[cur]] <= d0 + eps:
             cur = self._parent[cur]
         return cur
@@ -420,12 +448,15 @@ class MergeTree:
             ``CriticalGrasp2D`` dicts sorted by opening.
         """
         sp = self.space
+        imm = self._t.immobilizing
+        # Every grasp's leaf in one vectorised lookup (as _leaf_of, node by node).
+        leaf_of = dict(zip(imm.tolist(), self._t.labels[first_rectangle(sp, imm)].tolist()))
         groups: dict[int, list[int]] = {}
         # Two strict minima joined at their own level have equal openings
         # (otherwise the higher one would reach lower ground), so the plateau
         # alone identifies the grasp.
-        for v in self._t.immobilizing.tolist():
-            groups.setdefault(self._plateau_key(v), []).append(v)
+        for v in imm.tolist():
+            groups.setdefault(self._plateau_key(v, leaf_of[v]), []).append(v)
         # A plateau and its finger-swapped twin are one grasp: keep one of them.
         chosen: dict[int, list[int]] = {}
         for members in groups.values():
@@ -436,13 +467,13 @@ class MergeTree:
         members_of = list(chosen.values())
         heads = np.array([m[0] for m in members_of], dtype=np.int64)
         feasible, squeezing = feasibility(sp, heads)
+        walks = self._puncture_levels(heads.tolist(), [leaf_of[h] for h in heads.tolist()])
         out = []
-        for members, fe, sq in zip(members_of, feasible.tolist(), squeezing.tolist()):
+        for members, fe, sq, (punctures, esc) in zip(members_of, feasible.tolist(), squeezing.tolist(), walks):
             head = members[0]
-            sets, esc = self._walk(head)
             g = node_grasp(sp, head)
             g.update(critical="minimum", feasible=fe, squeezing=sq, immobilizing=True,
-                     escape_opening=esc, punctures=[s[0] for s in sets],
+                     escape_opening=esc, punctures=punctures,
                      plateau=[node_grasp(sp, v) for v in members[1:]])
             out.append(g)
         out.sort(key=lambda g: (g["opening"], g["finger1"]["s"], g["finger2"]["s"]))

@@ -15,8 +15,9 @@ computed by NumPy outside and passed in, so both paths use the same ones.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from ..jit import njit
 
 __all__ = ["dense_best", "brent_start", "brent_advance", "row_best", "final_best"]
 
@@ -26,16 +27,7 @@ _FIELDS = 14
 """Per-lane Brent state: a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc, tol1, x, num, phase."""
 
 
-def _njit(fn):
-    """Compile, caching the machine code on disk where numba finds a writable place."""
-    try:
-        return numba.njit(cache=True, nogil=True)(fn)
-    except RuntimeError:
-        # No writable cache location (read-only install, no home): compile in memory per process.
-        return numba.njit(nogil=True)(fn)
-
-
-@_njit
+@njit
 def row_best(
     a: np.ndarray, X: np.ndarray, Y: np.ndarray, d: np.ndarray, c: float, s: float, b: np.ndarray, floor: float = -np.inf
 ) -> tuple[float, float]:
@@ -84,7 +76,7 @@ def row_best(
     return best, arg
 
 
-@_njit
+@njit
 def dense_best(
     A: np.ndarray, X: np.ndarray, Y: np.ndarray, D: np.ndarray, cos: np.ndarray, sin: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -119,7 +111,7 @@ def dense_best(
     return k, value
 
 
-@_njit
+@njit
 def brent_start(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Initial Brent state of each lane on ``[lo, hi]``; column 11 holds the first rotation to evaluate."""
     st = np.zeros((lo.shape[0], _FIELDS))
@@ -131,7 +123,7 @@ def brent_start(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return st
 
 
-@_njit
+@njit
 def _step(st: np.ndarray, t: int, xatol: float) -> None:
     """After an update: stop the lane or put the next rotation to evaluate in column 11."""
     a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc = st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 5], st[t, 6], st[t, 7], st[t, 8], st[t, 9]
@@ -167,7 +159,7 @@ def _step(st: np.ndarray, t: int, xatol: float) -> None:
     st[t, 11] = xf + (-1.0 if rat < 0 else 1.0) * max(abs(rat), tol1)
 
 
-@_njit
+@njit
 def brent_advance(
     st: np.ndarray, A: np.ndarray, X: np.ndarray, Y: np.ndarray, D: np.ndarray, cos: np.ndarray, sin: np.ndarray,
     xatol: float, maxiter: int,
@@ -219,7 +211,7 @@ def brent_advance(
     return running
 
 
-@_njit
+@njit
 def final_best(
     A: np.ndarray, X: np.ndarray, Y: np.ndarray, D: np.ndarray, cos: np.ndarray, sin: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
