@@ -23,8 +23,9 @@ __all__ = ["dense_best", "brent_start", "brent_advance", "row_best", "final_best
 
 _SQRT_EPS = float(np.sqrt(2.2e-16))
 _GOLDEN = 0.5 * (3.0 - float(np.sqrt(5.0)))
-_FIELDS = 14
-"""Per-lane Brent state: a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc, tol1, x, num, phase."""
+_FIELDS = 13
+"""Per-lane Brent state: a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc, x (the rotation to evaluate
+next), num (evaluations so far), phase (0 before the first evaluation, 1 running, 2 done)."""
 
 
 @njit
@@ -113,25 +114,25 @@ def dense_best(
 
 @njit
 def brent_start(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Initial Brent state of each lane on ``[lo, hi]``; column 11 holds the first rotation to evaluate."""
+    """Initial Brent state of each lane on ``[lo, hi]``; column 10 holds the first rotation to evaluate."""
     st = np.zeros((lo.shape[0], _FIELDS))
     for t in range(lo.shape[0]):
         a, b = lo[t], hi[t]
         fulc = a + _GOLDEN * (b - a)
         st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4] = a, b, fulc, fulc, fulc
-        st[t, 11] = fulc
+        st[t, 10] = fulc
     return st
 
 
 @njit
 def _step(st: np.ndarray, t: int, xatol: float) -> None:
-    """After an update: stop the lane or put the next rotation to evaluate in column 11."""
+    """After an update: stop the lane or put the next rotation to evaluate in column 10."""
     a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc = st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 5], st[t, 6], st[t, 7], st[t, 8], st[t, 9]
     xm = 0.5 * (a + b)
     tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
     tol2 = 2.0 * tol1
     if not abs(xf - xm) > (tol2 - 0.5 * (b - a)):
-        st[t, 13] = 2.0
+        st[t, 12] = 2.0
         return
     golden = True
     if abs(e) > tol1:
@@ -155,8 +156,8 @@ def _step(st: np.ndarray, t: int, xatol: float) -> None:
     if golden:
         e = a - xf if xf >= xm else b - xf
         rat = _GOLDEN * e
-    st[t, 5], st[t, 6], st[t, 10] = rat, e, tol1
-    st[t, 11] = xf + (-1.0 if rat < 0 else 1.0) * max(abs(rat), tol1)
+    st[t, 5], st[t, 6] = rat, e
+    st[t, 10] = xf + (-1.0 if rat < 0 else 1.0) * max(abs(rat), tol1)
 
 
 @njit
@@ -166,24 +167,24 @@ def brent_advance(
 ) -> bool:
     """Feed every running lane the objective (minus the best slack) at its rotation; True while any runs.
 
-    ``cos``, ``sin`` (T,) are of column 11 (the rotations asked for).
+    ``cos``, ``sin`` (T,) are of column 10 (the rotations asked for).
     """
     b7 = np.empty(7)
     running = False
     for t in range(st.shape[0]):
-        phase = st[t, 13]
+        phase = st[t, 12]
         if phase == 2.0:
             continue
         v, _ = row_best(A[t], X[t], Y[t], D[t], cos[t], sin[t], b7)
         fu = -v
         if phase == 0.0:
             st[t, 7] = st[t, 8] = st[t, 9] = fu
+            st[t, 11] = 1.0
             st[t, 12] = 1.0
-            st[t, 13] = 1.0
         else:
-            x = st[t, 11]
+            x = st[t, 10]
             a, b, fulc, nfc, xf, fx, ffulc, fnfc = st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 7], st[t, 8], st[t, 9]
-            st[t, 12] += 1.0
+            st[t, 11] += 1.0
             if fu <= fx:
                 if x >= xf:
                     a = xf
@@ -203,11 +204,11 @@ def brent_advance(
                 elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
                     fulc, ffulc = x, fu
             st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 7], st[t, 8], st[t, 9] = a, b, fulc, nfc, xf, fx, ffulc, fnfc
-            if st[t, 12] >= maxiter:
-                st[t, 13] = 2.0
+            if st[t, 11] >= maxiter:
+                st[t, 12] = 2.0
                 continue
         _step(st, t, xatol)
-        running = running or st[t, 13] != 2.0
+        running = running or st[t, 12] != 2.0
     return running
 
 

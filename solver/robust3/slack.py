@@ -107,7 +107,7 @@ class SlackBatch:
         width = 2 * np.pi / samples
         state = brent_start(phi[k] - width, phi[k] + width)
         while True:
-            x = state[:, 11]
+            x = state[:, 10]
             if not brent_advance(state, A, X, Y, D, np.cos(x), np.sin(x), TOL.angle, _MAXITER):
                 break
         # As the reference: the refined rotation unless it is worse than the best sample.
