@@ -69,6 +69,7 @@ nav:
       - Decisions: decisions.md
       - Verification: verification.md
       - Benchmarks: benchmarks.md
+      - Performance: performance.md
       - Dependencies: dependencies.md
   - Python API:
       - solver: reference/solver.md
