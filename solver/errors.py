@@ -107,6 +107,10 @@ CODES: dict[str, str] = {
     "too_many_triads": "a union larger than the configured limit",
     "bounds_inverted": "H grid bounds without finite lo < hi on every axis",
     "placement_shape_out_of_range": "a placement hand shape longer than 1e6 polygon diameters",
+    # scans (library, CLI, API)
+    "too_few_points": "a point cloud with fewer than 3 distinct points",
+    "bad_plane": "a projection plane with a zero or non-finite normal, an unknown name, or no stable pose",
+    "empty_section": "the section plane misses the mesh or cuts no closed outline (location: height)",
     # service: objects and limits
     "coordinate_out_of_range": "a coordinate beyond +-1e100 (squared distances would overflow); robust3 too",
     "object_too_small": "an object smaller than 1e-100",

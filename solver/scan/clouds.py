@@ -1,0 +1,155 @@
+"""Read point clouds: PLY (trimesh), XYZ/CSV text, NumPy ``.npy``, and inline arrays.
+
+Every reader returns a ``(n, 3)`` float array (a 2D cloud gets ``z = 0``) of finite
+points and refuses anything else with a stable code of `solver.errors.CODES`, so a
+malformed upload is a clear 4xx / one-line CLI error and never a traceback.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import GeometryError
+
+__all__ = ["CLOUD_FORMATS", "MAX_POINTS", "points_from_array", "read_cloud", "cloud_from_file"]
+
+CLOUD_FORMATS = ("ply", "xyz", "csv", "txt", "npy")
+"""Point-cloud formats read by :func:`read_cloud`."""
+
+MAX_POINTS = 5_000_000
+"""Largest cloud read (about 120 MB of float64); a bigger one is refused, not swapped."""
+
+_MIN_POINTS = 3
+
+
+def points_from_array(values: Any, name: str = "the points") -> np.ndarray:
+    """Validate an array-like of points.
+
+    Parameters
+    ----------
+    values : array-like, (n, 2) or (n, 3)
+    name : str
+        How errors name the data.
+
+    Returns
+    -------
+    (n, 3) float
+        2D points get ``z = 0``.
+
+    Raises
+    ------
+    GeometryError
+        ``bad_coordinates`` (not an (n, 2) or (n, 3) array of numbers),
+        ``non_finite_coordinate`` (location: the point index), ``too_few_points``,
+        ``vertex_limit`` (more than :data:`MAX_POINTS`).
+    """
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise GeometryError("bad_coordinates", f"{name}: not an array of numbers") from None
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
+        raise GeometryError("bad_coordinates", f"{name}: expected (n, 2) or (n, 3) points, got shape {arr.shape}")
+    if arr.shape[0] > MAX_POINTS:
+        raise GeometryError("vertex_limit", f"{name}: {arr.shape[0]} points, more than {MAX_POINTS}",
+                            {"points": int(arr.shape[0])})
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise GeometryError("non_finite_coordinate", f"{name}: point {k} is not finite", {"point": k})
+    if arr.shape[1] == 2:
+        arr = np.column_stack([arr, np.zeros(arr.shape[0])])
+    if np.unique(arr, axis=0).shape[0] < _MIN_POINTS:
+        raise GeometryError("too_few_points", f"{name}: fewer than {_MIN_POINTS} distinct points")
+    return np.ascontiguousarray(arr)
+
+
+def _from_ply(data: bytes, name: str) -> np.ndarray:
+    import trimesh
+
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type="ply", process=False)
+        vertices = np.asarray(loaded.vertices, dtype=np.float64)
+    except Exception as exc:  # trimesh raises many types for malformed PLY headers and bodies
+        raise GeometryError("unreadable_file", f"cannot read {name} as PLY: {exc}") from None
+    return points_from_array(vertices, name)
+
+
+def _from_text(data: bytes, name: str) -> np.ndarray:
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise GeometryError("unreadable_file", f"{name} is not UTF-8 text (byte {exc.start})") from None
+    rows = []
+    for k, line in enumerate(text.splitlines()):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        fields = line.replace(",", " ").replace(";", " ").split()
+        try:
+            row = [float(v) for v in fields[:3]]
+        except ValueError:
+            if not rows:  # a CSV header line
+                continue
+            raise GeometryError("bad_coordinates", f"{name}: line {k + 1} is not numbers", {"line": k + 1}) from None
+        if len(row) < 2:
+            raise GeometryError("bad_coordinates", f"{name}: line {k + 1} has fewer than 2 numbers", {"line": k + 1})
+        rows.append(row if len(row) == 3 else row + [0.0])
+        if len(rows) > MAX_POINTS:
+            raise GeometryError("vertex_limit", f"{name}: more than {MAX_POINTS} points")
+    if not rows:
+        raise GeometryError("too_few_points", f"{name} holds no points")
+    return points_from_array(rows, name)
+
+
+def _from_npy(data: bytes, name: str) -> np.ndarray:
+    try:
+        arr = np.load(io.BytesIO(data), allow_pickle=False)
+    except (ValueError, OSError, EOFError) as exc:  # pickled object arrays are refused, never loaded
+        raise GeometryError("unreadable_file", f"cannot read {name} as .npy: {exc}") from None
+    if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "iuf":
+        raise GeometryError("bad_coordinates", f"{name}: a .npy of numbers is needed")
+    return points_from_array(arr, name)
+
+
+def read_cloud(data: bytes, fmt: str, name: str = "the data") -> np.ndarray:
+    """Points from a file's content.
+
+    Parameters
+    ----------
+    data : bytes
+    fmt : str
+        One of :data:`CLOUD_FORMATS` (``xyz``, ``csv`` and ``txt`` are the same reader:
+        two or three numbers a line, separated by spaces, commas or semicolons,
+        ``#`` comments, one optional header line).
+    name : str
+        How errors name the file.
+
+    Returns
+    -------
+    (n, 3) float
+    """
+    fmt = fmt.lower().lstrip(".")
+    if fmt == "ply":
+        return _from_ply(data, name)
+    if fmt == "npy":
+        return _from_npy(data, name)
+    if fmt in ("xyz", "csv", "txt"):
+        return _from_text(data, name)
+    raise GeometryError("unsupported_format", f"{name}: {fmt!r} is not a point-cloud format "
+                        f"({', '.join(CLOUD_FORMATS)})", {"formats": list(CLOUD_FORMATS)})
+
+
+def cloud_from_file(path: str | Path) -> np.ndarray:
+    """Points from a file named by its extension (see :func:`read_cloud`)."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise GeometryError("file_not_found", f"no such file: {path}") from None
+    except OSError as exc:
+        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
+    return read_cloud(data, path.suffix or "xyz", path.name)
