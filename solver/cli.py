@@ -89,13 +89,15 @@ def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every family's subcommands."""
     from service import cli as service_cli  # light: the service itself loads only when `serve` runs
 
+    from .plan import cli as plan_cli
     from .planar import cli as planar_cli
     from .robust3 import cli as robust3_cli
     from .spatial import cli as spatial_cli
 
     parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for register in (planar_cli.register, robust3_cli.register, spatial_cli.register, service_cli.register):
+    for register in (planar_cli.register, robust3_cli.register, spatial_cli.register, plan_cli.register,
+                     service_cli.register):
         register(sub)
     return parser
 
