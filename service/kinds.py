@@ -79,6 +79,7 @@ __all__ = [
 
 KIND_MODULES: tuple[str, ...] = (
     "service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial", "service.kinds_fingers",
+    "service.kinds_plan",
 )
 """Modules that register job kinds when imported. Add yours here."""
 

@@ -31,7 +31,8 @@ import shapely
 from ..errors import CagingError
 from ..polygon import Polygon, normalize_polygon
 
-__all__ = ["QUAD_SEGS", "offset_polygon", "push_out", "Band", "band_for_placement", "largest_eps_survived"]
+__all__ = ["QUAD_SEGS", "offset_polygon", "outward_direction", "push_out", "Band", "band_for_placement", "band_for_grasp",
+           "largest_eps_survived"]
 
 QUAD_SEGS = 4
 """Segments per quarter circle in the offset polygons."""
@@ -56,30 +57,43 @@ def offset_polygon(shape: Any, distance: float) -> Polygon | None:
     return poly
 
 
-def push_out(shape: Any, p1: np.ndarray, p2: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """Move each finger away from the other, along their line, until it is eps clear of the object.
+def outward_direction(poly: Polygon, finger: dict[str, Any]) -> np.ndarray:
+    """Unit outward direction ``(2,)`` at a grasp finger: its edge's normal, or at a vertex the bisector of both."""
+    feature = finger["feature"]
+    k = int(feature["index"])
+    if feature["kind"] == "edge":
+        return poly.outward_normals[k]
+    n = poly.outward_normals[k] + poly.outward_normals[k - 1]
+    length = float(np.hypot(*n))
+    return n / length if length > 0 else poly.outward_normals[k]
+
+
+def push_out(poly: Polygon, grasp: dict[str, Any], eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Move each finger of a grasp outward until it is eps clear of the object.
 
     Parameters
     ----------
-    shape : shapely.Polygon
-    p1, p2 : (2,) float
-        A grasp's finger points (on the boundary).
+    poly : Polygon
+    grasp : dict
+        A ``Grasp2D`` dict (finger points on the boundary, with their features).
 
     Returns
     -------
     (2,) float, (2,) float
-        Points at distance more than ``eps`` from ``shape`` (grown by the chord factor).
+        Points farther than eps from the object (eps grown by the chord factor).
     """
-    d = (p1 - p2) / max(float(np.hypot(*(p1 - p2))), 1e-300)
+    shape = poly.shape
+    clearance = eps * _CHORD * (1 + 1e-6) + poly.eps
     out = []
-    clearance = eps * _CHORD * (1 + 1e-6) + 1e-12 * max(shape.length, 1.0)
-    for p, sign in ((p1, 1.0), (p2, -1.0)):
+    for name in ("finger1", "finger2"):
+        p = np.asarray(grasp[name]["point"], dtype=np.float64)
+        d = outward_direction(poly, grasp[name])
         t = clearance
-        for _ in range(60):  # the distance grows with t once the finger has left the object's side
-            q = p + sign * t * d
+        for _ in range(60):  # outside a vertex's normal cone the distance grows at least like t sin(angle)
+            q = p + t * d
             if shapely.distance(shape, shapely.Point(q)) >= clearance:
                 break
-            t *= 1.5
+            t *= 1.25
         out.append(q)
     return out[0], out[1]
 
@@ -117,28 +131,36 @@ def _escape(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> float:
     return float(cage_placement(poly, p1, p2).escape_opening)
 
 
-def band_for_placement(shape: Any, p1: np.ndarray, p2: np.ndarray, eps: float) -> Band:
-    """Band of the placement ``(p1, p2)`` pushed eps clear of ``shape`` (module docstring)."""
-    a, b = push_out(shape, np.asarray(p1, float), np.asarray(p2, float), eps)
+def band_for_placement(shape: Any, a: np.ndarray, b: np.ndarray, eps: float) -> Band:
+    """Band of the placement ``(a, b)`` (module docstring); not guaranteed unless both are eps clear of ``shape``."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     opening = float(np.hypot(*(a - b)))
     inner = offset_polygon(shape, -eps)
     outer = offset_polygon(shape, eps)
-    lower = _escape(inner, a, b) if inner is not None else None
-    upper = _escape(outer, a, b) if outer is not None else None
+    clear = outer is not None and not any(
+        shapely.contains_xy(outer.shape, *p) or shapely.distance(outer.shape.exterior, shapely.Point(p)) <= outer.eps
+        for p in (a, b))
+    lower = _escape(inner, a, b) if inner is not None and clear else None
+    upper = _escape(outer, a, b) if clear else None
     guaranteed = lower is not None and lower > opening * (1 + 1e-9)
     return Band(eps, {"finger1": a.tolist(), "finger2": b.tolist(), "opening": opening}, lower, upper, guaranteed)
 
 
-def largest_eps_survived(shape: Any, p1: np.ndarray, p2: np.ndarray, hi: float, steps: int = 8) -> float:
-    """The largest eps (to ``hi / 2**steps``) for which :func:`band_for_placement` is guaranteed; 0 if none.
+def band_for_grasp(poly: Polygon, grasp: dict[str, Any], eps: float) -> Band:
+    """Band of a grasp with its fingers pushed eps clear of the outline (:func:`push_out`)."""
+    return band_for_placement(poly.shape, *push_out(poly, grasp, eps), eps)
 
-    Bisection assumes the guarantee is lost once and for all as eps grows, which the
-    model makes plausible but does not prove; the returned value is itself checked.
+
+def largest_eps_survived(poly: Polygon, grasp: dict[str, Any], hi: float, steps: int = 8) -> float:
+    """The largest eps (to ``hi / 2**steps``) for which :func:`band_for_grasp` is guaranteed; 0 if none.
+
+    Bisection assumes the guarantee is lost once and for all as eps grows, which is
+    plausible but not proven; the returned eps is one at which the band was computed and held.
     """
     lo_ok, hi_bad = 0.0, float(hi)
     for _ in range(steps):
         mid = 0.5 * (lo_ok + hi_bad)
-        if band_for_placement(shape, p1, p2, mid).guaranteed:
+        if band_for_grasp(poly, grasp, mid).guaranteed:
             lo_ok = mid
         else:
             hi_bad = mid

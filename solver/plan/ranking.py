@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..polygon import Polygon
-from .band import band_for_placement, largest_eps_survived
+from .band import band_for_grasp, largest_eps_survived
 from .capture import capture_regions, regions_json, verify_regions
 
 __all__ = ["plan2d"]
@@ -53,7 +53,6 @@ def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, t
 
     t0 = time.perf_counter()
     tree = tree or build_merge_tree(poly)
-    shape = poly.shape
     diameter = float(np.hypot(*np.ptp(poly.vertices, axis=0)))
     caging = [g for g in tree.immobilizing_grasps() if g.get("escape_opening") is not None]
     caging.sort(key=lambda g: -(g["escape_opening"] - g["opening"]))
@@ -70,7 +69,6 @@ def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, t
             "band": None,
         }
         if rank < top:
-            p1, p2 = np.asarray(g["finger1"]["point"]), np.asarray(g["finger2"]["point"])
             res = tree.query({"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}}).to_dict()
             for k, c in enumerate(res["caging_sets"]):
                 regions = capture_regions(poly, c)
@@ -82,9 +80,9 @@ def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, t
             if entry["caging_sets"]:
                 first = entry["caging_sets"][0]["capture_regions"]
                 entry["capture_area"] = float(min(first["finger1"]["area"], first["finger2"]["area"]))
-            entry["eps_survived"] = largest_eps_survived(shape, p1, p2, hi=max(margin, 1e-12 * diameter))
+            entry["eps_survived"] = largest_eps_survived(poly, g, hi=max(margin, 1e-12 * diameter))
             if eps > 0:
-                entry["band"] = band_for_placement(shape, p1, p2, eps).to_dict()
+                entry["band"] = band_for_grasp(poly, g, eps).to_dict()
         planned.append(entry)
     planned.sort(key=lambda e: (-e["eps_survived"], -e["margin"], -e["capture_area"]))
     for k, e in enumerate(planned):

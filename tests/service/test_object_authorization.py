@@ -47,6 +47,7 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "grasps3d": ("mesh", {}),
     "placement2d": ("waist", {"fingers": {"finger1": [0.5, 1.5], "finger2": [3.5, 1.5]}}),
     "discs2d": ("waist", {"finger_radius": 0.1, "centres": {"finger1": [0.8, 1.5], "finger2": [3.2, 1.5]}}),
+    "plan2d": ("waist", {"eps": 0.01, "top": 1}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).
