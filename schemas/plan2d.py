@@ -96,6 +96,10 @@ class Plan2DResult(_Model):
     eps: float
     score: str
     stats: PlanStats
+    outline: dict[str, Any] | None = Field(
+        default=None,
+        description="When planned from a scan or mesh (CLI): the outline with its eps, eps_kind, method and holes.",
+    )
 
 
 class Plan2DJobRequest(JobRequestBase):

@@ -3,18 +3,24 @@
 A caging set around the grasp G (opening sigma_0) is a component C of ``{d < sigma}`` in
 contact space; its projections on the two fingers' boundary parameters are boundary pieces
 Gamma1 and Gamma2 (`solver.planar.extent`), the curves gamma_1 and gamma_2 of the thesis.
-The regions drawn here are
+The regions drawn here are, with m = (sigma - sigma_0) / 2 (half the set's margin),
 
-    R1 = {x outside B : dist(x, Gamma1) < (sigma - sigma_0) / 2 and dist(x, Gamma2) < sigma}
+    R1 = {x outside B : dist(x, Gamma1) < m, dist(x, Gamma2) < sigma,
+          dist(x, boundary minus Gamma1) >= m}
 
-and R2 likewise with the roles swapped: each finger near its own piece, within reach of the
-other's. This is the thesis's picture (a band along gamma_1 bounded by the curve gamma'_2 at
-distance sigma from gamma_2), with the band's width cut to half the set's margin. That it
-is a sufficient (inner) description is NOT proven here: the thesis's own proof needs a
-technical condition (its reference [33]) that is not checked. The regions are therefore
-verified by sampling (:func:`verify_regions`), decided independently by the free-space
-placement query, and their status is "sampled" with its counts: a failed sample is
-reported, never hidden.
+and R2 likewise with the roles swapped: each finger near its own piece and nearer to it than
+to any other part of the boundary, within reach of the other finger's piece. This is the
+thesis's picture (a band along gamma_1 bounded by the curve gamma'_2 at distance sigma from
+gamma_2), cut to a band of width m. That it is a sufficient (inner) description is NOT
+proven here: the thesis's own argument needs a technical condition (its reference [33]) that
+is not checked. The regions are therefore verified by sampling (:func:`verify_regions`),
+decided independently by the free-space placement query, and their status is "sampled"
+with its counts: a failed sample is reported, never hidden. (Without the last condition,
+sampling found placements beside the ends of Gamma1 that touch a neighbouring edge first
+and escape: 21 of 10,000 on the U slot.)
+
+Shapely buffers approximate arcs by chords from inside; the excluded band is buffered by a
+radius grown so its chords clear m, so that approximation only shrinks the regions.
 """
 
 from __future__ import annotations
@@ -58,7 +64,13 @@ def _region(poly: Polygon, own: Sequence[Sequence[float]], other: Sequence[Seque
             margin: float) -> Any:
     near_own = boundary_pieces(poly, own).buffer(margin, quad_segs=_QUAD)
     reach = boundary_pieces(poly, other).buffer(sigma, quad_segs=_QUAD)
-    return shapely.make_valid(near_own.intersection(reach).difference(poly.shape))
+    region = near_own.intersection(reach).difference(poly.shape)
+    rest = boundary_pieces(poly, _complement(poly, own))
+    if not rest.is_empty:
+        # A finger as close to another part of the boundary as to its own piece may touch
+        # that part first (seen in sampling beside the ends of the piece): leave it out.
+        region = region.difference(rest.buffer(margin * _CHORD, quad_segs=_QUAD))
+    return shapely.make_valid(region)
 
 
 def capture_regions(poly: Polygon, caging_set: dict[str, Any]) -> dict[str, Any]:

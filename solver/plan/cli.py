@@ -58,7 +58,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     eps = args.eps if args.eps is not None else (outline["eps"] if outline else 0.0)
     res = plan2d(poly, eps=eps, top=args.top, samples=args.samples)
     res["outline"] = outline
-    res["polygon"] = {"vertices": poly.vertices.tolist()}
     if args.svg:
         from ..drawing.plan2d import render_plan2d
 

@@ -23,6 +23,9 @@ CLOUD_FORMATS = ("ply", "xyz", "csv", "txt", "npy")
 MAX_POINTS = 5_000_000
 """Largest cloud read (about 120 MB of float64); a bigger one is refused, not swapped."""
 
+MAX_COORD = 1e100
+"""Largest coordinate magnitude (squared distances of larger ones overflow), as for polygons."""
+
 _MIN_POINTS = 3
 
 
@@ -45,7 +48,8 @@ def points_from_array(values: Any, name: str = "the points") -> np.ndarray:
     GeometryError
         ``bad_coordinates`` (not an (n, 2) or (n, 3) array of numbers),
         ``non_finite_coordinate`` (location: the point index), ``too_few_points``,
-        ``vertex_limit`` (more than :data:`MAX_POINTS`).
+        ``vertex_limit`` (more than :data:`MAX_POINTS`), ``coordinate_out_of_range`` (beyond
+        :data:`MAX_COORD`).
     """
     try:
         arr = np.asarray(values, dtype=np.float64)
@@ -60,6 +64,10 @@ def points_from_array(values: Any, name: str = "the points") -> np.ndarray:
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
         raise GeometryError("non_finite_coordinate", f"{name}: point {k} is not finite", {"point": k})
+    big = np.abs(arr).max(axis=1) > MAX_COORD if arr.size else np.zeros(0, dtype=bool)
+    if big.any():
+        k = int(np.flatnonzero(big)[0])
+        raise GeometryError("coordinate_out_of_range", f"{name}: point {k} is beyond +-{MAX_COORD:g}", {"point": k})
     if arr.shape[1] == 2:
         arr = np.column_stack([arr, np.zeros(arr.shape[0])])
     if np.unique(arr, axis=0).shape[0] < _MIN_POINTS:

@@ -206,8 +206,11 @@ def outline_from_points(
     _, first = np.unique(ij[:, 0] * (cells + 3) + ij[:, 1], return_index=True)
     rep = xy[np.sort(first)]
     rep = rep[_boundary_cells(rep, cell)]
-    hull, parts = _largest(shapely.concave_hull(shapely.multipoints(rep), ratio=ratio, allow_holes=holes),
-                           "the points' concave hull")
+    try:
+        hull_geom = shapely.concave_hull(shapely.multipoints(rep), ratio=ratio, allow_holes=holes)
+    except shapely.errors.GEOSException as exc:  # GEOS refuses point sets its predicates cannot order
+        raise GeometryError("bad_coordinates", f"the points cannot be outlined: {exc}") from None
+    hull, parts = _largest(hull_geom, "the points' concave hull")
     gap = _hull_gap(hull, xy, tree, cell / 4)
     tol = _tolerance(hull, tolerance)
     shape = simplify_bounded(hull, tol)

@@ -1,0 +1,61 @@
+"""``caging plan``: outlines, clouds and mesh sections to a ranked plan; errors are one line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from schemas.plan2d import Plan2DResult
+from solver.cli import main
+from tests.datafiles import DATA_3D
+
+U_SHAPE = json.dumps([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_plan_of_an_outline_has_the_api_shape_and_a_drawing(capsys, tmp_path):
+    svg = tmp_path / "plan.svg"
+    code, out, _ = run(capsys, "plan", U_SHAPE, "--eps", "0.01", "--json", "--svg", str(svg))
+    assert code == 0
+    res = Plan2DResult.model_validate(json.loads(out))
+    assert res.grasps[0].band.guaranteed and res.outline is None
+    assert "capture region" in svg.read_text()
+
+
+def test_plan_of_a_cloud_reports_the_outline_eps(capsys, tmp_path):
+    rng = np.random.default_rng(2)
+    t = rng.uniform(0, 1, 20_000)
+    # A U-slot outline's boundary, densely sampled, with noise 0.002.
+    u = np.array([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3), (0, 0)], float)
+    seg = np.cumsum(np.r_[0, np.hypot(*np.diff(u, axis=0).T)])
+    s = t * seg[-1]
+    k = np.clip(np.searchsorted(seg, s) - 1, 0, len(u) - 2)
+    pts = u[k] + ((s - seg[k]) / (seg[k + 1] - seg[k]))[:, None] * (u[k + 1] - u[k]) + rng.normal(0, 0.002, (len(s), 2))
+    path = tmp_path / "u.xyz"
+    np.savetxt(path, pts)
+    code, out, _ = run(capsys, "plan", str(path), "--plane", "xy", "--noise", "0.01", "--json")
+    assert code == 0
+    res = Plan2DResult.model_validate(json.loads(out))
+    assert res.outline["eps_kind"] == "estimate" and res.outline["eps"] >= 0.01
+    assert res.eps == res.outline["eps"]
+    assert any(abs(g.opening_window[0] - 1.0) < 0.05 for g in res.grasps)
+
+
+def test_plan_of_a_mesh_section(capsys):
+    code, out, _ = run(capsys, "plan", str(DATA_3D / "angle_block.STL"), "--section", "0.3")
+    assert code == 0 and "by section" in out and "(bound)" in out
+
+
+def test_plan_errors_are_one_line(capsys, tmp_path):
+    path = tmp_path / "bad.xyz"
+    path.write_text("1 2 3\nnan 2 3\n4 5 6\n")
+    code, _, err = run(capsys, "plan", str(path))
+    assert code == 2 and err.startswith("error [non_finite_coordinate]") and err.count("\n") == 1
+    code, _, err = run(capsys, "plan", str(DATA_3D / "angle_block.STL"), "--section", "1000")
+    assert code == 2 and err.startswith("error [empty_section]")
