@@ -131,8 +131,11 @@ def _escape(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> float:
     return float(cage_placement(poly, p1, p2).escape_opening)
 
 
-def band_for_placement(shape: Any, a: np.ndarray, b: np.ndarray, eps: float) -> Band:
-    """Band of the placement ``(a, b)`` (module docstring); not guaranteed unless both are eps clear of ``shape``."""
+def band_for_placement(shape: Any, a: np.ndarray, b: np.ndarray, eps: float, upper: bool = True) -> Band:
+    """Band of the placement ``(a, b)`` (module docstring); not guaranteed unless both are eps clear of ``shape``.
+
+    ``upper=False`` skips B_grow (None), which the guarantee does not need.
+    """
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     opening = float(np.hypot(*(a - b)))
     inner = offset_polygon(shape, -eps)
@@ -141,17 +144,17 @@ def band_for_placement(shape: Any, a: np.ndarray, b: np.ndarray, eps: float) -> 
         shapely.contains_xy(outer.shape, *p) or shapely.distance(outer.shape.exterior, shapely.Point(p)) <= outer.eps
         for p in (a, b))
     lower = _escape(inner, a, b) if inner is not None and clear else None
-    upper = _escape(outer, a, b) if clear else None
+    high = _escape(outer, a, b) if clear and upper else None
     guaranteed = lower is not None and lower > opening * (1 + 1e-9)
-    return Band(eps, {"finger1": a.tolist(), "finger2": b.tolist(), "opening": opening}, lower, upper, guaranteed)
+    return Band(eps, {"finger1": a.tolist(), "finger2": b.tolist(), "opening": opening}, lower, high, guaranteed)
 
 
-def band_for_grasp(poly: Polygon, grasp: dict[str, Any], eps: float) -> Band:
+def band_for_grasp(poly: Polygon, grasp: dict[str, Any], eps: float, upper: bool = True) -> Band:
     """Band of a grasp with its fingers pushed eps clear of the outline (:func:`push_out`)."""
-    return band_for_placement(poly.shape, *push_out(poly, grasp, eps), eps)
+    return band_for_placement(poly.shape, *push_out(poly, grasp, eps), eps, upper)
 
 
-def largest_eps_survived(poly: Polygon, grasp: dict[str, Any], hi: float, steps: int = 8) -> float:
+def largest_eps_survived(poly: Polygon, grasp: dict[str, Any], hi: float, steps: int = 6) -> float:
     """The largest eps (to ``hi / 2**steps``) for which :func:`band_for_grasp` is guaranteed; 0 if none.
 
     Bisection assumes the guarantee is lost once and for all as eps grows, which is
@@ -160,7 +163,7 @@ def largest_eps_survived(poly: Polygon, grasp: dict[str, Any], hi: float, steps:
     lo_ok, hi_bad = 0.0, float(hi)
     for _ in range(steps):
         mid = 0.5 * (lo_ok + hi_bad)
-        if band_for_grasp(poly, grasp, mid).guaranteed:
+        if band_for_grasp(poly, grasp, mid, upper=False).guaranteed:
             lo_ok = mid
         else:
             hi_bad = mid

@@ -70,9 +70,19 @@ def points_from_array(values: Any, name: str = "the points") -> np.ndarray:
         raise GeometryError("coordinate_out_of_range", f"{name}: point {k} is beyond +-{MAX_COORD:g}", {"point": k})
     if arr.shape[1] == 2:
         arr = np.column_stack([arr, np.zeros(arr.shape[0])])
-    if np.unique(arr, axis=0).shape[0] < _MIN_POINTS:
+    if _distinct_below_three(arr):
         raise GeometryError("too_few_points", f"{name}: fewer than {_MIN_POINTS} distinct points")
     return np.ascontiguousarray(arr)
+
+
+def _distinct_below_three(arr: np.ndarray) -> bool:
+    """Whether ``(n, 3)`` points hold fewer than 3 distinct ones (two O(n) passes, no sort)."""
+    rest = arr
+    for _ in range(2):
+        if len(rest) == 0:
+            return True
+        rest = rest[(rest != rest[0]).any(axis=1)]
+    return len(rest) == 0
 
 
 def _from_ply(data: bytes, name: str) -> np.ndarray:
@@ -91,26 +101,36 @@ def _from_text(data: bytes, name: str) -> np.ndarray:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise GeometryError("unreadable_file", f"{name} is not UTF-8 text (byte {exc.start})") from None
-    rows = []
-    for k, line in enumerate(text.splitlines()):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
-        fields = line.replace(",", " ").replace(";", " ").split()
+    text = text.replace(",", " ").replace(";", " ")
+    lines = [ln for ln in (raw.split("#", 1)[0].strip() for raw in text.splitlines()[:2]) if ln]
+    header = 0
+    if lines:
         try:
-            row = [float(v) for v in fields[:3]]
+            [float(v) for v in lines[0].split()]
         except ValueError:
-            if not rows:  # a CSV header line
-                continue
-            raise GeometryError("bad_coordinates", f"{name}: line {k + 1} is not numbers", {"line": k + 1}) from None
-        if len(row) < 2:
-            raise GeometryError("bad_coordinates", f"{name}: line {k + 1} has fewer than 2 numbers", {"line": k + 1})
-        rows.append(row if len(row) == 3 else row + [0.0])
-        if len(rows) > MAX_POINTS:
-            raise GeometryError("vertex_limit", f"{name}: more than {MAX_POINTS} points")
-    if not rows:
+            header = 1  # a CSV header line
+    if len(lines) <= header:
         raise GeometryError("too_few_points", f"{name} holds no points")
-    return points_from_array(rows, name)
+    try:
+        # numpy's C parser reads the whole text; the per-line pass below only runs to name a bad line.
+        arr = np.loadtxt(io.StringIO(text), dtype=np.float64, ndmin=2, skiprows=header, max_rows=MAX_POINTS + 1)
+    except ValueError:
+        arr = None
+    if arr is not None:
+        return points_from_array(arr, name)
+    for k, raw in enumerate(text.splitlines()[header:]):
+        fields = raw.split("#", 1)[0].split()
+        if not fields:
+            continue
+        try:
+            [float(v) for v in fields]
+        except ValueError:
+            raise GeometryError("bad_coordinates", f"{name}: line {k + 1 + header} is not numbers",
+                                {"line": k + 1 + header}) from None
+        if len(fields) not in (2, 3):
+            raise GeometryError("bad_coordinates", f"{name}: line {k + 1 + header} has {len(fields)} numbers, not 2 or 3",
+                                {"line": k + 1 + header})
+    raise GeometryError("bad_coordinates", f"{name}: lines with different numbers of values")
 
 
 def _from_npy(data: bytes, name: str) -> np.ndarray:

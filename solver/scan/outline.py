@@ -193,11 +193,9 @@ def outline_from_points(
         raise GeometryError("bad_request", f"noise must be a finite number >= 0, got {noise}")
     frame = choose_frame(points, plane, pose)
     xy = frame.project(points)
-    xy = np.unique(xy, axis=0)
-    tree = cKDTree(xy)
     span = float((xy.max(axis=0) - xy.min(axis=0)).max())
-    if span == 0 or not np.isfinite(span) or shapely.convex_hull(shapely.multipoints(xy)).area <= 0:
-        raise GeometryError("zero_area", "the projected points span no area")
+    if span == 0 or not np.isfinite(span):
+        raise GeometryError("zero_area", "the projected points coincide")
     cell = span / cells
     # One point per grid cell, and only cells on the occupied region's border: the hull of
     # these is what shapely triangulates (the full cloud costs seconds); the gap below is still
@@ -206,6 +204,9 @@ def outline_from_points(
     _, first = np.unique(ij[:, 0] * (cells + 3) + ij[:, 1], return_index=True)
     rep = xy[np.sort(first)]
     rep = rep[_boundary_cells(rep, cell)]
+    if shapely.convex_hull(shapely.multipoints(rep)).area <= 0:
+        raise GeometryError("zero_area", "the projected points span no area")
+    tree = cKDTree(xy)
     try:
         hull_geom = shapely.concave_hull(shapely.multipoints(rep), ratio=ratio, allow_holes=holes)
     except shapely.errors.GEOSException as exc:  # GEOS refuses point sets its predicates cannot order
