@@ -72,11 +72,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     for e in res["grasps"]:
         g, w = e["grasp"], e["opening_window"]
         band = e["band"]
-        extra = "" if band is None else (f"  eps {band['eps']:.3g}: {'guaranteed' if band['guaranteed'] else 'NOT guaranteed'}"
-                                         f" below {band['escape_lower'] if band['escape_lower'] is not None else 0:.6g}")
+        extra = "" if band is None else (f"  eps {band['eps']:.3g}: guaranteed below {band['escape_lower']:.6g}"
+                                         if band["guaranteed"] else f"  eps {band['eps']:.3g}: NOT guaranteed")
         print(f"{e['rank']:>3}  fingers ({g['finger1']['point'][0]:.6g}, {g['finger1']['point'][1]:.6g}) "
               f"({g['finger2']['point'][0]:.6g}, {g['finger2']['point'][1]:.6g})  open within [{w[0]:.6g}, {w[1]:.6g})"
               f"  survives eps {e['eps_survived']:.3g}  capture area {e['capture_area']:.4g}{extra}")
+        check = e["caging_sets"][0].get("check") if e["caging_sets"] else None
+        if check:
+            coverage = "none found" if check["coverage"] is None else f"{check['coverage']:.1%}"
+            print(f"       capture regions (sampled): {check['inside_ok']}/{check['inside_total']} placements in them caged "
+                  f"onto the grasp; they hold {coverage} of {check['caging_in_window']} caging placements sampled nearby")
     return 0
 
 
