@@ -22,7 +22,7 @@ from .formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
 from .polygon import NormalizationReport, Polygon, normalize_polygon
 from .tolerance import TOL, Tolerance
 
-__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "read_polygon"]
+__all__ = ["file_bytes", "from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "read_polygon"]
 
 
 def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -169,6 +169,16 @@ def read_outline(
     return normalize_polygon(ring, holes=holes, tol=tol)
 
 
+def file_bytes(path: str | Path) -> bytes:
+    """A file's content; ``file_not_found`` or ``unreadable_file`` instead of an OSError."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise GeometryError("file_not_found", f"no such file: {path}") from None
+    except OSError as exc:
+        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
+
+
 def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """Read one closed outline from a file: GeoJSON, JSON vertex list, WKT, DXF or SVG.
 
@@ -183,12 +193,7 @@ def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -
         (outlines are numbered by decreasing area).
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise GeometryError("file_not_found", f"no such file: {path}") from None
-    except OSError as exc:
-        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
+    data = file_bytes(path)
     return read_outline(data, resolve_format(path.name, data), part=part, name=path.name, tol=tol)
 
 

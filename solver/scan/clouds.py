@@ -173,11 +173,7 @@ def read_cloud(data: bytes, fmt: str, name: str = "the data") -> np.ndarray:
 
 def cloud_from_file(path: str | Path) -> np.ndarray:
     """Points from a file named by its extension (see :func:`read_cloud`)."""
+    from ..readers2d import file_bytes
+
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise GeometryError("file_not_found", f"no such file: {path}") from None
-    except OSError as exc:
-        raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
-    return read_cloud(data, path.suffix or "xyz", path.name)
+    return read_cloud(file_bytes(path), path.suffix or "xyz", path.name)

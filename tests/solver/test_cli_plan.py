@@ -59,3 +59,10 @@ def test_plan_errors_are_one_line(capsys, tmp_path):
     assert code == 2 and err.startswith("error [non_finite_coordinate]") and err.count("\n") == 1
     code, _, err = run(capsys, "plan", str(DATA_3D / "angle_block.STL"), "--section", "1000")
     assert code == 2 and err.startswith("error [empty_section]")
+
+
+def test_plan_of_a_mesh_lists_its_caging_3d_grasps(capsys):
+    code, out, _ = run(capsys, "plan", str(DATA_3D / "7_8ths_cube.stl"), "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert all(g["caged"] and g["escape_opening"] > g["opening"] for g in res["grasps"])
