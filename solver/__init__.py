@@ -10,6 +10,8 @@ readers2d   polygon readers: vertex lists, GeoJSON, WKT, DXF/SVG files
 planar      two fingers around a polygon (thesis chapter 2)
 spatial     two fingers around a closed triangle mesh (thesis chapter 3)
 robust3     three fingers around a convex polygon, robust hand shapes (chapter 4)
+scan        point clouds and meshes to outlines with a reported error eps (section 2.10)
+plan        grasp plans: the eps band, capture regions (section 2.9), ranking
 search      the dimension-free best-first search and closed-list reading
 result      the answer of a two-finger caging query (shared by planar, spatial)
 drawing     SVG and glTF drawings of every answer (plane, contact space, mesh, robust3)

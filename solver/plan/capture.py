@@ -34,7 +34,7 @@ from shapely.ops import substring
 
 from ..polygon import Polygon
 
-__all__ = ["boundary_pieces", "capture_regions", "verify_regions"]
+__all__ = ["boundary_pieces", "capture_regions", "verify_regions", "regions_json"]
 
 _QUAD = 8
 _CHORD = 1.0 / math.cos(math.pi / (4 * _QUAD))

@@ -90,7 +90,7 @@ class Outline:
         return {
             "vertices": self.vertices.tolist(),
             "holes": [h.tolist() for h in self.holes],
-            "geojson": shapely.geometry.mapping(self.shape) | {},
+            "geojson": shapely.geometry.mapping(self.shape),
             "area": float(self.shape.area),
             "eps": float(self.eps),
             "eps_kind": self.eps_kind,
