@@ -96,11 +96,16 @@ def capture_regions(poly: Polygon, caging_set: dict[str, Any]) -> dict[str, Any]
 
 
 def _sample_in(region: Any, count: int, rng: np.random.Generator) -> np.ndarray:
-    """``(count, 2)`` points uniform in a region (rejection from its bounding box)."""
+    """Up to ``count`` points ``(k, 2)`` uniform in a region (rejection from its bounding box).
+
+    At most 64 rounds: a sliver filling a tiny share of its box yields fewer points, not a hang.
+    """
     minx, miny, maxx, maxy = region.bounds
-    out: list[np.ndarray] = []
+    out: list[np.ndarray] = [np.zeros((0, 2))]
     have = 0
-    while have < count:
+    for _ in range(64):
+        if have >= count:
+            break
         pts = rng.uniform((minx, miny), (maxx, maxy), size=(4 * count + 16, 2))
         pts = pts[shapely.contains_xy(region, pts[:, 0], pts[:, 1])]
         out.append(pts)
@@ -146,6 +151,7 @@ def verify_regions(poly: Polygon, tree: Any, caging_set: dict[str, Any], regions
     ok = total = 0
     if r1.area > 0 and r2.area > 0:
         a, b = _sample_in(r1, 4 * samples, rng), _sample_in(r2, 4 * samples, rng)
+        a, b = a[:len(b)], b[:len(a)]
         close = np.flatnonzero(np.hypot(*(a - b).T) < sigma * (1 - 1e-9))[:samples]
         for k in close:
             total += 1
@@ -157,6 +163,7 @@ def verify_regions(poly: Polygon, tree: Any, caging_set: dict[str, Any], regions
     caging = covered = 0
     if w1.area > 0 and w2.area > 0:
         a, b = _sample_in(w1, 4 * samples, rng), _sample_in(w2, 4 * samples, rng)
+        a, b = a[:len(b)], b[:len(a)]
         close = np.flatnonzero(np.hypot(*(a - b).T) < sigma * (1 - 1e-9))[:samples]
         for k in close:
             if _decide(poly, tree, a[k], b[k], caging_set):
