@@ -56,6 +56,7 @@ nav:
       - Fingers inside a hole: holes.md
       - Two fingers, 3D: spatial.md
       - One numbering: numbering.md
+      - From a scan to a grasp plan: scan.md
       - Three fingers: robust3.md
       - Drawings, viewer, progress: drawings.md
   - Service:

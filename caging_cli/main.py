@@ -118,6 +118,7 @@ def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every family's subcommands."""
+    from . import plan as plan_cli
     from . import planar as planar_cli
     from . import robust3 as robust3_cli
     from . import serve as service_cli
@@ -125,7 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for register in (planar_cli.register, robust3_cli.register, spatial_cli.register, service_cli.register):
+    for register in (planar_cli.register, robust3_cli.register, spatial_cli.register, plan_cli.register,
+                     service_cli.register):
         register(sub)
     return parser
 

@@ -22,8 +22,8 @@ from .formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
 from .polygon import NormalizationReport, Polygon, normalize_polygon
 from .tolerance import TOL, Tolerance
 
-__all__ = ["from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring", "outline_rings", "read_ring", "read_rings",
-           "read_polygon"]
+__all__ = ["file_bytes", "from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring",
+           "outline_rings", "read_ring", "read_rings", "read_polygon"]
 
 
 def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -182,14 +182,19 @@ def read_outline(
     return normalize_polygon(ring, holes=holes, tol=tol)
 
 
-def _file_rings(path: str | Path, part: int | None) -> tuple[Any, list[Any]]:
-    path = Path(path)
+def file_bytes(path: str | Path) -> bytes:
+    """A file's content; ``file_not_found`` or ``unreadable_file`` instead of an OSError."""
     try:
-        data = path.read_bytes()
+        return Path(path).read_bytes()
     except FileNotFoundError:
         raise GeometryError("file_not_found", f"no such file: {path}") from None
     except OSError as exc:
         raise GeometryError("unreadable_file", f"cannot read {path}: {exc.strerror or exc}") from None
+
+
+def _file_rings(path: str | Path, part: int | None) -> tuple[Any, list[Any]]:
+    path = Path(path)
+    data = file_bytes(path)
     return outline_rings(data, resolve_format(path.name, data), part, path.name)
 
 
