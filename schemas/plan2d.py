@@ -11,21 +11,22 @@ from typing import Any, Literal
 
 from pydantic import ConfigDict, Field
 
-from .cage2d import MAX_COORD, CriticalGrasp2D, Extent, _Model
+from .base import FiniteModel
+from .cage2d import MAX_COORD, CriticalGrasp2D, Extent
 from .jobs import JobRequestBase
 
 __all__ = ["Plan2DJobRequest", "Plan2DResult", "PlannedGrasp", "PlannedCagingSet", "CaptureRegions", "Band",
            "RegionCheck"]
 
 
-class CaptureRegion(_Model):
+class CaptureRegion(FiniteModel):
     """Where one finger may be placed."""
 
     geojson: dict[str, Any] = Field(description="GeoJSON geometry (Polygon, MultiPolygon or GeometryCollection).")
     area: float = Field(ge=0)
 
 
-class CaptureRegions(_Model):
+class CaptureRegions(FiniteModel):
     """The two capture regions of a caging set (thesis section 2.9): p1 in finger1's, p2 in finger2's."""
 
     max_opening: float = Field(description="Placements with opening below this value.")
@@ -33,7 +34,7 @@ class CaptureRegions(_Model):
     finger2: CaptureRegion
 
 
-class RegionCheck(_Model):
+class RegionCheck(FiniteModel):
     """Sampling check of the capture regions (never a proof)."""
 
     kind: Literal["sampled"] = "sampled"
@@ -44,7 +45,7 @@ class RegionCheck(_Model):
     coverage: float | None = Field(description="Share of those that the regions hold (None: none found).")
 
 
-class PlannedCagingSet(_Model):
+class PlannedCagingSet(FiniteModel):
     kind: Literal["initial", "intermediate", "maximal"]
     max_opening: float
     extent: Extent
@@ -52,13 +53,13 @@ class PlannedCagingSet(_Model):
     check: RegionCheck | None = None
 
 
-class BandPlacement(_Model):
+class BandPlacement(FiniteModel):
     finger1: tuple[float, float]
     finger2: tuple[float, float]
     opening: float
 
 
-class Band(_Model):
+class Band(FiniteModel):
     """The proven window for an outline known to within eps (``docs/scan.md``)."""
 
     kind: Literal["proven"] = "proven"
@@ -70,7 +71,7 @@ class Band(_Model):
     guaranteed: bool = Field(description="Caged for every object within eps: escape_lower above the opening.")
 
 
-class PlannedGrasp(_Model):
+class PlannedGrasp(FiniteModel):
     rank: int = Field(ge=1)
     grasp: CriticalGrasp2D
     margin: float = Field(description="Escape margin: escape opening minus opening.")
@@ -81,7 +82,7 @@ class PlannedGrasp(_Model):
     band: Band | None = None
 
 
-class PlanStats(_Model):
+class PlanStats(FiniteModel):
     grasps: int
     detailed: int
     nodes_total: int
@@ -89,7 +90,7 @@ class PlanStats(_Model):
     method: Literal["merge_tree"] = "merge_tree"
 
 
-class Plan2DResult(_Model):
+class Plan2DResult(FiniteModel):
     """Caging grasps ranked by eps survived, then escape margin, then capture-region area."""
 
     grasps: list[PlannedGrasp]
