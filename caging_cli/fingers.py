@@ -20,11 +20,21 @@ __all__ = ["add_options", "wants_fingers", "run_fingers"]
 
 def add_options(p: argparse.ArgumentParser) -> None:
     """The options of the two new modes on the ``cage2d`` parser."""
-    p.add_argument("--at", help="two finger points x1,y1,x2,y2 anywhere outside the object (disc centres with --radius)")
-    p.add_argument("--radius", type=positive_float, default=None,
-                   help="disc fingers of this radius; with --grasp the points are contacts on the boundary")
-    p.add_argument("--tolerance", type=positive_float, default=None,
-                   help="with --radius: width of the certified escape interval (default 1e-6 of the diameter)")
+    p.add_argument(
+        "--at", help="two finger points x1,y1,x2,y2 anywhere outside the object (disc centres with --radius)"
+    )
+    p.add_argument(
+        "--radius",
+        type=positive_float,
+        default=None,
+        help="disc fingers of this radius; with --grasp the points are contacts on the boundary",
+    )
+    p.add_argument(
+        "--tolerance",
+        type=positive_float,
+        default=None,
+        help="with --radius: width of the certified escape interval (default 1e-6 of the diameter)",
+    )
 
 
 def wants_fingers(args: argparse.Namespace) -> bool:
@@ -53,14 +63,20 @@ def _print_discs(res: dict[str, Any]) -> None:
     for note in res["notes"]:
         print(f"note: {note}")
     verdict = {True: "caged", False: "not caged", None: "undecided"}[res["caged"]]
-    print(f"disc radius {res['finger_radius']:.6g}, centre distance {res['opening']:.6g} "
-          f"(gap {res['gap']:.6g}): {verdict}")
+    print(
+        f"disc radius {res['finger_radius']:.6g}, centre distance {res['opening']:.6g} "
+        f"(gap {res['gap']:.6g}): {verdict}"
+    )
     g = res["immobilizing_grasp"]
     if g is not None:
-        print(f"closes onto centres {_fmt(g['finger1']['centre'])} / {_fmt(g['finger2']['centre'])}, "
-              f"centre distance {g['opening']:.6g} (gap {g['gap']:.6g})")
-    print(f"escape opening in [{res['escape_opening']:.9g}, {res['escape_opening_upper']:.9g}] "
-          f"(gap [{res['escape_gap']:.9g}, {res['escape_gap_upper']:.9g}]), width {res['interval_width']:.2g}")
+        print(
+            f"closes onto centres {_fmt(g['finger1']['centre'])} / {_fmt(g['finger2']['centre'])}, "
+            f"centre distance {g['opening']:.6g} (gap {g['gap']:.6g})"
+        )
+    print(
+        f"escape opening in [{res['escape_opening']:.9g}, {res['escape_opening_upper']:.9g}] "
+        f"(gap [{res['escape_gap']:.9g}, {res['escape_gap_upper']:.9g}]), width {res['interval_width']:.2g}"
+    )
     st = res["stats"]
     print(f"{st['rounds']} refinement round(s), {st['vertices_outer']} outer vertices, {st['elapsed_s'] * 1e3:.1f} ms")
 
@@ -74,8 +90,11 @@ def run_fingers(args: argparse.Namespace) -> int:
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")
     if getattr(args, "hole", None) is not None:
-        raise GraspError("finger_in_hole", "--hole takes point fingers on the hole's boundary (--grasp, --s, "
-                         "--features); fingers anywhere and disc fingers inside a hole are not supported yet")
+        raise GraspError(
+            "finger_in_hole",
+            "--hole takes point fingers on the hole's boundary (--grasp, --s, "
+            "--features); fingers anywhere and disc fingers inside a hole are not supported yet",
+        )
     poly, report = read_polygon(args.file, part=args.part)
     if args.radius is None:
         x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")

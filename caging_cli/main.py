@@ -17,8 +17,16 @@ from typing import Any
 from solver.errors import CagingError, GraspError
 from solver.progress_bar import progress_bar
 
-__all__ = ["main", "build_parser", "parse_floats", "positive_float", "join_negative_values", "start_verdict",
-           "add_numbering_option", "read_numbered_polygon"]
+__all__ = [
+    "main",
+    "build_parser",
+    "parse_floats",
+    "positive_float",
+    "join_negative_values",
+    "start_verdict",
+    "add_numbering_option",
+    "read_numbered_polygon",
+]
 
 
 def parse_floats(text: str, count: int, what: str) -> list[float]:
@@ -49,7 +57,9 @@ def positive_float(text: str) -> float:
     return value
 
 
-_NEGATIVE_LIST = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:,\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)*$")
+_NEGATIVE_LIST = re.compile(
+    r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:,\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)*$"
+)
 """A comma-separated list of numbers whose first is negative, e.g. ``-0.3,0.07,-0.4``."""
 
 
@@ -68,8 +78,7 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
         if tok == "--":
             out.extend(argv[i:])
             break
-        if (tok.startswith("--") and "=" not in tok and i + 1 < len(argv)
-                and _NEGATIVE_LIST.match(argv[i + 1])):
+        if tok.startswith("--") and "=" not in tok and i + 1 < len(argv) and _NEGATIVE_LIST.match(argv[i + 1]):
             out.append(f"{tok}={argv[i + 1]}")
             i += 2
             continue
@@ -83,15 +92,21 @@ def start_verdict(res: dict[str, Any]) -> str:
     opening = res["start"]["opening"]
     if res["caged"]:
         return f"start caged: its opening {opening:.6g} is below the escape opening {res['caged_below']:.6g}"
-    return (f"start NOT caged at its own opening {opening:.6g}: it closes into the cage once the opening is "
-            f"below {res['caged_below']:.6g}")
+    return (
+        f"start NOT caged at its own opening {opening:.6g}: it closes into the cage once the opening is "
+        f"below {res['caged_below']:.6g}"
+    )
 
 
 def add_numbering_option(p: argparse.ArgumentParser) -> None:
     """``--numbering``: whether feature references count the file's vertices or the normalised polygon's."""
-    p.add_argument("--numbering", choices=("file", "polygon"), default="file",
-                   help="what vertex and edge indices and arc lengths count: the outline as written in the file "
-                        "(default: its vertex order, start and direction) or the normalised polygon of the answer")
+    p.add_argument(
+        "--numbering",
+        choices=("file", "polygon"),
+        default="file",
+        help="what vertex and edge indices and arc lengths count: the outline as written in the file "
+        "(default: its vertex order, start and direction) or the normalised polygon of the answer",
+    )
 
 
 def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
@@ -112,7 +127,11 @@ def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
         ring = holes[args.hole]
     else:
         poly, report = normalize_polygon(ring, holes=len(holes))
-    numbering = PolygonNumbering(ring, poly.vertices, report.index_map) if getattr(args, "numbering", "polygon") == "file" else None
+    numbering = (
+        PolygonNumbering(ring, poly.vertices, report.index_map)
+        if getattr(args, "numbering", "polygon") == "file"
+        else None
+    )
     return poly, report, numbering
 
 
@@ -126,8 +145,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(prog="caging", description="Exact caging of polygons and polyhedra.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for register in (planar_cli.register, robust3_cli.register, spatial_cli.register, plan_cli.register,
-                     service_cli.register):
+    for register in (
+        planar_cli.register,
+        robust3_cli.register,
+        spatial_cli.register,
+        plan_cli.register,
+        service_cli.register,
+    ):
         register(sub)
     return parser
 

@@ -51,19 +51,25 @@ def _print_cage(res: dict[str, Any]) -> None:
     for note in res["notes"]:
         print(f"note: {note}")
     s = res["start"]
-    print(f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
-          f"opening {s['opening']:.6g}")
+    print(
+        f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
+        f"opening {s['opening']:.6g}"
+    )
     g = res["immobilizing_grasp"]
     if not res["grasp_caged"] or g is None:
         print("not caged: squeezing from this placement lets the fingers meet")
         return
-    print(f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
-          f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}")
+    print(
+        f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
+        f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}"
+    )
     for c in res["caging_sets"]:
         p = c["puncture"]
-        print(f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
-              f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
-              f"{len(c['grasps'])} immobilizing grasp(s)")
+        print(
+            f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
+            f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
+            f"{len(c['grasps'])} immobilizing grasp(s)"
+        )
     print(f"escape opening: {res['escape_opening']:.6g}")
     print(start_verdict(res))
     st = res["stats"]
@@ -107,17 +113,33 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
     write_planar(args, poly, {"grasps": grasps})
     if args.json:
-        print(json.dumps({"grasps": grasps, "stats": {"nodes_explored": 0, "nodes_total": tree.nodes_total,
-                                                      "tunnel_edges": 0, "elapsed_s": tree.elapsed_s,
-                                                      "method": "merge_tree"}}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "grasps": grasps,
+                    "stats": {
+                        "nodes_explored": 0,
+                        "nodes_total": tree.nodes_total,
+                        "tunnel_edges": 0,
+                        "elapsed_s": tree.elapsed_s,
+                        "method": "merge_tree",
+                    },
+                },
+                indent=2,
+            )
+        )
         return 0
-    print(f"{len(grasps)} {'critical points' if args.all_critical else 'immobilizing grasps'} "
-          f"(merge tree over {tree.nodes_total} nodes in {tree.elapsed_s:.3f} s)")
+    print(
+        f"{len(grasps)} {'critical points' if args.all_critical else 'immobilizing grasps'} "
+        f"(merge tree over {tree.nodes_total} nodes in {tree.elapsed_s:.3f} s)"
+    )
     for g in grasps:
         esc = g.get("escape_opening")
         extra = f"  escape {esc:.6g}" if esc is not None else ""
-        print(f"{g['critical']:>8} {g['node_type']}  {_fmt_point(g['finger1']['point'])} "
-              f"{_fmt_point(g['finger2']['point'])}  opening {g['opening']:.6g}{extra}")
+        print(
+            f"{g['critical']:>8} {g['node_type']}  {_fmt_point(g['finger1']['point'])} "
+            f"{_fmt_point(g['finger2']['point'])}  opening {g['opening']:.6g}{extra}"
+        )
     return 0
 
 
@@ -127,13 +149,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from solver.readers2d import read_polygon
 
     poly, report = read_polygon(str(DEMO_FILE))
-    print(f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "
-          f"{report.holes_ignored} hole(s) ignored)")
+    print(
+        f"wrench outline: {poly.n} vertices after normalisation ({len(report.changes)} change(s), "
+        f"{report.holes_ignored} hole(s) ignored)"
+    )
     tree = build_merge_tree(poly)
     grasps = tree.immobilizing_grasps()
     print(f"{len(grasps)} immobilizing grasps, merge tree over {tree.nodes_total} nodes in {tree.elapsed_s:.2f} s")
-    best = max((g for g in grasps if g["escape_opening"] is not None),
-               key=lambda g: g["escape_opening"] - g["opening"])
+    best = max((g for g in grasps if g["escape_opening"] is not None), key=lambda g: g["escape_opening"] - g["opening"])
     spec = {"finger1": {"s": best["finger1"]["s"]}, "finger2": {"s": best["finger2"]["s"]}}
     print("the grasp with the widest margin before escape:")
     _print_cage(cage2d(poly, spec, report=report).to_dict())
@@ -142,11 +165,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help="DXF/SVG outline, .json vertex list or GeoJSON, .wkt, or inline WKT/JSON")
-    p.add_argument("--part", type=int, default=None, help="which outline of a drawing with several (by decreasing area)")
+    p.add_argument(
+        "--part", type=int, default=None, help="which outline of a drawing with several (by decreasing area)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON (the API's result shape)")
-    p.add_argument("--hole", type=int, default=None, metavar="K",
-                   help="both fingers inside hole K of the outline (0 = the first interior ring; a drawing's by "
-                        "decreasing area): contact space is that hole's boundary")
+    p.add_argument(
+        "--hole",
+        type=int,
+        default=None,
+        metavar="K",
+        help="both fingers inside hole K of the outline (0 = the first interior ring; a drawing's by "
+        "decreasing area): contact space is that hole's boundary",
+    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -157,7 +187,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--s", help="arc-length parameters s1,s2")
     p.add_argument("--features", help="feature references, e.g. vertex:3,edge:10")
     add_numbering_option(p)
-    p.add_argument("--snap", type=positive_float, default=None, help="largest snapping distance for --grasp (object units)")
+    p.add_argument(
+        "--snap", type=positive_float, default=None, help="largest snapping distance for --grasp (object units)"
+    )
     add_drawing_options(p)
     cli_fingers.add_options(p)
     p.set_defaults(handler=_cmd_cage2d)

@@ -30,8 +30,10 @@ def _triple(text: str, conv: type, code: str, what: str) -> list:
 def _print(res: dict[str, Any]) -> None:
     u = res["union"]
     print(f"polygon: {len(res['polygon']['vertices'])} vertices (normalised, counter-clockwise)")
-    print(f"union: {len(u['triads'])} triad(s) {u['triads']}; {len(u['external'])} external and "
-          f"{len(u['internal'])} internal transitions")
+    print(
+        f"union: {len(u['triads'])} triad(s) {u['triads']}; {len(u['external'])} external and "
+        f"{len(u['internal'])} internal transitions"
+    )
     if u["pruned"]:
         print(f"pruned (normals do not span the plane, escape for every shape): {u['pruned']}")
     for q in res.get("queries", []):
@@ -43,23 +45,31 @@ def _print(res: dict[str, Any]) -> None:
         if q["verdict"] == "caging" and d.get("closest"):
             c = d["closest"]
             t = c["transition"]
-            line += (f" (closest escape: finger {t['finger']} across b_{t['bounding_line']}, slack "
-                     f"{c['slack']:.4g}, {c['grasp']['kind']} grasp)")
+            line += (
+                f" (closest escape: finger {t['finger']} across b_{t['bounding_line']}, slack "
+                f"{c['slack']:.4g}, {c['grasp']['kind']} grasp)"
+            )
         print(line)
     h = res.get("h")
     if h:
-        print(f"H on {h['resolution']}^3: {h['samples_inside']} samples, volume {h['volume']:.6g}"
-              + (" (touches the grid bounds)" if h["touches_bounds"] else ""))
+        print(
+            f"H on {h['resolution']}^3: {h['samples_inside']} samples, volume {h['volume']:.6g}"
+            + (" (touches the grid bounds)" if h["touches_bounds"] else "")
+        )
         if h["ball"]["centre"] is not None:
             c = tuple(round(x, 6) for x in h["ball"]["centre"])
-            print(f"most robust shape (ball centre): {c}, ball radius {h['ball']['radius']:.6g}; "
-                  f"each distance may drift by {h['cube']['radius']:.6g} (cube half-width)")
+            print(
+                f"most robust shape (ball centre): {c}, ball radius {h['ball']['radius']:.6g}; "
+                f"each distance may drift by {h['cube']['radius']:.6g} (cube half-width)"
+            )
         else:
             print("H is empty on this grid")
         if h["may_be_incomplete"]:
             s = h["search"]
-            print(f"H may be incomplete: {s['missed']} of {s['caging']} caging shapes found by the search lie more "
-                  "than a cell from every caging sample (raise --resolution)")
+            print(
+                f"H may be incomplete: {s['missed']} of {s['caging']} caging shapes found by the search lie more "
+                "than a cell from every caging sample (raise --resolution)"
+            )
     print(f"{res['elapsed_s'] * 1e3:.1f} ms")
 
 
@@ -69,7 +79,9 @@ def _cmd(args: argparse.Namespace) -> int:
     poly, _, numbering = read_numbered_polygon(args)
     triads = [_triple(t, int, "bad_triad", "--triad") for t in args.triad]
     if numbering is not None:
-        triads = [[numbering.edge(e, f"--triad {t}", "bad_triad") for e in triad] for t, triad in zip(args.triad, triads)]
+        triads = [
+            [numbering.edge(e, f"--triad {t}", "bad_triad") for e in triad] for t, triad in zip(args.triad, triads)
+        ]
     request: dict[str, Any] = {
         "polygon": poly.vertices.tolist(),
         "triads": triads,

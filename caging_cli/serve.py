@@ -23,7 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "hash-key",
         help="make a new API key and print it with its CAGING_API_KEYS entry (sha256:<hex>:tenant)",
         description="Prints a new random key (give it to the client) and the entry to configure (only its hash). "
-                    "With --stdin, hashes the key read from standard input instead of making one.",
+        "With --stdin, hashes the key read from standard input instead of making one.",
     )
     h.add_argument("tenant", help="the tenant the key acts as")
     h.add_argument("--stdin", action="store_true", help="hash the key read from standard input (one line)")
@@ -38,12 +38,20 @@ def serve(args: argparse.Namespace) -> int:
     from service.auth import check_bind
     from service.settings import Settings
 
-    overrides = {k: v for k, v in (("host", args.host), ("port", args.port), ("log_level", args.log_level)) if v is not None}
+    overrides = {
+        k: v for k, v in (("host", args.host), ("port", args.port), ("log_level", args.log_level)) if v is not None
+    }
     settings = Settings(**overrides)
     check_bind(settings)
     app = create_app(settings)
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level=settings.log_level.lower(), access_log=False,
-                timeout_graceful_shutdown=10)
+    uvicorn.run(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level=settings.log_level.lower(),
+        access_log=False,
+        timeout_graceful_shutdown=10,
+    )
     return 0
 
 

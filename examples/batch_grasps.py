@@ -31,12 +31,21 @@ def grasp_rows(path: Path) -> list[dict[str, object]]:
     for g in immobilizing_grasps(poly, build_merge_tree(poly)):
         (x1, y1), (x2, y2) = g["finger1"]["point"], g["finger2"]["point"]
         esc = g["escape_opening"]
-        rows.append({
-            "part": path.name, "vertices": poly.n, "node_type": g["node_type"],
-            "x1": x1, "y1": y1, "x2": x2, "y2": y2, "opening": g["opening"],
-            # None: the grasp is not caged (nothing stops the fingers from closing).
-            "escape_opening": esc, "caging_margin": None if esc is None else esc - g["opening"],
-        })
+        rows.append(
+            {
+                "part": path.name,
+                "vertices": poly.n,
+                "node_type": g["node_type"],
+                "x1": x1,
+                "y1": y1,
+                "x2": x2,
+                "y2": y2,
+                "opening": g["opening"],
+                # None: the grasp is not caged (nothing stops the fingers from closing).
+                "escape_opening": esc,
+                "caging_margin": None if esc is None else esc - g["opening"],
+            }
+        )
     return rows
 
 

@@ -41,11 +41,17 @@ def main(base_url: str = "http://127.0.0.1:8000", api_key: str | None = None) ->
 
         # Cage the grasp with the widest margin between its opening and its escape opening.
         best = max(grasps, key=lambda g: g["escape_opening"] - g["opening"])
-        job = api.post("/v1/jobs", json={
-            "kind": "cage2d",
-            "object_id": object_id,
-            "grasp": {"finger1": {"point": best["finger1"]["point"]}, "finger2": {"point": best["finger2"]["point"]}},
-        })
+        job = api.post(
+            "/v1/jobs",
+            json={
+                "kind": "cage2d",
+                "object_id": object_id,
+                "grasp": {
+                    "finger1": {"point": best["finger1"]["point"]},
+                    "finger2": {"point": best["finger2"]["point"]},
+                },
+            },
+        )
         job.raise_for_status()
         # The job id derives from tenant, request and solver version: resubmitting returns the
         # same job (200) instead of a new one (202). Long-poll until it is done.

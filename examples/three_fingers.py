@@ -30,8 +30,10 @@ def main() -> None:
     ball = h["ball"]
     # The centre of the largest ball inside H is the most robust hand shape; its radius is how
     # far the shape may drift (Euclidean) while the part stays caged.
-    print(f"H: volume {h['volume']:.4g}; most robust shape {tuple(round(x, 3) for x in ball['centre'])}, "
-          f"radius {ball['radius']:.3g}")
+    print(
+        f"H: volume {h['volume']:.4g}; most robust shape {tuple(round(x, 3) for x in ball['centre'])}, "
+        f"radius {ball['radius']:.3g}"
+    )
 
 
 if __name__ == "__main__":

@@ -87,7 +87,8 @@ class CriticalGrasp2D(Grasp2D):
     immobilizing: bool = Field(description="A local minimum at which neither finger can move toward the other.")
     escape_opening: float | None = Field(default=None, description="For an immobilizing grasp: its sigma_esc.")
     punctures: list[float] = Field(
-        default_factory=list, description="For an immobilizing grasp: opening limits of its caging sets, initial to maximal."
+        default_factory=list,
+        description="For an immobilizing grasp: opening limits of its caging sets, initial to maximal.",
     )
     plateau: list[Grasp2D] = Field(
         default_factory=list,
@@ -210,7 +211,9 @@ class FingerSpec(FiniteModel):
         default=None, description="Finger point, snapped onto the boundary; finite, |x| <= 1e100."
     )
     s: float | None = Field(
-        default=None, ge=-MAX_COORD, le=MAX_COORD,
+        default=None,
+        ge=-MAX_COORD,
+        le=MAX_COORD,
         description="Arc length from vertex 0, counter-clockwise along the canonical polygon (numbering: input: along "
         "the ring as sent, in its direction), taken modulo the perimeter.",
     )
@@ -231,6 +234,8 @@ class GraspSpec2D(FiniteModel):
     finger1: FingerSpec
     finger2: FingerSpec
     snap_tolerance: float | None = Field(
-        default=None, gt=0, le=MAX_COORD,
+        default=None,
+        gt=0,
+        le=MAX_COORD,
         description="Largest distance a point may be snapped onto the boundary (object units), in (0, 1e100].",
     )

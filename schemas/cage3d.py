@@ -279,7 +279,10 @@ class Grasps3DJobRequest(JobRequestBase):
         default=None, description="Only grasps with a finger within radius of this point (mesh coordinates)."
     )
     radius: float | None = Field(
-        default=None, gt=0, le=MAX_COORD, allow_inf_nan=False,
+        default=None,
+        gt=0,
+        le=MAX_COORD,
+        allow_inf_nan=False,
         description="With near, in (0, 1e100]; default 5 % of the mesh's bounding-box diagonal.",
     )
     escapes: bool = Field(default=True, description="Search each grasp's escape opening and whether it cages.")

@@ -94,7 +94,10 @@ class Placement2DJobRequest(JobRequestBase):
             "examples": [
                 {
                     "kind": "placement2d",
-                    "object": {"type": "polygon", "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]},
+                    "object": {
+                        "type": "polygon",
+                        "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
+                    },
                     "fingers": {"finger1": [1.5, 1.2], "finger2": [1.5, -0.1]},
                 }
             ]
@@ -173,7 +176,8 @@ class Discs2DJobRequest(JobRequestBase):
     finger_radius: float = Field(gt=0, description="Disc radius r (object units).")
     centres: FingerPoints | None = Field(default=None, description="Disc centres, at least r from the polygon.")
     contacts: FingerPoints | None = Field(
-        default=None, description="Contact points on the polygon's edges (not at vertices); centres are r along the normal."
+        default=None,
+        description="Contact points on the polygon's edges (not at vertices); centres are r along the normal.",
     )
     tolerance: float | None = Field(default=None, gt=0, description="Interval width; default 1e-6 of the diameter.")
 
@@ -183,7 +187,10 @@ class Discs2DJobRequest(JobRequestBase):
             "examples": [
                 {
                     "kind": "discs2d",
-                    "object": {"type": "polygon", "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]},
+                    "object": {
+                        "type": "polygon",
+                        "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
+                    },
                     "finger_radius": 0.1,
                     "contacts": {"finger1": [1.5, 1.0], "finger2": [1.5, 0.0]},
                 }

@@ -33,6 +33,7 @@ __all__ = [
     "JobList",
 ]
 
+
 class JobStatus(StrEnum):
     """Where a job is: ``queued`` and ``running`` are unfinished, the other three finished.
 
@@ -69,7 +70,9 @@ class JobStatus(StrEnum):
         return self in JobStatus.finished()
 
 
-JobStatusField = Literal[JobStatus.QUEUED, JobStatus.RUNNING, JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.CANCELLED]
+JobStatusField = Literal[
+    JobStatus.QUEUED, JobStatus.RUNNING, JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.CANCELLED
+]
 """The type of a status field or query: validates to :class:`JobStatus` members and is published
 inline as a string enum, as it always was (a plain enum field would add a ``JobStatus`` schema
 and change generated clients). ``tests/service/test_job_status.py`` checks it lists every member."""
@@ -129,7 +132,10 @@ class Cage2DJobRequest(JobRequestBase):
             "examples": [
                 {
                     "kind": "cage2d",
-                    "object": {"type": "polygon", "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]]},
+                    "object": {
+                        "type": "polygon",
+                        "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]],
+                    },
                     "grasp": {"finger1": {"point": [1, 2]}, "finger2": {"point": [3, 2]}},
                 }
             ]
@@ -144,7 +150,9 @@ class Grasps2DJobRequest(JobRequestBase):
 
     model_config = ConfigDict(
         extra="forbid",
-        json_schema_extra={"examples": [{"kind": "grasps2d", "object_id": "ob_c5066b760e9b66eb181516ae483357e33b6c8055"}]},
+        json_schema_extra={
+            "examples": [{"kind": "grasps2d", "object_id": "ob_c5066b760e9b66eb181516ae483357e33b6c8055"}]
+        },
     )
 
 

@@ -108,8 +108,11 @@ class ObjectReport(Model):
         "degenerate or repeated). Empty for polygons.",
     )
     holes_ignored: int = Field(default=0, ge=0)
-    quantum: float = Field(gt=0, allow_inf_nan=False,
-                           description="Grid step (object units) the coordinates were rounded to before hashing.")
+    quantum: float = Field(
+        gt=0,
+        allow_inf_nan=False,
+        description="Grid step (object units) the coordinates were rounded to before hashing.",
+    )
 
 
 class ObjectGeometry(Model):

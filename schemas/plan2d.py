@@ -15,8 +15,15 @@ from .base import FiniteModel
 from .cage2d import MAX_COORD, CriticalGrasp2D, Extent
 from .jobs import JobRequestBase
 
-__all__ = ["Plan2DJobRequest", "Plan2DResult", "PlannedGrasp", "PlannedCagingSet", "CaptureRegions", "Band",
-           "RegionCheck"]
+__all__ = [
+    "Plan2DJobRequest",
+    "Plan2DResult",
+    "PlannedGrasp",
+    "PlannedCagingSet",
+    "CaptureRegions",
+    "Band",
+    "RegionCheck",
+]
 
 
 class CaptureRegion(FiniteModel):
@@ -66,7 +73,9 @@ class Band(FiniteModel):
     model: str
     eps: float
     placement: BandPlacement = Field(description="The grasp's fingers pushed eps clear of the outline.")
-    escape_lower: float | None = Field(description="Escape opening against the outline eroded by eps (None: it splits).")
+    escape_lower: float | None = Field(
+        description="Escape opening against the outline eroded by eps (None: it splits)."
+    )
     escape_upper: float | None = Field(description="Escape opening against the outline grown by eps.")
     guaranteed: bool = Field(description="Caged for every object within eps: escape_lower above the opening.")
 
@@ -76,7 +85,9 @@ class PlannedGrasp(FiniteModel):
     grasp: CriticalGrasp2D
     margin: float = Field(description="Escape margin: escape opening minus opening.")
     opening_window: tuple[float, float] = Field(description="[opening, escape opening): openings to command.")
-    eps_survived: float = Field(description="Largest eps (bisection) at which the proven band still cages; 0 if not computed.")
+    eps_survived: float = Field(
+        description="Largest eps (bisection) at which the proven band still cages; 0 if not computed."
+    )
     capture_area: float = Field(description="Smaller capture-region area of the initial caging set.")
     caging_sets: list[PlannedCagingSet]
     band: Band | None = None
@@ -107,10 +118,19 @@ class Plan2DJobRequest(JobRequestBase):
     """A ranked grasp plan of a polygon, with capture regions and, for eps > 0, the proven band."""
 
     kind: Literal["plan2d"] = "plan2d"
-    eps: float = Field(default=0.0, ge=0, le=MAX_COORD, allow_inf_nan=False,
-                       description="The outline's boundary error (Hausdorff), e.g. a scan outline's eps.")
-    top: int = Field(default=5, ge=0, le=50, description="Grasps (by margin) given capture regions and the eps bisection.")
-    samples: int = Field(default=0, ge=0, le=10_000, description="Sampling check of each detailed grasp's capture regions.")
+    eps: float = Field(
+        default=0.0,
+        ge=0,
+        le=MAX_COORD,
+        allow_inf_nan=False,
+        description="The outline's boundary error (Hausdorff), e.g. a scan outline's eps.",
+    )
+    top: int = Field(
+        default=5, ge=0, le=50, description="Grasps (by margin) given capture regions and the eps bisection."
+    )
+    samples: int = Field(
+        default=0, ge=0, le=10_000, description="Sampling check of each detailed grasp's capture regions."
+    )
 
     model_config = ConfigDict(
         extra="forbid",
@@ -118,7 +138,10 @@ class Plan2DJobRequest(JobRequestBase):
             "examples": [
                 {
                     "kind": "plan2d",
-                    "object": {"type": "polygon", "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]},
+                    "object": {
+                        "type": "polygon",
+                        "vertices": [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
+                    },
                     "eps": 0.01,
                 }
             ]

@@ -115,7 +115,8 @@ class Robust3Options(Model):
     """What to compute for a union of triads."""
 
     triads: list[Triad] = Field(
-        min_length=1, max_length=512,
+        min_length=1,
+        max_length=512,
         description="The union; f1, f2, f3 regions each (region i beside edge i of the canonical polygon, or of the "
         "inline polygon as sent with numbering: input).",
     )
@@ -146,7 +147,9 @@ class TransitionOut(Model):
 
 class UnionOut(Model):
     triads: list[OutTriad]
-    pruned: list[OutTriad] = Field(description="Triads whose edge normals do not span the plane (escape for any shape).")
+    pruned: list[OutTriad] = Field(
+        description="Triads whose edge normals do not span the plane (escape for any shape)."
+    )
     internal: list[TransitionOut]
     external: list[TransitionOut]
 
@@ -178,12 +181,17 @@ class SurfaceOut(Model):
 class HSearchOut(Model):
     """How H was looked for and how well the grid shows it (all sampled, see ``solver.robust3.h_search``)."""
 
-    seeds: int = Field(ge=0, description="Shapes tried as seeds: the request's shapes and the triads' contact triangles.")
+    seeds: int = Field(
+        ge=0, description="Shapes tried as seeds: the request's shapes and the triads' contact triangles."
+    )
     explored: int = Field(ge=0, description="Shapes classified while refining around caging shapes.")
-    checked: int = Field(ge=0, description="Shapes classified to check the grid (cell centres, the band around H, the seeds).")
+    checked: int = Field(
+        ge=0, description="Shapes classified to check the grid (cell centres, the band around H, the seeds)."
+    )
     caging: int = Field(ge=0, description="Caging shapes known besides the grid samples (checks, seeds, refinement).")
     missed: int = Field(
-        ge=0, description="Of those, the ones with no caging grid sample within one cell: parts of H the grid does not show."
+        ge=0,
+        description="Of those, the ones with no caging grid sample within one cell: parts of H the grid does not show.",
     )
 
 

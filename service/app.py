@@ -69,7 +69,10 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
             log.warning("job store not reachable at start", extra={"error": repr(exc)})
         await services.engine.start()
         services.lifecycle.start()
-        log.info("service started", extra={"scheduler": settings.scheduler_address or "embedded", "database": _redact(settings.database_url)})
+        log.info(
+            "service started",
+            extra={"scheduler": settings.scheduler_address or "embedded", "database": _redact(settings.database_url)},
+        )
         try:
             yield
         finally:
@@ -99,8 +102,13 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
     app.mount("/viewer", StaticFiles(directory=VIEWER_DIR, html=True), name="viewer")
     origins = settings.cors_list()
     if origins:
-        app.add_middleware(CORSMiddleware, allow_origins=origins, allow_methods=["GET", "POST", "DELETE"],
-                           allow_headers=["X-API-Key", "Authorization", "Content-Type"], expose_headers=["Location", "Retry-After"])
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=origins,
+            allow_methods=["GET", "POST", "DELETE"],
+            allow_headers=["X-API-Key", "Authorization", "Content-Type"],
+            expose_headers=["Location", "Retry-After"],
+        )
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(RequestContextMiddleware, metrics=services.metrics)
     _extend_openapi(app)

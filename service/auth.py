@@ -64,8 +64,10 @@ class Authenticator:
     def __init__(self, settings: Settings):
         self.keys = key_ring(settings)
         if self.keys.plain_count:
-            log.warning("plain API keys configured; use sha256:<hex>:tenant entries outside development (caging hash-key)",
-                        extra={"plain_keys": self.keys.plain_count})
+            log.warning(
+                "plain API keys configured; use sha256:<hex>:tenant entries outside development (caging hash-key)",
+                extra={"plain_keys": self.keys.plain_count},
+            )
         self.anonymous = settings.anonymous_tenant
         self.bind_loopback = is_loopback(settings.host)
 
@@ -79,15 +81,20 @@ class Authenticator:
                 key = token.strip()
         if self.keys:
             if key is None:
-                raise Unauthorized("unauthorized", "an API key is required (X-API-Key header or Authorization: Bearer)",
-                                   headers={"WWW-Authenticate": "Bearer"})
+                raise Unauthorized(
+                    "unauthorized",
+                    "an API key is required (X-API-Key header or Authorization: Bearer)",
+                    headers={"WWW-Authenticate": "Bearer"},
+                )
             tenant = self.keys.tenant(key)
             if tenant is None:
                 raise Unauthorized("unauthorized", "unknown API key", headers={"WWW-Authenticate": "Bearer"})
             return tenant
         client = request.client.host if request.client else None
         if not (self.bind_loopback and is_loopback(client)):
-            raise Unauthorized("unauthorized", "anonymous access is only served to loopback clients; configure API keys")
+            raise Unauthorized(
+                "unauthorized", "anonymous access is only served to loopback clients; configure API keys"
+            )
         return self.anonymous
 
 
@@ -217,8 +224,10 @@ class SharedRateLimiter:
             allowed, wait = await self._script(keys=[self.bucket_key(tenant)], args=[self.rate, self.burst])
         except (redis.exceptions.ConnectionError, redis.exceptions.TimeoutError, OSError) as exc:
             self._down_until = time.monotonic() + self.FALLBACK_S
-            log.warning("Redis unreachable; rate limit counted per process for a while",
-                        extra={"error": type(exc).__name__, "seconds": self.FALLBACK_S})
+            log.warning(
+                "Redis unreachable; rate limit counted per process for a while",
+                extra={"error": type(exc).__name__, "seconds": self.FALLBACK_S},
+            )
             self.local.take(tenant)
             return
         if not int(allowed):

@@ -31,8 +31,18 @@ import numpy as np
 
 from .errors import ServiceUnavailable
 
-__all__ = ["Cache", "LocalCache", "RedisCache", "make_cache", "key", "object_of", "dumps_arrays", "loads_arrays", "dumps_json",
-           "loads_json"]
+__all__ = [
+    "Cache",
+    "LocalCache",
+    "RedisCache",
+    "make_cache",
+    "key",
+    "object_of",
+    "dumps_arrays",
+    "loads_arrays",
+    "dumps_json",
+    "loads_json",
+]
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.-]{1,128}$")
 _OBJECT_ID = re.compile(r"^ob_[0-9a-f]{8,64}$")
@@ -200,7 +210,7 @@ class RedisCache:
         """Object ids with at least one entry."""
         out = set()
         for raw in self._scan("*/ob_*"):
-            oid = object_of(raw.decode()[len(self.prefix):])
+            oid = object_of(raw.decode()[len(self.prefix) :])
             if oid is not None:
                 out.add(oid)
         return out

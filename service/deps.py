@@ -11,7 +11,9 @@ from .services import Services
 
 __all__ = ["ServicesDep", "Tenant", "api_key_header"]
 
-api_key_header = APIKeyHeader(name="X-API-Key", auto_error=False, description="API key of a tenant (or Authorization: Bearer).")
+api_key_header = APIKeyHeader(
+    name="X-API-Key", auto_error=False, description="API key of a tenant (or Authorization: Bearer)."
+)
 
 
 def _services(request: Request) -> Services:
@@ -21,7 +23,9 @@ def _services(request: Request) -> Services:
 ServicesDep = Annotated[Services, Depends(_services)]
 
 
-async def _tenant(request: Request, services: ServicesDep, _key: Annotated[str | None, Security(api_key_header)] = None) -> str:
+async def _tenant(
+    request: Request, services: ServicesDep, _key: Annotated[str | None, Security(api_key_header)] = None
+) -> str:
     tenant = services.auth.tenant(request)
     await services.limiter.acquire(tenant)
     return tenant

@@ -148,7 +148,12 @@ class JobEngine:
         """Hand a queued job (a store record) to Dask."""
         obj = await to_thread.run_sync(self.store.get_object, job["tenant"], job["object_id"])
         if obj is None:
-            await self._finish(job["id"], job["kind"], "failed", problem={"code": "object_missing", "detail": "the job's object is gone"})
+            await self._finish(
+                job["id"],
+                job["kind"],
+                "failed",
+                problem={"code": "object_missing", "detail": "the job's object is gone"},
+            )
             return
         attempt = await to_thread.run_sync(self.store.bump, job["id"], "attempts")
         payload = self.payload(job, obj["geometry"], attempt)
@@ -197,7 +202,9 @@ class JobEngine:
         if status == "succeeded":
             await self._finish(job_id, kind, "succeeded", result=out["result"])
         elif status == "cancelled":
-            await self._finish(job_id, kind, "cancelled", problem={"code": "cancelled", "detail": "the job was cancelled"})
+            await self._finish(
+                job_id, kind, "cancelled", problem={"code": "cancelled", "detail": "the job was cancelled"}
+            )
         else:
             await self._finish(job_id, kind, "failed", problem=out.get("problem") or {"code": "job_error"})
 
@@ -218,18 +225,25 @@ class JobEngine:
                 },
             )
             return
-        await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), status="queued", progress=0.0,
-                                                                 progress_detail=None))
+        await to_thread.run_sync(
+            lambda: self.store.update_job(
+                job_id, only_if=JobStatus.unfinished(), status="queued", progress=0.0, progress_detail=None
+            )
+        )
         await self.submit(job)
 
-    async def _finish(self, job_id: str, kind: str, status: str, result: Any = None, problem: dict[str, Any] | None = None) -> None:
+    async def _finish(
+        self, job_id: str, kind: str, status: str, result: Any = None, problem: dict[str, Any] | None = None
+    ) -> None:
         now = time.time()
         values: dict[str, Any] = {"status": status, "finished_at": now}
         if status == "succeeded":
             values.update(result=result, progress=1.0, problem=None)
         else:
             values.update(problem=problem)
-        changed = await to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values))
+        changed = await to_thread.run_sync(
+            lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values)
+        )
         if changed:
             self.metrics.jobs_finished.labels(kind=kind, status=status).inc()
             log.info("job finished", extra={"job_id": job_id, "status": status, "code": (problem or {}).get("code")})
@@ -250,7 +264,9 @@ class JobEngine:
             values["started_at"] = float(msg["started_at"])
             if job_id in self._futures:
                 self._running_since[job_id] = time.monotonic()
-        task = asyncio.ensure_future(to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values)))
+        task = asyncio.ensure_future(
+            to_thread.run_sync(lambda: self.store.update_job(job_id, only_if=JobStatus.unfinished(), **values))
+        )
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
 
@@ -259,7 +275,10 @@ class JobEngine:
         """Cancel an unfinished job; returns False if it had already finished."""
         changed = await to_thread.run_sync(
             lambda: self.store.update_job(
-                job["id"], only_if=JobStatus.unfinished(), status="cancelled", finished_at=time.time(),
+                job["id"],
+                only_if=JobStatus.unfinished(),
+                status="cancelled",
+                finished_at=time.time(),
                 problem={"code": "cancelled", "detail": "cancelled by the client"},
             )
         )
@@ -309,8 +328,10 @@ class JobEngine:
         if self.cluster is not None and len(self.cluster.workers) < self.settings.workers:
             # A nanny whose worker is killed again while it restarts can give up; the
             # LocalCluster then drops it. Start replacements so queued jobs do not wait forever.
-            log.warning("embedded cluster lost workers; starting replacements",
-                        extra={"have": len(self.cluster.workers), "want": self.settings.workers})
+            log.warning(
+                "embedded cluster lost workers; starting replacements",
+                extra={"have": len(self.cluster.workers), "want": self.settings.workers},
+            )
             self.cluster.scale(self.settings.workers)
         overdue = self.settings.job_timeout_s + self.settings.job_overdue_grace_s
         for job_id in list(self._futures):
@@ -321,8 +342,15 @@ class JobEngine:
                 self._running_since.pop(job_id, None)
                 await future.cancel()
                 kind = (await to_thread.run_sync(self.store.get_job, job_id) or {}).get("kind", "unknown")
-                await self._finish(job_id, kind, "failed", problem={
-                    "code": "time_limit", "detail": f"no answer from the worker {overdue:g} s after the job started"})
+                await self._finish(
+                    job_id,
+                    kind,
+                    "failed",
+                    problem={
+                        "code": "time_limit",
+                        "detail": f"no answer from the worker {overdue:g} s after the job started",
+                    },
+                )
                 continue
             await to_thread.run_sync(partial(self.store.update_job, job_id, only_if=JobStatus.unfinished()))
         stale = time.time() - 3 * HEARTBEAT_S

@@ -48,7 +48,18 @@ import numpy as np
 from solver import SOLVER_VERSION
 from solver.errors import GeometryError
 
-__all__ = ["OBJECT_SCHEMA", "GRID_BITS", "MAX_ABS_COORD", "MIN_SIZE", "CanonicalObject", "quantum_for", "canonical_polygon", "canonical_mesh", "mesh_numbering", "object_id"]
+__all__ = [
+    "OBJECT_SCHEMA",
+    "GRID_BITS",
+    "MAX_ABS_COORD",
+    "MIN_SIZE",
+    "CanonicalObject",
+    "quantum_for",
+    "canonical_polygon",
+    "canonical_mesh",
+    "mesh_numbering",
+    "object_id",
+]
 
 OBJECT_SCHEMA = "1"
 """Bumped whenever the canonical form changes (ids change with it)."""
@@ -123,8 +134,11 @@ def quantum_for(vertices: np.ndarray, kind: str) -> float:
         raise GeometryError("zero_area", "all vertices coincide")
     diag = big * float(np.sqrt(((span / big) ** 2).sum()))  # scaled: no overflow or underflow
     if diag < MIN_SIZE:
-        raise GeometryError("object_too_small", f"the object spans {diag:.3g} units; the smallest allowed is {MIN_SIZE:g}",
-                            {"size": diag, "min": MIN_SIZE})
+        raise GeometryError(
+            "object_too_small",
+            f"the object spans {diag:.3g} units; the smallest allowed is {MIN_SIZE:g}",
+            {"size": diag, "min": MIN_SIZE},
+        )
     return math.ldexp(1.0, math.ceil(math.log2(diag)) - GRID_BITS[kind])
 
 
@@ -217,8 +231,11 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
         raise GeometryError("bad_faces", f"expected triangles as an (m, 3) array, got shape {f.shape}")
     bad = np.flatnonzero((f < 0).any(axis=1) | (f >= v.shape[0]).any(axis=1))
     if bad.size:
-        raise GeometryError("bad_face_index", f"face {int(bad[0])} refers to a vertex that does not exist "
-                            f"({v.shape[0]} vertices)", {"face": int(bad[0])})
+        raise GeometryError(
+            "bad_face_index",
+            f"face {int(bad[0])} refers to a vertex that does not exist ({v.shape[0]} vertices)",
+            {"face": int(bad[0])},
+        )
     n_in, m_in = v.shape[0], f.shape[0]
     # Merge before snapping: snapping first could split the two noisy copies
     # of one vertex into neighbouring grid cells and open the mesh.
@@ -246,9 +263,13 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
     # library, the CLI and the API (not_watertight, non_manifold_edge, cavity, ...).
     validate_mesh(mesh)
     q = quantum_for(np.asarray(mesh.vertices), "mesh")
-    mesh = trimesh.Trimesh(_snap(np.asarray(mesh.vertices), q, float32=True), np.asarray(mesh.faces), process=False, validate=False)
+    mesh = trimesh.Trimesh(
+        _snap(np.asarray(mesh.vertices), q, float32=True), np.asarray(mesh.faces), process=False, validate=False
+    )
     if len(mesh.nondegenerate_faces()) != len(mesh.faces):
-        raise GeometryError("mesh_degenerate", f"triangles collapse on the hashing grid (step {q:g}): the mesh has features below it")
+        raise GeometryError(
+            "mesh_degenerate", f"triangles collapse on the hashing grid (step {q:g}): the mesh has features below it"
+        )
     order = np.lexsort(mesh.vertices.T[::-1])
     rank = np.empty_like(order)
     rank[order] = np.arange(order.size)
@@ -265,12 +286,14 @@ def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
         {"name": "volume", "passed": True, "detail": f"volume {float(mesh.volume):.6g}"},
     ]
     numbering = mesh_numbering(v, f, cv, cf, q)
-    return CanonicalObject("mesh", cv, cf.astype(np.int64), q, changes, numbering.index_map(), checks,
-                           face_map=numbering.face_map())
+    return CanonicalObject(
+        "mesh", cv, cf.astype(np.int64), q, changes, numbering.index_map(), checks, face_map=numbering.face_map()
+    )
 
 
-def mesh_numbering(vertices: Any, faces: Any, canonical_vertices: np.ndarray, canonical_faces: np.ndarray,
-                   quantum: float) -> Any:
+def mesh_numbering(
+    vertices: Any, faces: Any, canonical_vertices: np.ndarray, canonical_faces: np.ndarray, quantum: float
+) -> Any:
     """The :class:`solver.numbering.MeshNumbering` from an input mesh to its canonical form.
 
     A vertex moves by at most half a grid step per coordinate, plus float32 rounding
@@ -280,7 +303,7 @@ def mesh_numbering(vertices: Any, faces: Any, canonical_vertices: np.ndarray, ca
     from solver.numbering import MeshNumbering
 
     v = np.asarray(vertices, dtype=np.float64)
-    snap = 2.0 * (quantum + float(np.abs(v).max()) * 2.0 ** -24 + 1e-8)
+    snap = 2.0 * (quantum + float(np.abs(v).max()) * 2.0**-24 + 1e-8)
     return MeshNumbering(v, faces, canonical_vertices, canonical_faces, snap)
 
 

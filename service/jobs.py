@@ -54,7 +54,13 @@ def job_id_for(tenant: str, canonical: dict[str, Any]) -> str:
 _REQUEUE_CODES = {"cancelled", "worker_lost", "job_crashed"}
 _REQUEUE_STATUSES = (JobStatus.CANCELLED, JobStatus.FAILED)
 
-_JOB_PROBLEM_STATUS = {"cancelled": 409, "job_error": 500, "job_crashed": 500, "worker_lost": 500, "object_missing": 500}
+_JOB_PROBLEM_STATUS = {
+    "cancelled": 409,
+    "job_error": 500,
+    "job_crashed": 500,
+    "worker_lost": 500,
+    "object_missing": 500,
+}
 
 
 def job_progress(row: dict[str, Any]) -> JobProgress:
@@ -66,11 +72,17 @@ def job_progress(row: dict[str, Any]) -> JobProgress:
         # A finished search's own count is authoritative (the last report may be throttled away).
         stats = (row.get("result") or {}).get("stats") or {}
         nodes = stats.get("nodes_explored", detail.get("nodes"))
-        return JobProgress(phase="finished", fraction=1.0 if row["status"] == JobStatus.SUCCEEDED else None,
-                           nodes_explored=nodes if isinstance(nodes, int) else None)
+        return JobProgress(
+            phase="finished",
+            fraction=1.0 if row["status"] == JobStatus.SUCCEEDED else None,
+            nodes_explored=nodes if isinstance(nodes, int) else None,
+        )
     fraction = float(row["progress"])
-    return JobProgress(phase=detail.get("phase") or "running", fraction=fraction if fraction > 0 else None,
-                       nodes_explored=detail.get("nodes"))
+    return JobProgress(
+        phase=detail.get("phase") or "running",
+        fraction=fraction if fraction > 0 else None,
+        nodes_explored=detail.get("nodes"),
+    )
 
 
 def to_job(row: dict[str, Any]) -> Job:
@@ -88,9 +100,17 @@ def to_job(row: dict[str, Any]) -> Job:
             "location": p.get("location"),
         }
     return Job(
-        id=row["id"], kind=row["kind"], status=row["status"], progress=job_progress(row), object_id=row["object_id"],
-        attempts=row["attempts"], created_at=row["created_at"], updated_at=row["updated_at"], request=row["request"],
-        result=row["result"], problem=problem,
+        id=row["id"],
+        kind=row["kind"],
+        status=row["status"],
+        progress=job_progress(row),
+        object_id=row["object_id"],
+        attempts=row["attempts"],
+        created_at=row["created_at"],
+        updated_at=row["updated_at"],
+        request=row["request"],
+        result=row["result"],
+        problem=problem,
     )
 
 
@@ -103,8 +123,14 @@ class JobService:
         self.objects = objects
         self.quotas = quotas
 
-    async def drawing(self, tenant: str, job_id: str, views: Callable[[str], dict[str, Callable[..., Any]]],
-                      view: str | None, fmt: str) -> Any:
+    async def drawing(
+        self,
+        tenant: str,
+        job_id: str,
+        views: Callable[[str], dict[str, Callable[..., Any]]],
+        view: str | None,
+        fmt: str,
+    ) -> Any:
         """A succeeded job's drawing: ``views(kind)`` maps view names to renderers, the first the default.
 
         Raises
@@ -118,14 +144,21 @@ class JobService:
         """
         row = await self.get(tenant, job_id)
         if row["status"] != JobStatus.SUCCEEDED:
-            raise Conflict("job_not_finished", f"job {job_id} is {row['status']}; only a succeeded job can be drawn", {"job_id": job_id})
+            raise Conflict(
+                "job_not_finished",
+                f"job {job_id} is {row['status']}; only a succeeded job can be drawn",
+                {"job_id": job_id},
+            )
         kind_views = views(row["kind"])
         if not kind_views:
             raise NotFound("no_rendering", f"job kind {row['kind']!r} has no {fmt} drawing", {"job_id": job_id})
         name = view or next(iter(kind_views))
         if name not in kind_views:
-            raise ServiceError("unknown_view", f"job kind {row['kind']!r} has the views {', '.join(kind_views)}, not {name!r}",
-                               {"field": "view"})
+            raise ServiceError(
+                "unknown_view",
+                f"job kind {row['kind']!r} has the views {', '.join(kind_views)}, not {name!r}",
+                {"field": "view"},
+            )
         obj = await to_thread.run_sync(self.objects.get, tenant, row["object_id"])
         return await to_thread.run_sync(kind_views[name], obj["geometry"], row["request"], row["result"])
 
@@ -170,15 +203,22 @@ class JobService:
         obj, canonical = await self.resolve(tenant, request)
         return await self.create_canonical(tenant, request.kind, obj["id"], canonical)
 
-    async def create_canonical(self, tenant: str, kind: str, object_id: str,
-                               canonical: dict[str, Any]) -> tuple[dict[str, Any], bool]:
+    async def create_canonical(
+        self, tenant: str, kind: str, object_id: str, canonical: dict[str, Any]
+    ) -> tuple[dict[str, Any], bool]:
         """Create (or find) the job of a resolved canonical request (:meth:`resolve`)."""
-        row: dict[str, Any] = {"id": job_id_for(tenant, canonical), "tenant": tenant, "kind": kind,
-                               "object_id": object_id, "request": canonical}
+        row: dict[str, Any] = {
+            "id": job_id_for(tenant, canonical),
+            "tenant": tenant,
+            "kind": kind,
+            "object_id": object_id,
+            "request": canonical,
+        }
         if self.quotas is not None:
             existing = await to_thread.run_sync(self.store.get_job, row["id"])
-            if existing is None or (existing["status"] in _REQUEUE_STATUSES
-                                    and (existing["problem"] or {}).get("code") in _REQUEUE_CODES):
+            if existing is None or (
+                existing["status"] in _REQUEUE_STATUSES and (existing["problem"] or {}).get("code") in _REQUEUE_CODES
+            ):
                 await to_thread.run_sync(self.quotas.check_jobs, tenant)
         job, created = await to_thread.run_sync(self.store.create_job, row)
         if created:
@@ -186,8 +226,14 @@ class JobService:
         elif job["status"] in _REQUEUE_STATUSES and (job["problem"] or {}).get("code") in _REQUEUE_CODES:
             requeued = await to_thread.run_sync(
                 lambda: self.store.update_job(
-                    job["id"], only_if=(job["status"],), status=JobStatus.QUEUED, progress=0.0, progress_detail=None, problem=None, result=None,
-                    crashes=0
+                    job["id"],
+                    only_if=(job["status"],),
+                    status=JobStatus.QUEUED,
+                    progress=0.0,
+                    progress_detail=None,
+                    problem=None,
+                    result=None,
+                    crashes=0,
                 )
             )
             fresh = await to_thread.run_sync(self.store.get_job, job["id"]) if requeued else None

@@ -64,8 +64,10 @@ def parse_entries(api_keys: str, key_file: str | None = None) -> list[_Entry]:
 
     Messages name the entry's position, never its text (it may be a key).
     """
-    out = [_parse_one(p, f"CAGING_API_KEYS entry {i + 1}")
-           for i, p in enumerate(filter(None, (p.strip() for p in api_keys.split(","))))]
+    out = [
+        _parse_one(p, f"CAGING_API_KEYS entry {i + 1}")
+        for i, p in enumerate(filter(None, (p.strip() for p in api_keys.split(","))))
+    ]
     if key_file:
         try:
             lines = Path(key_file).expanduser().read_text().splitlines()

@@ -78,7 +78,10 @@ __all__ = [
 ]
 
 KIND_MODULES: tuple[str, ...] = (
-    "service.kinds_planar", "service.kinds_robust3", "service.kinds_spatial", "service.kinds_fingers",
+    "service.kinds_planar",
+    "service.kinds_robust3",
+    "service.kinds_spatial",
+    "service.kinds_fingers",
     "service.kinds_plan",
 )
 """Modules that register job kinds when imported. Add yours here."""
@@ -223,7 +226,10 @@ def job_model(kind: JobKind) -> type[BaseModel]:
             # real types to pydantic, not to a static checker.
             kind=(Literal[kind.name], Field(description="The job kind (the discriminator).")),  # type: ignore[arg-type]
             request=(kind.request_model, Field(description="The canonical request (geometry replaced by object_id).")),
-            result=(kind.result_model | None, Field(default=None, description=f"On success: a {kind.result_model.__name__}.")),  # type: ignore[arg-type]
+            result=(
+                kind.result_model | None,
+                Field(default=None, description=f"On success: a {kind.result_model.__name__}."),
+            ),  # type: ignore[arg-type]
         )
     return _JOB_MODELS[kind.name]
 
@@ -288,7 +294,9 @@ def check_feature_indices(grasp: dict[str, Any], counts: dict[str, int], field: 
         for kind, n in counts.items():
             index = spec.get(kind)
             if index is not None and not 0 <= int(index) < n:
-                raise GraspError("bad_feature_index",
-                                 f"{field}.{finger}.{kind}: {kind} {index} does not exist (the object has {n}, "
-                                 f"numbered 0 to {n - 1} in its canonical geometry)",
-                                 {"field": f"{field}.{finger}.{kind}", "finger": k, kind: int(index), "count": n})
+                raise GraspError(
+                    "bad_feature_index",
+                    f"{field}.{finger}.{kind}: {kind} {index} does not exist (the object has {n}, "
+                    f"numbered 0 to {n - 1} in its canonical geometry)",
+                    {"field": f"{field}.{finger}.{kind}", "finger": k, kind: int(index), "count": n},
+                )

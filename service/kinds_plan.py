@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from schemas.plan2d import Plan2DJobRequest, Plan2DResult
 import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
+from schemas.plan2d import Plan2DJobRequest, Plan2DResult
 
 from .kinds import JobKind, RunContext, register
 from .kinds_planar import tree_for
@@ -23,8 +23,13 @@ def run_plan2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     from solver.polygon import normalize_polygon
 
     poly, _ = normalize_polygon(geometry["vertices"])
-    return plan2d(poly, eps=float(request.get("eps", 0.0)), top=int(request.get("top", 5)),
-                  samples=int(request.get("samples", 0)), tree=tree_for(ctx, poly))
+    return plan2d(
+        poly,
+        eps=float(request.get("eps", 0.0)),
+        top=int(request.get("top", 5)),
+        samples=int(request.get("samples", 0)),
+        tree=tree_for(ctx, poly),
+    )
 
 
 def _render_plan2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:

@@ -31,7 +31,9 @@ def _request(request: dict[str, Any]) -> Robust3Request:
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first.get("loc", ()))
-        raise CagingError("bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}) from None
+        raise CagingError(
+            "bad_request", f"invalid robust3 request at {where or 'top level'}: {first['msg']}", {"field": where}
+        ) from None
 
 
 def check_json(request: dict[str, Any]) -> None:

@@ -58,15 +58,24 @@ def mesh_for(ctx: RunContext, geometry: dict[str, Any]) -> tuple[Any, dict[str, 
         ctx.hit("mesh3d")
         arrays = loads_arrays(data)
         mesh = trimesh.Trimesh(arrays["vertices"], arrays["faces"], process=False)
-        return mesh, {"changes": [], "bodies": int(arrays["bodies"]), "source_vertices": len(mesh.vertices),
-                      "source_faces": len(mesh.faces)}
+        return mesh, {
+            "changes": [],
+            "bodies": int(arrays["bodies"]),
+            "source_vertices": len(mesh.vertices),
+            "source_faces": len(mesh.faces),
+        }
     ctx.miss("mesh3d")
     mesh, report = load_mesh({"vertices": geometry["vertices"], "faces": geometry["faces"]})
-    ctx.cache.put(mesh_key(ctx.object_id), dumps_arrays({
-        "vertices": np.asarray(mesh.vertices, dtype=np.float64),
-        "faces": np.asarray(mesh.faces, dtype=np.int64),
-        "bodies": np.array(report.bodies),
-    }))
+    ctx.cache.put(
+        mesh_key(ctx.object_id),
+        dumps_arrays(
+            {
+                "vertices": np.asarray(mesh.vertices, dtype=np.float64),
+                "faces": np.asarray(mesh.faces, dtype=np.int64),
+                "bodies": np.array(report.bodies),
+            }
+        ),
+    )
     return mesh, report.to_dict()
 
 
@@ -85,9 +94,17 @@ def run_cage3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     if bool(options.get("tunnels", True)) and wants_table(len(mesh.faces), wanted):
         table = tunnels_for(ctx, space)
     ctx.progress(0.5)
-    res = cage3d(mesh, grasp_spec(request["grasp"]), tunnels=bool(options.get("tunnels", True)),
-                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), mesh_report=report,
-                 space=space, complete_tunnels=wanted, tunnel_table=table)
+    res = cage3d(
+        mesh,
+        grasp_spec(request["grasp"]),
+        tunnels=bool(options.get("tunnels", True)),
+        trace=bool(options.get("trace", True)),
+        max_nodes=options.get("max_nodes"),
+        mesh_report=report,
+        space=space,
+        complete_tunnels=wanted,
+        tunnel_table=table,
+    )
     ctx.progress(1.0)
     return res.to_dict()
 
@@ -118,9 +135,16 @@ def run_grasps3d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, A
     searching = bool(request.get("escapes", True)) or bool(request.get("caging_only", False))
     table = tunnels_for(ctx, space) if searching and wants_table(len(mesh.faces), wanted) else None
     ctx.progress(0.4)
-    out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
-                      escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),
-                      complete_tunnels=wanted, tunnel_table=table, max_nodes=options.get("max_nodes"))
+    out = list_grasps(
+        space,
+        near=request.get("near"),
+        radius=request.get("radius"),
+        escapes=bool(request.get("escapes", True)),
+        caging_only=bool(request.get("caging_only", False)),
+        complete_tunnels=wanted,
+        tunnel_table=table,
+        max_nodes=options.get("max_nodes"),
+    )
     out["mesh"] = report
     ctx.progress(1.0)
     return out

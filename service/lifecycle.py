@@ -39,8 +39,15 @@ log = logging.getLogger("caging.lifecycle")
 class Lifecycle:
     """Deletes and the retention sweep of one app instance."""
 
-    def __init__(self, settings: Settings, store: Store, cache: Cache, engine: JobEngine, objects: ObjectService,
-                 answers: TreeAnswers):
+    def __init__(
+        self,
+        settings: Settings,
+        store: Store,
+        cache: Cache,
+        engine: JobEngine,
+        objects: ObjectService,
+        answers: TreeAnswers,
+    ):
         self.settings = settings
         self.store = store
         self.cache = cache
@@ -66,8 +73,10 @@ class Lifecycle:
         try:
             dropped = await to_thread.run_sync(self.cache.drop_object, object_id)
         except ServiceUnavailable:
-            log.warning("cache unreachable; derived data of a deleted object is left to the retention sweep",
-                        extra={"object_id": object_id})
+            log.warning(
+                "cache unreachable; derived data of a deleted object is left to the retention sweep",
+                extra={"object_id": object_id},
+            )
             return
         log.info("derived data dropped", extra={"object_id": object_id, "entries": dropped})
 

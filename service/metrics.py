@@ -49,16 +49,31 @@ class Metrics:
     def __init__(self) -> None:
         self.registry = CollectorRegistry()
         self.requests = Histogram(
-            "caging_http_request_duration_seconds", "HTTP request duration.", ["method", "route", "status"],
-            registry=self.registry, buckets=(0.002, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30),
+            "caging_http_request_duration_seconds",
+            "HTTP request duration.",
+            ["method", "route", "status"],
+            registry=self.registry,
+            buckets=(0.002, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30),
         )
-        self.jobs_submitted = Counter("caging_jobs_submitted", "Job attempts handed to Dask.", ["kind"], registry=self.registry)
-        self.jobs_finished = Counter("caging_jobs_finished", "Jobs that reached a final status.", ["kind", "status"], registry=self.registry)
+        self.jobs_submitted = Counter(
+            "caging_jobs_submitted", "Job attempts handed to Dask.", ["kind"], registry=self.registry
+        )
+        self.jobs_finished = Counter(
+            "caging_jobs_finished", "Jobs that reached a final status.", ["kind", "status"], registry=self.registry
+        )
         self.job_duration = Histogram(
-            "caging_job_duration_seconds", "Job attempt wall-clock on the worker.", ["kind", "status"],
-            registry=self.registry, buckets=(0.01, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 120, 300),
+            "caging_job_duration_seconds",
+            "Job attempt wall-clock on the worker.",
+            ["kind", "status"],
+            registry=self.registry,
+            buckets=(0.01, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 120, 300),
         )
-        self.cache = Counter("caging_cache_requests", "Cache lookups of derived data.", ["what", "result", "where"], registry=self.registry)
+        self.cache = Counter(
+            "caging_cache_requests",
+            "Cache lookups of derived data.",
+            ["what", "result", "where"],
+            registry=self.registry,
+        )
 
     def watch_store(self, counts: Callable[[], list[tuple[str, str, int]]]) -> None:
         """Export job counts by state and kind from ``counts()``."""

@@ -18,12 +18,24 @@ _PROBLEM = b"application/problem+json"
 
 
 async def _send_problem(send: Any, status: int, code: str, detail: str, path: str) -> None:
-    body = json.dumps({
-        "type": f"https://caging.example/problems/{code}", "title": "Content too large", "status": status,
-        "detail": detail, "code": code, "instance": path, "request_id": request_id_var.get(),
-    }).encode()
-    await send({"type": "http.response.start", "status": status,
-                "headers": [(b"content-type", _PROBLEM), (b"content-length", str(len(body)).encode())]})
+    body = json.dumps(
+        {
+            "type": f"https://caging.example/problems/{code}",
+            "title": "Content too large",
+            "status": status,
+            "detail": detail,
+            "code": code,
+            "instance": path,
+            "request_id": request_id_var.get(),
+        }
+    ).encode()
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [(b"content-type", _PROBLEM), (b"content-length", str(len(body)).encode())],
+        }
+    )
     await send({"type": "http.response.body", "body": body})
 
 
@@ -116,7 +128,17 @@ class RequestContextMiddleware:
             elapsed = time.perf_counter() - t0
             route = scope.get("route")
             path = getattr(route, "path", None) or "unmatched"
-            self.metrics.requests.labels(method=scope.get("method", ""), route=path, status=str(status["code"])).observe(elapsed)
-            log.info("request", extra={"method": scope.get("method"), "path": scope.get("path"), "route": path,
-                                       "status": status["code"], "duration_ms": round(elapsed * 1000, 3)})
+            self.metrics.requests.labels(
+                method=scope.get("method", ""), route=path, status=str(status["code"])
+            ).observe(elapsed)
+            log.info(
+                "request",
+                extra={
+                    "method": scope.get("method"),
+                    "path": scope.get("path"),
+                    "route": path,
+                    "status": status["code"],
+                    "duration_ms": round(elapsed * 1000, 3),
+                },
+            )
             request_id_var.reset(token)

@@ -18,9 +18,7 @@ from .hashing import CanonicalObject, mesh_numbering
 __all__ = ["input_numbering", "to_canonical_numbering"]
 
 
-def input_numbering(
-    body: PolygonInput | GeoJSONInput | MeshInput, canon: CanonicalObject
-) -> Any:
+def input_numbering(body: PolygonInput | GeoJSONInput | MeshInput, canon: CanonicalObject) -> Any:
     """The translation from the inline ``body`` as sent to its canonical form ``canon``."""
     from solver.numbering import PolygonNumbering
 
@@ -58,10 +56,7 @@ def to_canonical_numbering(request: dict[str, Any], numbering: Any) -> dict[str,
             grasp[finger] = {key: None for key in spec} | mapped
     if out.get("triads") is not None:
         out["triads"] = [
-            [
-                numbering.edge(e, f"triads[{k}][{j}]", "bad_triad")
-                for j, e in enumerate(triad)
-            ]
+            [numbering.edge(e, f"triads[{k}][{j}]", "bad_triad") for j, e in enumerate(triad)]
             for k, triad in enumerate(out["triads"])
         ]
     return out

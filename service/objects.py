@@ -37,7 +37,6 @@ change, but a tenant may delete one on another replica: that replica answers 404
 others within this time."""
 
 
-
 class ObjectService:
     """Register and read objects of a tenant."""
 
@@ -85,7 +84,9 @@ class ObjectService:
         self._check_mesh_vertices(len(body.vertices))
         return canonical_mesh(body.vertices, body.faces)
 
-    def canonical_from_file(self, filename: str, data: bytes, fmt: str | None = None, part: int | None = None) -> CanonicalObject:
+    def canonical_from_file(
+        self, filename: str, data: bytes, fmt: str | None = None, part: int | None = None
+    ) -> CanonicalObject:
         """Canonicalise an uploaded mesh or outline file."""
         ext = resolve_format(filename, data, fmt)
         if ext in MESH_FORMATS:
@@ -185,8 +186,13 @@ class ObjectService:
 def to_out(row: dict[str, Any]) -> ObjectOut:
     """The API view of a stored object record."""
     return ObjectOut(
-        id=row["id"], kind=row["kind"], n_vertices=row["n_vertices"], n_faces=row["n_faces"],
-        created_at=row["created_at"], report=row["report"], geometry=row["geometry"],
+        id=row["id"],
+        kind=row["kind"],
+        n_vertices=row["n_vertices"],
+        n_faces=row["n_faces"],
+        created_at=row["created_at"],
+        report=row["report"],
+        geometry=row["geometry"],
     )
 
 

@@ -46,15 +46,32 @@ from solver.errors import CagingError
 from .errors import ServiceError
 from .logs import REQUEST_ID_SCOPE_KEY, request_id_var
 
-__all__ = ["PROBLEM_JSON", "problem_response", "install_handlers", "PROBLEM_RESPONSES", "OBJECT_NOT_FOUND", "JOB_NOT_FOUND",
-           "NO_RESULT_YET"]
+__all__ = [
+    "PROBLEM_JSON",
+    "problem_response",
+    "install_handlers",
+    "PROBLEM_RESPONSES",
+    "OBJECT_NOT_FOUND",
+    "JOB_NOT_FOUND",
+    "NO_RESULT_YET",
+]
 
 PROBLEM_JSON = "application/problem+json"
 log = logging.getLogger("caging.api")
 
-_TITLES = {400: "Bad request", 401: "Unauthorized", 404: "Not found", 405: "Method not allowed", 409: "Conflict",
-           413: "Content too large", 415: "Unsupported media type", 422: "Unprocessable content",
-           429: "Too many requests", 500: "Internal server error", 503: "Service unavailable"}
+_TITLES = {
+    400: "Bad request",
+    401: "Unauthorized",
+    404: "Not found",
+    405: "Method not allowed",
+    409: "Conflict",
+    413: "Content too large",
+    415: "Unsupported media type",
+    422: "Unprocessable content",
+    429: "Too many requests",
+    500: "Internal server error",
+    503: "Service unavailable",
+}
 
 
 def problem_response(
@@ -106,7 +123,10 @@ def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
     first = errors[0] if errors else {}
     where = ".".join(str(p) for p in first.get("loc", ()))
     detail = f"{where}: {first.get('msg', 'invalid')}" if where else str(first.get("msg", "invalid request"))
-    clean = [{"loc": [str(p) for p in e.get("loc", ())], "msg": str(e.get("msg")), "type": str(e.get("type"))} for e in errors[:20]]
+    clean = [
+        {"loc": [str(p) for p in e.get("loc", ())], "msg": str(e.get("msg")), "type": str(e.get("type"))}
+        for e in errors[:20]
+    ]
     return problem_response(request, 422, "invalid_request", detail, {"field": where}, errors=clean)
 
 
@@ -142,8 +162,9 @@ def install_handlers(app: FastAPI) -> None:
         rid = request_id(request)
         log.exception("unhandled error", extra={"path": request.url.path, "request_id": rid})
         headers = {"x-request-id": rid} if rid else None
-        return problem_response(request, 500, "internal_error", "an internal error occurred; it has been logged",
-                                headers=headers)
+        return problem_response(
+            request, 500, "internal_error", "an internal error occurred; it has been logged", headers=headers
+        )
 
 
 def _allowed_methods(request: Request) -> list[str]:

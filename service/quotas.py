@@ -56,7 +56,13 @@ class Quotas:
                 "quota_bytes",
                 f"this tenant stores {used} bytes and the object takes {new_bytes}; the quota (CAGING_QUOTA_BYTES) is "
                 f"{max_bytes}: delete some first",
-                {"quota": "bytes", "setting": "CAGING_QUOTA_BYTES", "limit": max_bytes, "used": used, "requested": new_bytes},
+                {
+                    "quota": "bytes",
+                    "setting": "CAGING_QUOTA_BYTES",
+                    "limit": max_bytes,
+                    "used": used,
+                    "requested": new_bytes,
+                },
                 status=413,
             )
 

@@ -72,7 +72,9 @@ def _child(fn: Callable[[Callable[[float], None]], Any], wfd: int, memory_bytes:
             result = fn(progress)
             line = json.dumps({"ok": result}, allow_nan=False, default=_plain)
         except MemoryError:
-            line = json.dumps({"error": {"code": "memory_limit", "message": f"the job needed more than {memory_bytes // 2**20} MiB"}})
+            line = json.dumps(
+                {"error": {"code": "memory_limit", "message": f"the job needed more than {memory_bytes // 2**20} MiB"}}
+            )
         except Exception as exc:  # the job's own failure, reported with its code when it has one
             code = getattr(exc, "code", None)
             line = json.dumps(
@@ -169,7 +171,9 @@ def run_sandboxed(
     if outcome is not None:
         return outcome
     if final is None:
-        return SandboxOutcome(status="error", error={"code": "job_crashed", "message": f"the job process died ({status})"})
+        return SandboxOutcome(
+            status="error", error={"code": "job_crashed", "message": f"the job process died ({status})"}
+        )
     if "ok" in final:
         return SandboxOutcome(status="ok", result=final["ok"])
     return SandboxOutcome(status="error", error=final["error"])

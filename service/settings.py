@@ -28,12 +28,16 @@ class Settings(BaseSettings):
         default=f"sqlite:///{_DEFAULT_HOME / 'jobs.sqlite'}",
         description="Job store: SQLite file by default, postgresql+psycopg://... when shared.",
     )
-    cache_url: str = Field(default=str(_DEFAULT_HOME / "cache"), description="Cache: a directory, or redis://host:port/db.")
+    cache_url: str = Field(
+        default=str(_DEFAULT_HOME / "cache"), description="Cache: a directory, or redis://host:port/db."
+    )
     scheduler_address: str | None = Field(
         default=None, description="Dask scheduler (tcp://host:8786). Unset: start an embedded LocalCluster."
     )
     workers: int = Field(default=2, ge=1, description="Embedded LocalCluster worker processes.")
-    worker_memory_limit: str = Field(default="2GiB", description="Embedded worker memory limit (Dask restarts a worker above it).")
+    worker_memory_limit: str = Field(
+        default="2GiB", description="Embedded worker memory limit (Dask restarts a worker above it)."
+    )
     api_keys: str = Field(
         default="",
         description=(
@@ -49,7 +53,8 @@ class Settings(BaseSettings):
     max_vertices: int = Field(default=5000, ge=3, description="Largest polygon vertex count (422 above).")
     max_faces: int = Field(default=50000, ge=4, description="Largest mesh face count (422 above).")
     max_mesh_vertices: int = Field(
-        default=30000, ge=4,
+        default=30000,
+        ge=4,
         description="Largest mesh vertex count, distinct vertices (422 above); a closed mesh of F faces has about "
         "F / 2 vertices, so the default admits every mesh within max_faces.",
     )
@@ -58,7 +63,8 @@ class Settings(BaseSettings):
     job_timeout_s: float = Field(default=120.0, description="Wall-clock limit of one job attempt.")
     job_memory_mb: int = Field(default=1536, description="Address-space limit of one job attempt (MiB).")
     job_overdue_grace_s: float = Field(
-        default=30.0, description="A running attempt this long past its wall-clock limit is failed by the API (hung worker)."
+        default=30.0,
+        description="A running attempt this long past its wall-clock limit is failed by the API (hung worker).",
     )
     job_max_attempts: int = Field(default=3, ge=1, description="Attempts before a job whose worker dies fails.")
     sync_budget_s: float = Field(default=2.0, description="POST /v1/cage2d answers 202 when the job takes longer.")
@@ -66,12 +72,18 @@ class Settings(BaseSettings):
     cors_origins: str = Field(default="", description="Comma-separated allowed CORS origins; empty: CORS off.")
     tree_memory_items: int = Field(default=64, description="Merge trees kept in the API process (LRU).")
     log_level: str = Field(default="INFO")
-    quota_objects: int = Field(default=10000, ge=0, description="Objects one tenant may store (429 quota_objects above; 0: no quota).")
+    quota_objects: int = Field(
+        default=10000, ge=0, description="Objects one tenant may store (429 quota_objects above; 0: no quota)."
+    )
     quota_bytes: int = Field(
-        default=1 << 30, ge=0, description="Bytes of stored geometry one tenant may hold (413 quota_bytes above; 0: no quota)."
+        default=1 << 30,
+        ge=0,
+        description="Bytes of stored geometry one tenant may hold (413 quota_bytes above; 0: no quota).",
     )
     quota_active_jobs: int = Field(
-        default=100, ge=0, description="Jobs one tenant may have queued or running at once (429 quota_active_jobs; 0: no quota)."
+        default=100,
+        ge=0,
+        description="Jobs one tenant may have queued or running at once (429 quota_active_jobs; 0: no quota).",
     )
     retention_s: float = Field(
         default=0.0, ge=0, description="Finished jobs and cache entries unused this long are removed (0: keep them)."

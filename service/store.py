@@ -85,7 +85,9 @@ def _guarded(fn: F) -> F:
         except IntegrityError:
             raise
         except (OperationalError, DBAPIError) as exc:
-            raise ServiceUnavailable("database_unavailable", f"the job store is unreachable: {type(exc.orig).__name__}") from None
+            raise ServiceUnavailable(
+                "database_unavailable", f"the job store is unreachable: {type(exc.orig).__name__}"
+            ) from None
 
     return wrapper  # type: ignore[return-value]
 
@@ -180,9 +182,7 @@ class Store:
     def get_object(self, tenant: str, object_id: str) -> dict[str, Any] | None:
         self.ensure_schema()
         with self.engine.connect() as conn:
-            row = conn.execute(
-                objects.select().where(objects.c.tenant == tenant, objects.c.id == object_id)
-            ).first()
+            row = conn.execute(objects.select().where(objects.c.tenant == tenant, objects.c.id == object_id)).first()
         if row is None:
             return None
         d = dict(row._mapping)
@@ -205,7 +205,9 @@ class Store:
         """Whether any tenant still holds the object."""
         self.ensure_schema()
         with self.engine.connect() as conn:
-            return conn.execute(sa.select(objects.c.tenant).where(objects.c.id == object_id).limit(1)).first() is not None
+            return (
+                conn.execute(sa.select(objects.c.tenant).where(objects.c.id == object_id).limit(1)).first() is not None
+            )
 
     @_guarded
     def held_objects(self, object_ids: list[str]) -> set[str]:
@@ -214,8 +216,10 @@ class Store:
         held: set[str] = set()
         with self.engine.connect() as conn:
             for i in range(0, len(object_ids), 500):
-                chunk = object_ids[i:i + 500]
-                held.update(r[0] for r in conn.execute(sa.select(objects.c.id).where(objects.c.id.in_(chunk)).distinct()))
+                chunk = object_ids[i : i + 500]
+                held.update(
+                    r[0] for r in conn.execute(sa.select(objects.c.id).where(objects.c.id.in_(chunk)).distinct())
+                )
         return held
 
     @_guarded
@@ -291,7 +295,9 @@ class Store:
             return int(conn.execute(sa.select(col).where(jobs.c.id == job_id)).scalar_one())
 
     @_guarded
-    def list_jobs(self, tenant: str, limit: int, cursor: str | None = None, status: str | None = None) -> tuple[list[dict[str, Any]], str | None]:
+    def list_jobs(
+        self, tenant: str, limit: int, cursor: str | None = None, status: str | None = None
+    ) -> tuple[list[dict[str, Any]], str | None]:
         """A page of the tenant's jobs, newest first, and the cursor of the next page."""
         self.ensure_schema()
         q = jobs.select().where(jobs.c.tenant == tenant)
@@ -354,7 +360,9 @@ class Store:
         """(kind, status, count) over all tenants, for the metrics."""
         self.ensure_schema()
         with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(jobs.c.kind, jobs.c.status, sa.func.count()).group_by(jobs.c.kind, jobs.c.status))
+            rows = conn.execute(
+                sa.select(jobs.c.kind, jobs.c.status, sa.func.count()).group_by(jobs.c.kind, jobs.c.status)
+            )
             return [(k, s, int(n)) for k, s, n in rows]
 
 

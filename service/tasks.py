@@ -111,12 +111,20 @@ def run_job(payload: dict[str, Any]) -> dict[str, Any]:
     if outcome["status"] == "timeout":
         return {
             "status": "failed",
-            "problem": {"code": "time_limit", "detail": f"the job ran longer than its {payload['timeout_s']:g} s wall-clock limit"},
+            "problem": {
+                "code": "time_limit",
+                "detail": f"the job ran longer than its {payload['timeout_s']:g} s wall-clock limit",
+            },
             "elapsed_s": elapsed,
         }
     err = outcome["error"]
     return {
         "status": "failed",
-        "problem": {"code": err["code"], "detail": err["message"], "location": err.get("location"), "expected": err.get("expected", False)},
+        "problem": {
+            "code": err["code"],
+            "detail": err["message"],
+            "location": err.get("location"),
+            "expected": err.get("expected", False),
+        },
         "elapsed_s": elapsed,
     }

@@ -16,7 +16,8 @@ from __future__ import annotations
 import functools
 import importlib.util
 import os
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 __all__ = ["jit_enabled", "njit"]
 

@@ -67,19 +67,13 @@ class PolygonNumbering:
         Input vertex -> target vertex, None where normalisation dropped it.
     """
 
-    def __init__(
-        self, ring: Any, vertices: np.ndarray, index_map: Sequence[int | None]
-    ):
+    def __init__(self, ring: Any, vertices: np.ndarray, index_map: Sequence[int | None]):
         ring = np.asarray(ring, dtype=np.float64)
         self.vertices = np.asarray(vertices, dtype=np.float64)
         span = float(np.ptp(self.vertices, axis=0).max())
         # Grid snapping (2**-32 of the size) and the solvers' own tolerance are far below this.
         self.eps = max(TOL.length(span), 1e-9 * span)
-        closed = (
-            len(ring) > 1
-            and index_map[-1] is None
-            and np.hypot(*(ring[-1] - ring[0])) <= self.eps
-        )
+        closed = len(ring) > 1 and index_map[-1] is None and np.hypot(*(ring[-1] - ring[0])) <= self.eps
         self.ring = ring[:-1] if closed else ring
         self.index_map = list(index_map[: len(self.ring)])
 
@@ -88,9 +82,7 @@ class PolygonNumbering:
         """Number of input vertices (and edges), the closing repeat not counted."""
         return len(self.ring)
 
-    def _check(
-        self, index: int, what: str, where: str, code: str = "bad_feature_index"
-    ) -> int:
+    def _check(self, index: int, what: str, where: str, code: str = "bad_feature_index") -> int:
         if not 0 <= int(index) < self.n:
             raise GraspError(
                 code,
@@ -110,13 +102,9 @@ class PolygonNumbering:
         """The target finger spec of input vertex ``index``: ``{"vertex": j}`` or, if dropped, ``{"point": ...}``."""
         i = self._check(index, "vertex", where)
         j = self.index_map[i]
-        return (
-            {"vertex": int(j)} if j is not None else self._point_on_target(self.ring[i])
-        )
+        return {"vertex": int(j)} if j is not None else self._point_on_target(self.ring[i])
 
-    def edge(
-        self, index: int, where: str = "edge", code: str = "bad_feature_index"
-    ) -> int:
+    def edge(self, index: int, where: str = "edge", code: str = "bad_feature_index") -> int:
         """The target edge containing input edge ``index`` (from input vertex ``index`` to the next).
 
         ``code`` is the error code of an index beyond the input's edges (``bad_triad`` for a
@@ -125,15 +113,11 @@ class PolygonNumbering:
         i = self._check(index, "edge", where, code)
         a, b = self.ring[i], self.ring[(i + 1) % self.n]
         if np.hypot(*(b - a)) <= self.eps:
-            raise _removed(
-                where, f"edge {i}", "has zero length (its ends are duplicate vertices)"
-            )
+            raise _removed(where, f"edge {i}", "has zero length (its ends are duplicate vertices)")
         mid = 0.5 * (a + b)
         p, q = self.vertices, np.roll(self.vertices, -1, axis=0)
         d = q - p
-        t = np.clip(
-            np.einsum("ij,ij->i", mid - p, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0
-        )
+        t = np.clip(np.einsum("ij,ij->i", mid - p, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
         gaps = np.hypot(*(p + t[:, None] * d - mid).T)
         return int(np.argmin(gaps))
 
@@ -189,20 +173,14 @@ class MeshNumbering:
         self.in_vertices = np.asarray(in_vertices, dtype=np.float64)
         self.in_faces = np.asarray(in_faces, dtype=np.int64)
         self.faces = np.asarray(faces, dtype=np.int64)
-        dist, nearest = cKDTree(np.asarray(vertices, dtype=np.float64)).query(
-            self.in_vertices
-        )
+        dist, nearest = cKDTree(np.asarray(vertices, dtype=np.float64)).query(self.in_vertices)
         used = np.zeros(len(vertices), dtype=bool)
         used[self.faces.ravel()] = True
         ok = (dist <= snap) & used[nearest]
         self.vertex_map = np.where(ok, nearest, -1)
         self.in_edges = mesh_edges(self.in_faces)
-        self.edge_index = {
-            (int(a), int(b)): k for k, (a, b) in enumerate(mesh_edges(self.faces))
-        }
-        self.face_index = {
-            tuple(sorted(map(int, f))): k for k, f in enumerate(self.faces)
-        }
+        self.edge_index = {(int(a), int(b)): k for k, (a, b) in enumerate(mesh_edges(self.faces))}
+        self.face_index = {tuple(sorted(map(int, f))): k for k, f in enumerate(self.faces)}
 
     def index_map(self) -> list[int | None]:
         """Input vertex -> target vertex (None if removed)."""
@@ -211,10 +189,7 @@ class MeshNumbering:
     def face_map(self) -> list[int | None]:
         """Input face -> target face (None if removed)."""
         mapped = self.vertex_map[self.in_faces]
-        return [
-            self.face_index.get(tuple(sorted(map(int, f)))) if (f >= 0).all() else None
-            for f in mapped
-        ]
+        return [self.face_index.get(tuple(sorted(map(int, f)))) if (f >= 0).all() else None for f in mapped]
 
     def _check(self, index: int, count: int, what: str, where: str) -> int:
         if not 0 <= int(index) < count:
@@ -228,17 +203,13 @@ class MeshNumbering:
     def _vertex(self, i: int, where: str) -> int:
         j = int(self.vertex_map[i])
         if j < 0:
-            raise _removed(
-                where, f"vertex {i}", "is used by no face that normalisation kept"
-            )
+            raise _removed(where, f"vertex {i}", "is used by no face that normalisation kept")
         return j
 
     def finger(self, spec: dict[str, Any], where: str) -> dict[str, Any]:
         """A finger spec (``point``, ``vertex``, ``edge`` [+ ``t``], ``face`` [+ ``barycentric``]) in the target numbering."""
         if spec.get("vertex") is not None:
-            i = self._check(
-                spec["vertex"], len(self.in_vertices), "vertex", f"{where}.vertex"
-            )
+            i = self._check(spec["vertex"], len(self.in_vertices), "vertex", f"{where}.vertex")
             return {"vertex": self._vertex(i, f"{where}.vertex")}
         if spec.get("edge") is not None:
             e = self._check(spec["edge"], len(self.in_edges), "edge", f"{where}.edge")
@@ -259,9 +230,7 @@ class MeshNumbering:
             corners = [self._vertex(int(v), f"{where}.face") for v in self.in_faces[f]]
             k = self.face_index.get(tuple(sorted(corners)))
             if k is None:
-                raise _removed(
-                    f"{where}.face", f"face {f}", "was removed (degenerate or repeated)"
-                )
+                raise _removed(f"{where}.face", f"face {f}", "was removed (degenerate or repeated)")
             out = {"face": k}
             if spec.get("barycentric") is not None:
                 weight = dict(zip(corners, map(float, spec["barycentric"])))

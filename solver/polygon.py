@@ -166,9 +166,7 @@ def _as_array(coords: Any) -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise GeometryError("bad_coordinates", f"coordinates are not numbers: {exc}") from None
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise GeometryError(
-            "bad_coordinates", f"expected a list of (x, y) pairs, got an array of shape {arr.shape}"
-        )
+        raise GeometryError("bad_coordinates", f"expected a list of (x, y) pairs, got an array of shape {arr.shape}")
     bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
     if bad.size:
         raise GeometryError(
@@ -232,9 +230,7 @@ def normalize_polygon(
     if not ring.is_valid:
         reason = explain_validity(ring)
         where = _validity_point(reason)
-        raise GeometryError(
-            "self_intersection", f"the polygon boundary is not simple: {reason}", where
-        )
+        raise GeometryError("self_intersection", f"the polygon boundary is not simple: {reason}", where)
     area = ring.area
     if area <= eps * eps or area <= tol.rel * float(np.hypot(*span)) ** 2:
         raise GeometryError("zero_area", "the polygon has zero area", {"area": float(area)})

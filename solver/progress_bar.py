@@ -45,9 +45,17 @@ def progress_bar(command: str, quiet: bool = False) -> Iterator[None]:
 
     # Printing above the bar is right only when standard output is the same terminal: output
     # redirected to a file must reach the file, not the console on standard error.
-    bar = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[nodes]}"),
-                   TimeElapsedColumn(), console=Console(stderr=True), transient=True,
-                   redirect_stdout=sys.stdout.isatty(), redirect_stderr=False)
+    bar = Progress(
+        SpinnerColumn(),
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.fields[nodes]}"),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+        redirect_stdout=sys.stdout.isatty(),
+        redirect_stderr=False,
+    )
     task = bar.add_task(command, total=None, nodes="")
 
     def listener(*, phase: str | None, fraction: float | None, nodes: int | None) -> None:

@@ -22,8 +22,19 @@ from .formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
 from .polygon import NormalizationReport, Polygon, normalize_polygon
 from .tolerance import TOL, Tolerance
 
-__all__ = ["file_bytes", "from_vertices", "from_geojson", "from_wkt", "from_file", "read_outline", "outline_ring",
-           "outline_rings", "read_ring", "read_rings", "read_polygon"]
+__all__ = [
+    "file_bytes",
+    "from_vertices",
+    "from_geojson",
+    "from_wkt",
+    "from_file",
+    "read_outline",
+    "outline_ring",
+    "outline_rings",
+    "read_ring",
+    "read_rings",
+    "read_polygon",
+]
 
 
 def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -127,7 +138,9 @@ def _json(data: bytes, name: str) -> Any:
         raise GeometryError("bad_json", f"{name} is not valid JSON: {exc}") from None
 
 
-def outline_rings(data: bytes, fmt: str | None, part: int | None = None, name: str = "the data") -> tuple[Any, list[Any]]:
+def outline_rings(
+    data: bytes, fmt: str | None, part: int | None = None, name: str = "the data"
+) -> tuple[Any, list[Any]]:
     """The outer ring and the holes of an outline file's content, not yet normalised.
 
     Parameters

@@ -60,8 +60,9 @@ class CageAnswer:
         return asdict(self)
 
 
-def judge_start(start_opening: float, grasp_caged: bool, escape_opening: float | None,
-                eps: float) -> tuple[bool, float | None, str | None]:
+def judge_start(
+    start_opening: float, grasp_caged: bool, escape_opening: float | None, eps: float
+) -> tuple[bool, float | None, str | None]:
     """Whether the start is caged at its own opening (see the module docstring).
 
     Parameters
@@ -88,7 +89,9 @@ def judge_start(start_opening: float, grasp_caged: bool, escape_opening: float |
         return False, None, None
     if escape_opening > start_opening + eps:
         return True, float(escape_opening), None
-    note = (f"the start's opening {start_opening:.6g} is not below the escape opening {escape_opening:.6g}: "
-            f"the fingers can escape from the start; squeezing enters the cage once the opening falls below "
-            f"{escape_opening:.6g}")
+    note = (
+        f"the start's opening {start_opening:.6g} is not below the escape opening {escape_opening:.6g}: "
+        f"the fingers can escape from the start; squeezing enters the cage once the opening falls below "
+        f"{escape_opening:.6g}"
+    )
     return False, float(escape_opening), note

@@ -65,8 +65,11 @@ def _operation(path: str, method: str, op: dict[str, Any]) -> list[str]:
     params = op.get("parameters", [])
     if params:
         out += ["| parameter | in | type | required | description |", "|---|---|---|---|---|"]
-        out += [f"| `{p['name']}` | {p['in']} | {type_of(p.get('schema', {}))} | {'yes' if p.get('required') else 'no'} | "
-                f"{_cell(p.get('description', ''))} |" for p in params]
+        out += [
+            f"| `{p['name']}` | {p['in']} | {type_of(p.get('schema', {}))} | {'yes' if p.get('required') else 'no'} | "
+            f"{_cell(p.get('description', ''))} |"
+            for p in params
+        ]
         out.append("")
     body = _body(op)
     if body:
@@ -80,7 +83,7 @@ def _operation(path: str, method: str, op: dict[str, Any]) -> list[str]:
 
 
 def _schema(name: str, schema: dict[str, Any]) -> list[str]:
-    out = [f'### {name} {{ #{_anchor(name)} }}', ""]
+    out = [f"### {name} {{ #{_anchor(name)} }}", ""]
     if schema.get("description"):
         out += [_cell(schema["description"]), ""]
     props = schema.get("properties", {})
@@ -88,8 +91,10 @@ def _schema(name: str, schema: dict[str, Any]) -> list[str]:
         return [*out, f"Type: {type_of(schema)}", ""]
     required = set(schema.get("required", ()))
     out += ["| field | type | required | description |", "|---|---|---|---|"]
-    out += [f"| `{k}` | {type_of(v)} | {'yes' if k in required else 'no'} | {_cell(v.get('description', ''))} |"
-            for k, v in props.items()]
+    out += [
+        f"| `{k}` | {type_of(v)} | {'yes' if k in required else 'no'} | {_cell(v.get('description', ''))} |"
+        for k, v in props.items()
+    ]
     out.append("")
     return out
 
@@ -105,8 +110,11 @@ def render(spec: dict[str, Any]) -> str:
                 ops.setdefault(tag, []).append((path, method, item[method]))
                 if tag not in tags:
                     tags.append(tag)
-    out = [f"Schema version `{spec['info']['version']}` (OpenAPI {spec['openapi']}); "
-           "the file itself: [openapi.json](openapi.json).", ""]
+    out = [
+        f"Schema version `{spec['info']['version']}` (OpenAPI {spec['openapi']}); "
+        "the file itself: [openapi.json](openapi.json).",
+        "",
+    ]
     described = {t["name"]: t.get("description", "") for t in spec.get("tags", [])}
     for tag in tags:
         if tag not in ops:

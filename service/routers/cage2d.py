@@ -32,8 +32,13 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
         "job and answers when it finishes within CAGING_SYNC_BUDGET_S, or 202 with the job's Location when not."
     ),
     response_model=Cage2DResult,
-    responses={202: {"model": job_model(get_kind("cage2d")), "description": "Taking longer than the budget; poll the Location."},
-               404: OBJECT_NOT_FOUND},
+    responses={
+        202: {
+            "model": job_model(get_kind("cage2d")),
+            "description": "Taking longer than the budget; poll the Location.",
+        },
+        404: OBJECT_NOT_FOUND,
+    },
 )
 async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: ServicesDep, tenant: Tenant) -> Response:
     body = await strict_body(request, _adapter)

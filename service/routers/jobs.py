@@ -4,7 +4,6 @@ No ``from __future__ import annotations`` here: the request body type is
 built at run time from the kind registry and must be a real object.
 """
 
-
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Query, Request, Response
@@ -21,7 +20,6 @@ from .responses import accepted, json_response
 from .strict import strict_body
 
 __all__ = ["make_router"]
-
 
 
 def make_router() -> APIRouter:
@@ -42,8 +40,7 @@ def make_router() -> APIRouter:
         ),
         response_model=Job,
         status_code=202,
-        responses={200: {"model": Job, "description": "The same request was submitted before."},
-                   404: OBJECT_NOT_FOUND},
+        responses={200: {"model": Job, "description": "The same request was submitted before."}, 404: OBJECT_NOT_FOUND},
     )
     async def create_job(
         request: Request,
@@ -77,7 +74,10 @@ def make_router() -> APIRouter:
         job_id: str,
         services: ServicesDep,
         tenant: Tenant,
-        wait: Annotated[float, Query(ge=0, le=600, description="Seconds to wait for the job to finish (capped by CAGING_MAX_WAIT_S).")] = 0,
+        wait: Annotated[
+            float,
+            Query(ge=0, le=600, description="Seconds to wait for the job to finish (capped by CAGING_MAX_WAIT_S)."),
+        ] = 0,
     ) -> Response:
         row = await services.jobs.wait(tenant, job_id, min(wait, services.settings.max_wait_s))
         return json_response(to_job(row).model_dump(mode="json"))
@@ -111,14 +111,19 @@ def make_router() -> APIRouter:
             "robust3 `regions` (bounding lines, regions, placement regions of the most robust shape, slices of H)."
         ),
         response_class=Response,
-        responses={200: {"content": {"image/svg+xml": {}}, "description": "The drawing."}, 404: JOB_NOT_FOUND,
-                   409: NO_RESULT_YET},
+        responses={
+            200: {"content": {"image/svg+xml": {}}, "description": "The drawing."},
+            404: JOB_NOT_FOUND,
+            409: NO_RESULT_YET,
+        },
     )
     async def render_job(
         job_id: str,
         services: ServicesDep,
         tenant: Tenant,
-        view: Annotated[str | None, Query(max_length=32, description="Which drawing (default: the kind's first view).")] = None,
+        view: Annotated[
+            str | None, Query(max_length=32, description="Which drawing (default: the kind's first view).")
+        ] = None,
     ) -> Response:
         svg = await services.jobs.drawing(tenant, job_id, svg_views, view, "SVG")
         return Response(svg, media_type="image/svg+xml")
@@ -129,12 +134,16 @@ def make_router() -> APIRouter:
         summary="A job's answer as a 3D scene (binary glTF)",
         description="cage3d: the mesh (node `object`) with the fingers of the grasp, punctures, start and escape point.",
         response_class=Response,
-        responses={200: {"content": {"model/gltf-binary": {}}, "description": "The scene."}, 404: JOB_NOT_FOUND,
-                   409: NO_RESULT_YET},
+        responses={
+            200: {"content": {"model/gltf-binary": {}}, "description": "The scene."},
+            404: JOB_NOT_FOUND,
+            409: NO_RESULT_YET,
+        },
     )
     async def render_job_glb(job_id: str, services: ServicesDep, tenant: Tenant) -> Response:
-        glb = await services.jobs.drawing(tenant, job_id, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {},
-                             None, "glTF")
+        glb = await services.jobs.drawing(
+            tenant, job_id, lambda kind: {"scene": GLB_VIEWS[kind]} if kind in GLB_VIEWS else {}, None, "glTF"
+        )
         return Response(glb, media_type="model/gltf-binary")
 
     return router

@@ -30,11 +30,24 @@ _UPLOAD_SCHEMA = {
     "type": "object",
     "required": ["file"],
     "properties": {
-        "file": {"type": "string", "format": "binary", "description": (
-            f"A mesh ({', '.join(MESH_FORMATS)}) or an outline ({', '.join(OUTLINE_FORMATS)}) file; its format is "
-            "the declared `format`, else its extension, else told from its content.")},
-        "format": {"type": "string", "enum": list(MESH_FORMATS + OUTLINE_FORMATS), "description": "Overrides the file extension."},
-        "part": {"type": "integer", "minimum": 0, "description": "Which outline of a drawing with several (by decreasing area)."},
+        "file": {
+            "type": "string",
+            "format": "binary",
+            "description": (
+                f"A mesh ({', '.join(MESH_FORMATS)}) or an outline ({', '.join(OUTLINE_FORMATS)}) file; its format is "
+                "the declared `format`, else its extension, else told from its content."
+            ),
+        },
+        "format": {
+            "type": "string",
+            "enum": list(MESH_FORMATS + OUTLINE_FORMATS),
+            "description": "Overrides the file extension.",
+        },
+        "part": {
+            "type": "integer",
+            "minimum": 0,
+            "description": "Which outline of a drawing with several (by decreasing area).",
+        },
     },
 }
 
@@ -50,7 +63,10 @@ _UPLOAD_SCHEMA = {
     ),
     response_model=ObjectOut,
     status_code=201,
-    responses={200: {"model": ObjectOut, "description": "Already registered by this tenant."}, 415: PROBLEM_RESPONSES[422]},
+    responses={
+        200: {"model": ObjectOut, "description": "Already registered by this tenant."},
+        415: PROBLEM_RESPONSES[422],
+    },
     openapi_extra={
         "requestBody": {
             "required": True,
@@ -58,8 +74,21 @@ _UPLOAD_SCHEMA = {
                 "application/json": {
                     "schema": {"$ref": "#/components/schemas/ObjectCreate"},
                     "examples": {
-                        "polygon": {"value": {"type": "polygon", "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]]}},
-                        "geojson": {"value": {"type": "geojson", "geojson": {"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]]]}}},
+                        "polygon": {
+                            "value": {
+                                "type": "polygon",
+                                "vertices": [[0, 0], [4, 0], [4, 1], [3, 1], [3, 3], [1, 3], [1, 1], [0, 1]],
+                            }
+                        },
+                        "geojson": {
+                            "value": {
+                                "type": "geojson",
+                                "geojson": {
+                                    "type": "Polygon",
+                                    "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]]],
+                                },
+                            }
+                        },
                     },
                 },
                 "multipart/form-data": {"schema": _UPLOAD_SCHEMA},
@@ -75,8 +104,12 @@ async def create_object(request: Request, services: ServicesDep, tenant: Tenant)
         body = await strict_body(request, _create_adapter)
         canon = await to_thread.run_sync(services.objects.canonical_from_json, body)
     else:
-        raise ServiceError("unsupported_media_type", f"send application/json or multipart/form-data, not {ctype!r}",
-                           {"header": "content-type"}, status=415)
+        raise ServiceError(
+            "unsupported_media_type",
+            f"send application/json or multipart/form-data, not {ctype!r}",
+            {"header": "content-type"},
+            status=415,
+        )
     out, created = await to_thread.run_sync(services.objects.save, tenant, canon)
     return json_response(out.model_dump(mode="json"), 201 if created else 200, {"Location": f"/v1/objects/{out.id}"})
 
@@ -91,16 +124,25 @@ async def _from_upload(request: Request, services: ServicesDep) -> Any:
     part = None
     if isinstance(part_raw, str) and part_raw != "":
         if not part_raw.isdigit():
-            raise ServiceError("invalid_request", f"part must be a non-negative integer, got {part_raw!r}", {"field": "part"})
+            raise ServiceError(
+                "invalid_request", f"part must be a non-negative integer, got {part_raw!r}", {"field": "part"}
+            )
         part = int(part_raw)
     data = await upload.read()
     return await to_thread.run_sync(
-        lambda: services.objects.canonical_from_file(upload.filename or "", data, fmt if isinstance(fmt, str) and fmt else None, part)
+        lambda: services.objects.canonical_from_file(
+            upload.filename or "", data, fmt if isinstance(fmt, str) and fmt else None, part
+        )
     )
 
 
-@router.get("/{object_id}", name="get", summary="Read a registered object", response_model=ObjectOut,
-            responses={404: OBJECT_NOT_FOUND})
+@router.get(
+    "/{object_id}",
+    name="get",
+    summary="Read a registered object",
+    response_model=ObjectOut,
+    responses={404: OBJECT_NOT_FOUND},
+)
 async def get_object(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
     row = await to_thread.run_sync(services.objects.get, tenant, object_id)
     return json_response(to_out(row).model_dump(mode="json"))
@@ -133,13 +175,19 @@ async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -
         "answer comes directly if that takes less than the synchronous budget, else 202 with the job's Location."
     ),
     response_model=Grasps2DResult,
-    responses={202: {"model": job_model(get_kind("grasps2d")), "description": "Still computing; poll the Location."},
-               404: OBJECT_NOT_FOUND},
+    responses={
+        202: {"model": job_model(get_kind("grasps2d")), "description": "Still computing; poll the Location."},
+        404: OBJECT_NOT_FOUND,
+    },
 )
 async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
     obj = await to_thread.run_sync(services.objects.get, tenant, object_id)
     if obj["kind"] != "polygon":
-        raise ServiceError("wrong_object_kind", f"object {object_id} is a {obj['kind']}; grasp listings are planar", {"object_id": object_id})
+        raise ServiceError(
+            "wrong_object_kind",
+            f"object {object_id} is a {obj['kind']}; grasp listings are planar",
+            {"object_id": object_id},
+        )
     cached = await to_thread.run_sync(services.answers.grasps, object_id, obj["geometry"])
     if cached is not None:
         return json_response(cached)
@@ -155,5 +203,7 @@ def finished_or_accepted(row: dict[str, Any]) -> Response:
         return json_response(job.result)
     if job.status == "failed" and job.problem is not None:
         body = job.problem.model_dump(mode="json", exclude_none=True)
-        return json_response(body | {"job_id": job.id}, job.problem.status, {"Content-Type": "application/problem+json"})
+        return json_response(
+            body | {"job_id": job.id}, job.problem.status, {"Content-Type": "application/problem+json"}
+        )
     return accepted(job)

@@ -30,11 +30,18 @@ async def readyz(services: ServicesDep) -> Response:
     await to_thread.run_sync(services.store.ping)
     await to_thread.run_sync(services.cache.ping)
     services.engine.ready()
-    return json_response({"status": "ready", "scheduler": "embedded" if services.settings.scheduler_address is None else "external"})
+    return json_response(
+        {"status": "ready", "scheduler": "embedded" if services.settings.scheduler_address is None else "external"}
+    )
 
 
-@router.get("/metrics", name="metrics", summary="Prometheus metrics", response_class=Response,
-            responses={200: {"content": {CONTENT_TYPE_LATEST: {}}, "description": "Text exposition format."}})
+@router.get(
+    "/metrics",
+    name="metrics",
+    summary="Prometheus metrics",
+    response_class=Response,
+    responses={200: {"content": {CONTENT_TYPE_LATEST: {}}, "description": "Text exposition format."}},
+)
 async def metrics(services: ServicesDep) -> Response:
     data = await to_thread.run_sync(generate_latest, services.metrics.registry)
     return Response(data, media_type=CONTENT_TYPE_LATEST)

@@ -23,4 +23,6 @@ async def strict_body(request: Request, adapter: TypeAdapter[Any]) -> Any:
     try:
         return adapter.validate_json(raw, strict=True)
     except ValidationError as exc:
-        raise RequestValidationError([{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]) from None
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
+        ) from None

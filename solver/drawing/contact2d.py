@@ -46,7 +46,9 @@ _SET_FILLS = ("#08519c", "#3182bd", "#6baed6", "#9ecae1", "#c6dbef")
 """Caging-set shades from the initial (darkest) to the maximal set."""
 
 
-def distance_grid(poly: Polygon, window: tuple[float, float, float, float], resolution: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def distance_grid(
+    poly: Polygon, window: tuple[float, float, float, float], resolution: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``d`` at the cell centres of a ``resolution x resolution`` grid over a window of contact space.
 
     Parameters
@@ -77,8 +79,13 @@ def edge_of(poly: Polygon, s: ArrayLike) -> np.ndarray:
     return np.clip(np.searchsorted(poly.arc, t, side="right") - 1, 0, poly.n - 1)
 
 
-def caging_set_rectangles(poly: Polygon, field: Any, level: float, grasp_s: tuple[float, float],
-                          links: list[tuple[tuple[float, float], tuple[float, float]]]) -> np.ndarray:
+def caging_set_rectangles(
+    poly: Polygon,
+    field: Any,
+    level: float,
+    grasp_s: tuple[float, float],
+    links: list[tuple[tuple[float, float], tuple[float, float]]],
+) -> np.ndarray:
     """The rectangles ``R_ab`` a caging set meets, from the connectivity of ``{d < level}``.
 
     ``d`` is convex on each rectangle, so ``{d < level}`` meets ``R_ab`` in a
@@ -150,8 +157,15 @@ def tunnel_chords(poly: Polygon) -> list[tuple[tuple[float, float], tuple[float,
 class _Panel:
     """One square plot of a window of contact space (s1 right, s2 up), ``size`` pixels at ``(left, top)``."""
 
-    def __init__(self, poly: Polygon, window: tuple[float, float, float, float], left: float, top: float, size: float,
-                 resolution: int):
+    def __init__(
+        self,
+        poly: Polygon,
+        window: tuple[float, float, float, float],
+        left: float,
+        top: float,
+        size: float,
+        resolution: int,
+    ):
         self.poly, self.window = poly, window
         self.left, self.top, self.size, self.resolution = left, top, size, resolution
         self.wrap = window[2] >= poly.perimeter
@@ -172,7 +186,9 @@ class _Panel:
     def grid_xy(self, rc: np.ndarray, offset: float) -> np.ndarray:
         """Pixel positions of (row, col) grid positions; ``offset`` cells were padded before row/col 0."""
         k = self.size / self.resolution
-        return np.column_stack([self.left + (rc[:, 0] - offset + 0.5) * k, self.top + self.size - (rc[:, 1] - offset + 0.5) * k])
+        return np.column_stack(
+            [self.left + (rc[:, 0] - offset + 0.5) * k, self.top + self.size - (rc[:, 1] - offset + 0.5) * k]
+        )
 
     def contours(self, level: float) -> list[np.ndarray]:
         field = np.pad(self.d, 1, mode="wrap") if self.wrap else np.pad(self.d, 1, mode="edge")
@@ -182,7 +198,9 @@ class _Panel:
         return [self.grid_xy(c, 0.0) for c in mask_outlines(mask)]
 
     def clip(self, doc: SvgDoc, name: str) -> str:
-        doc.add(f'<clipPath id="{name}"><rect x="{fmt(self.left)}" y="{fmt(self.top)}" width="{fmt(self.size)}" height="{fmt(self.size)}"/></clipPath>')
+        doc.add(
+            f'<clipPath id="{name}"><rect x="{fmt(self.left)}" y="{fmt(self.top)}" width="{fmt(self.size)}" height="{fmt(self.size)}"/></clipPath>'
+        )
         return f'clip-path="url(#{name})"'
 
 
@@ -232,8 +250,9 @@ def _axes(doc: SvgDoc, pn: _Panel, title: str) -> None:
     doc.text(x0 - 40, y0 + size / 2, "s2: finger 2 (vertex numbers right)", size=11, anchor="middle", rotate=-90)
 
 
-def _draw_panel(doc: SvgDoc, pn: _Panel, result: dict[str, Any], chords: list | None, field: Any, name: str,
-                max_trace: int) -> int:
+def _draw_panel(
+    doc: SvgDoc, pn: _Panel, result: dict[str, Any], chords: list | None, field: Any, name: str, max_trace: int
+) -> int:
     """Everything of one panel; returns how many caging sets could be shaded."""
     clip = pn.clip(doc, name)
     sets = result.get("caging_sets") or []
@@ -253,8 +272,10 @@ def _draw_panel(doc: SvgDoc, pn: _Panel, result: dict[str, Any], chords: list | 
             shaded += 1
             paths = "".join(path_d(p) for p in pn.mask_paths(region))
             fill = _SET_FILLS[min(k, len(_SET_FILLS) - 1)]
-            doc.group(f"{sets[k]['kind']} caging set: opening below {level:.6g} (sampled)",
-                      [f'<path d="{paths}" fill="{fill}" fill-opacity="0.55" fill-rule="evenodd" stroke="none"/>'])
+            doc.group(
+                f"{sets[k]['kind']} caging set: opening below {level:.6g} (sampled)",
+                [f'<path d="{paths}" fill="{fill}" fill-opacity="0.55" fill-rule="evenodd" stroke="none"/>'],
+            )
     lo, hi = float(d.min()), float(d.max())
     grey = []
     for level in np.linspace(lo, hi, 12)[1:-1]:
@@ -265,10 +286,15 @@ def _draw_panel(doc: SvgDoc, pn: _Panel, result: dict[str, Any], chords: list | 
         level = float(cs["max_opening"])
         color = PALETTE["escape"] if sigma is not None and level == sigma else PALETTE["puncture"]
         paths = "".join(path_d(p, closed=False) for p in pn.contours(level))
-        doc.group(f"d = {level:.6g} ({cs['kind']} limit)", [f'<path d="{paths}" fill="none" stroke="{color}" stroke-width="1.2" {clip}/>'])
+        doc.group(
+            f"d = {level:.6g} ({cs['kind']} limit)",
+            [f'<path d="{paths}" fill="none" stroke="{color}" stroke-width="1.2" {clip}/>'],
+        )
     if pn.wrap:
         # The diagonal s1 = s2 is the escape set (both fingers at one point).
-        doc.add(f'<path d="M{fmt(pn.left)},{fmt(pn.top + pn.size)}L{fmt(pn.left + pn.size)},{fmt(pn.top)}" stroke="{PALETTE["escape"]}" stroke-width="1" stroke-dasharray="2,3"/>')
+        doc.add(
+            f'<path d="M{fmt(pn.left)},{fmt(pn.top + pn.size)}L{fmt(pn.left + pn.size)},{fmt(pn.top)}" stroke="{PALETTE["escape"]}" stroke-width="1" stroke-dasharray="2,3"/>'
+        )
     if chords:
         segs = []
         for a, b, _, _ in chords:
@@ -276,24 +302,42 @@ def _draw_panel(doc: SvgDoc, pn: _Panel, result: dict[str, Any], chords: list | 
                 (xa, ya), (xb, yb) = pn.xy(*a), pn.xy(*b)
                 segs.append(f"M{fmt(xa)},{fmt(ya)}L{fmt(xb)},{fmt(yb)}")
         if segs:
-            doc.group(f"{len(segs)} tunnel edges", [f'<path d="{"".join(segs)}" stroke="{PALETTE["tunnel"]}" stroke-width="0.8" stroke-dasharray="4,2" fill="none" {clip}/>'])
+            doc.group(
+                f"{len(segs)} tunnel edges",
+                [
+                    f'<path d="{"".join(segs)}" stroke="{PALETTE["tunnel"]}" stroke-width="0.8" stroke-dasharray="4,2" fill="none" {clip}/>'
+                ],
+            )
     dots: dict[str, list[str]] = {}
     for e in (result.get("trace") or [])[:max_trace]:
         if pn.inside(e["s1"], e["s2"]):
             x, y = pn.xy(e["s1"], e["s2"])
-            dots.setdefault(e["role"], []).append(f'<circle cx="{fmt(x)}" cy="{fmt(y)}" r="{1.6 if e["role"] == "explored" else 3.2}"/>')
+            dots.setdefault(e["role"], []).append(
+                f'<circle cx="{fmt(x)}" cy="{fmt(y)}" r="{1.6 if e["role"] == "explored" else 3.2}"/>'
+            )
     for role in ("explored", "start", "immobilizing", "puncture", "escape"):
         if role in dots:
-            doc.group(f"closed list: {len(dots[role])} {role} node(s)", [f'<g fill="{PALETTE[role]}">{"".join(dots[role])}</g>'])
+            doc.group(
+                f"closed list: {len(dots[role])} {role} node(s)",
+                [f'<g fill="{PALETTE[role]}">{"".join(dots[role])}</g>'],
+            )
 
     def marker(g: dict[str, Any], color: str, label: str, r: float) -> None:
         if pn.inside(g["finger1"]["s"], g["finger2"]["s"]):
             x, y = pn.xy(g["finger1"]["s"], g["finger2"]["s"])
-            doc.group(label, [f'<circle cx="{fmt(x)}" cy="{fmt(y)}" r="{r}" fill="none" stroke="{color}" stroke-width="2.2"/>'])
+            doc.group(
+                label,
+                [f'<circle cx="{fmt(x)}" cy="{fmt(y)}" r="{r}" fill="none" stroke="{color}" stroke-width="2.2"/>'],
+            )
 
     for k, g in enumerate(result.get("grasps") or []):
         esc = g.get("escape_opening")
-        marker(g, PALETTE["grasp"], f"grasp {k}: opening {g['opening']:.6g}, escape {'none' if esc is None else f'{esc:.6g}'}", 4)
+        marker(
+            g,
+            PALETTE["grasp"],
+            f"grasp {k}: opening {g['opening']:.6g}, escape {'none' if esc is None else f'{esc:.6g}'}",
+            4,
+        )
     for cs in sets:
         marker(cs["puncture"], PALETTE["puncture"], f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}", 6)
     if result.get("start"):
@@ -368,7 +412,9 @@ def contact_space_svg(poly: Polygon, result: dict[str, Any], resolution: int = 3
         shaded = max(shaded, _draw_panel(doc, pz, result, chords, field, "cs_zoom", max_trace))
         _axes(doc, pz, "zoom onto the caging sets")
         (xa, ya), (xb, yb) = full.xy(zoom[0], zoom[1] + zoom[3]), full.xy(zoom[0] + zoom[2], zoom[1])
-        doc.add(f'<rect x="{fmt(xa)}" y="{fmt(ya)}" width="{fmt(max(xb - xa, 2))}" height="{fmt(max(yb - ya, 2))}" fill="none" stroke="#000" stroke-width="1"><title>zoom window</title></rect>')
+        doc.add(
+            f'<rect x="{fmt(xa)}" y="{fmt(ya)}" width="{fmt(max(xb - xa, 2))}" height="{fmt(max(yb - ya, 2))}" fill="none" stroke="#000" stroke-width="1"><title>zoom window</title></rect>'
+        )
 
     sets = result.get("caging_sets") or []
     sigma = result.get("escape_opening")
@@ -378,8 +424,18 @@ def contact_space_svg(poly: Polygon, result: dict[str, Any], resolution: int = 3
     else:
         limits = ", ".join(f"{cs['kind']} < {cs['max_opening']:.4g}" for cs in sets) or "none"
         rows.append((f"escape opening {'none' if sigma is None else f'{sigma:.6g}'}; caging sets: {limits}", "#000"))
-        rows.append((f"shaded: caging sets on a {resolution}x{resolution} grid per panel (sampled), darkest = initial; grey: contours of d", "#333"))
-    rows.append(("circles: green grasp, orange punctures, blue start, red escape; dots: closed list; purple dashes: tunnel edges", "#333"))
+        rows.append(
+            (
+                f"shaded: caging sets on a {resolution}x{resolution} grid per panel (sampled), darkest = initial; grey: contours of d",
+                "#333",
+            )
+        )
+    rows.append(
+        (
+            "circles: green grasp, orange punctures, blue start, red escape; dots: closed list; purple dashes: tunnel edges",
+            "#333",
+        )
+    )
     if chords is None:
         rows.append((f"tunnel edges and caging sets not drawn: more than {TUNNEL_TABLE_MAX_VERTICES} vertices", "#a00"))
     if not result.get("trace") and "grasps" not in result:

@@ -20,7 +20,9 @@ def add_drawing_options(parser: argparse.ArgumentParser, glb: bool = False) -> N
     """Add ``--svg FILE`` (and ``--glb FILE``) to a subcommand."""
     parser.add_argument("--svg", metavar="FILE", default=None, help="also write a drawing of the answer (SVG)")
     if glb:
-        parser.add_argument("--glb", metavar="FILE", default=None, help="also write the answer as a 3D scene (binary glTF)")
+        parser.add_argument(
+            "--glb", metavar="FILE", default=None, help="also write the answer as a 3D scene (binary glTF)"
+        )
 
 
 def write_planar(args: argparse.Namespace, poly: Any, result: dict[str, Any]) -> None:

@@ -46,21 +46,14 @@ def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
 
     grown = shapely.Polygon(vertices).buffer(r, quad_segs=32)
     rings = [grown.exterior, *grown.interiors]
-    d = "".join(
-        "M"
-        + "L".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(c) for c in ring.coords))
-        + "Z"
-        for ring in rings
-    )
+    d = "".join("M" + "L".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(c) for c in ring.coords)) + "Z" for ring in rings)
     p.parts.append(
         f'<path d="{d}" fill="#eeeeee" fill-rule="evenodd" stroke="#aaa" stroke-width="0.8" '
         f'stroke-dasharray="3,3"><title>object grown by the disc radius</title></path>'
     )
 
 
-def render_placement2d(
-    vertices: Sequence[Sequence[float]], result: dict[str, Any]
-) -> str:
+def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
     """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
     v = np.asarray(vertices, dtype=float)
     start = result["start"]

@@ -24,7 +24,7 @@ __all__ = ["markers", "cage3d_glb", "cage3d_svg"]
 
 def _rgba(hex_color: str, alpha: float = 1.0) -> list[float]:
     h = hex_color.lstrip("#")
-    return [int(h[k:k + 2], 16) / 255.0 for k in (0, 2, 4)] + [alpha]
+    return [int(h[k : k + 2], 16) / 255.0 for k in (0, 2, 4)] + [alpha]
 
 
 def markers(result: dict[str, Any]) -> Iterator[tuple[str, str, np.ndarray, np.ndarray | None, float]]:
@@ -46,20 +46,43 @@ def markers(result: dict[str, Any]) -> Iterator[tuple[str, str, np.ndarray, np.n
     grasp = result.get("immobilizing_grasp")
     start = result.get("start")
     if start is not None:
-        yield "start", "start", np.asarray(start["finger1"]["point"], float), np.asarray(start["finger2"]["point"], float), 1.3
+        yield (
+            "start",
+            "start",
+            np.asarray(start["finger1"]["point"], float),
+            np.asarray(start["finger2"]["point"], float),
+            1.3,
+        )
     for k, cs in enumerate(result.get("caging_sets") or []):
         pu = cs["puncture"]
-        yield f"puncture_{k}", "puncture", np.asarray(pu["finger1"]["point"], float), np.asarray(pu["finger2"]["point"], float), 0.9
+        yield (
+            f"puncture_{k}",
+            "puncture",
+            np.asarray(pu["finger1"]["point"], float),
+            np.asarray(pu["finger2"]["point"], float),
+            0.9,
+        )
     if grasp is not None:
-        yield "grasp", "grasp", np.asarray(grasp["finger1"]["point"], float), np.asarray(grasp["finger2"]["point"], float), 1.0
+        yield (
+            "grasp",
+            "grasp",
+            np.asarray(grasp["finger1"]["point"], float),
+            np.asarray(grasp["finger2"]["point"], float),
+            1.0,
+        )
     esc = result.get("escape_point")
     if esc is not None:
         yield "escape", "escape", np.asarray(esc["finger1"]["point"], float), None, 1.2
 
 
 def _material(mesh: trimesh.Trimesh, color: str, alpha: float = 1.0) -> trimesh.Trimesh:
-    mat = PBRMaterial(baseColorFactor=_rgba(color, alpha), metallicFactor=0.0, roughnessFactor=0.8,
-                      alphaMode="BLEND" if alpha < 1 else "OPAQUE", doubleSided=True)
+    mat = PBRMaterial(
+        baseColorFactor=_rgba(color, alpha),
+        metallicFactor=0.0,
+        roughnessFactor=0.8,
+        alphaMode="BLEND" if alpha < 1 else "OPAQUE",
+        doubleSided=True,
+    )
     mesh.visual = trimesh.visual.TextureVisuals(material=mat)
     return mesh
 
@@ -111,7 +134,16 @@ def _view(azimuth_deg: float, elevation_deg: float) -> np.ndarray:
     return np.stack([right, up, toward])
 
 
-def _panel(doc: SvgDoc, mesh: trimesh.Trimesh, result: dict[str, Any], rot: np.ndarray, left: float, top: float, size: float, label: str) -> None:
+def _panel(
+    doc: SvgDoc,
+    mesh: trimesh.Trimesh,
+    result: dict[str, Any],
+    rot: np.ndarray,
+    left: float,
+    top: float,
+    size: float,
+    label: str,
+) -> None:
     v = np.asarray(mesh.vertices, float) @ rot.T
     lo, hi = v[:, :2].min(axis=0), v[:, :2].max(axis=0)
     k = 0.9 * size / max(float((hi - lo).max()), 1e-300)
@@ -119,7 +151,9 @@ def _panel(doc: SvgDoc, mesh: trimesh.Trimesh, result: dict[str, Any], rot: np.n
 
     def xy(p: np.ndarray) -> np.ndarray:
         q = (np.atleast_2d(p) @ rot.T)[:, :2]
-        return np.column_stack([left + size / 2 + (q[:, 0] - centre[0]) * k, top + size / 2 - (q[:, 1] - centre[1]) * k])
+        return np.column_stack(
+            [left + size / 2 + (q[:, 0] - centre[0]) * k, top + size / 2 - (q[:, 1] - centre[1]) * k]
+        )
 
     faces = np.asarray(mesh.faces)
     tri = v[faces]
@@ -134,18 +168,29 @@ def _panel(doc: SvgDoc, mesh: trimesh.Trimesh, result: dict[str, Any], rot: np.n
     for f in order[facing[order]]:
         g = int(110 + 120 * max(float(shade[f]), 0.0))
         a, b, c = pix[faces[f]]
-        parts.append(f'<path d="M{a[0]:.1f},{a[1]:.1f}L{b[0]:.1f},{b[1]:.1f}L{c[0]:.1f},{c[1]:.1f}Z" fill="rgb({g},{g},{g})" stroke="rgb({g},{g},{g})" stroke-width="0.3"/>')
+        parts.append(
+            f'<path d="M{a[0]:.1f},{a[1]:.1f}L{b[0]:.1f},{b[1]:.1f}L{c[0]:.1f},{c[1]:.1f}Z" fill="rgb({g},{g},{g})" stroke="rgb({g},{g},{g})" stroke-width="0.3"/>'
+        )
     doc.add("".join(parts))
     for name, role, p1, p2, size_k in markers(result):
         color = PALETTE[role]
         a = xy(p1)[0]
-        el = [f'<circle cx="{fmt(a[0])}" cy="{fmt(a[1])}" r="{4.5 * size_k:.1f}" fill="{color}" stroke="white" stroke-width="1"/>']
+        el = [
+            f'<circle cx="{fmt(a[0])}" cy="{fmt(a[1])}" r="{4.5 * size_k:.1f}" fill="{color}" stroke="white" stroke-width="1"/>'
+        ]
         if p2 is not None:
             b = xy(p2)[0]
-            el.insert(0, f'<line x1="{fmt(a[0])}" y1="{fmt(a[1])}" x2="{fmt(b[0])}" y2="{fmt(b[1])}" stroke="{color}" stroke-width="2"/>')
-            el.append(f'<circle cx="{fmt(b[0])}" cy="{fmt(b[1])}" r="{3.2 * size_k:.1f}" fill="white" stroke="{color}" stroke-width="2"/>')
+            el.insert(
+                0,
+                f'<line x1="{fmt(a[0])}" y1="{fmt(a[1])}" x2="{fmt(b[0])}" y2="{fmt(b[1])}" stroke="{color}" stroke-width="2"/>',
+            )
+            el.append(
+                f'<circle cx="{fmt(b[0])}" cy="{fmt(b[1])}" r="{3.2 * size_k:.1f}" fill="white" stroke="{color}" stroke-width="2"/>'
+            )
         doc.group(name.replace("_", " "), el)
-    doc.add(f'<rect x="{fmt(left + 0.5)}" y="{fmt(top + 0.5)}" width="{fmt(size - 1)}" height="{fmt(size - 1)}" fill="none" stroke="#bbb"/>')
+    doc.add(
+        f'<rect x="{fmt(left + 0.5)}" y="{fmt(top + 0.5)}" width="{fmt(size - 1)}" height="{fmt(size - 1)}" fill="none" stroke="#bbb"/>'
+    )
     doc.text(left + 6, top + 14, label, size=11, color="#555")
 
 
@@ -168,9 +213,20 @@ def cage3d_svg(mesh: trimesh.Trimesh, result: dict[str, Any], size: float = 400.
     limits = ", ".join(f"{cs['kind']} < {cs['max_opening']:.4g}" for cs in result.get("caging_sets") or []) or "none"
     opening = "none" if grasp is None else f"{grasp['opening']:.6g}"
     escape = "none" if sigma is None else f"{sigma:.6g}"
-    doc.lines(8, size + 20, [
-        (f"caged: {result.get('caged')}   grasp opening {opening}   escape opening {escape}   caging sets: {limits}", "#000"),
-        ("green: immobilizing grasp (filled = finger 1)   orange: punctures   blue: start   red: escape point", "#333"),
-        ("markers are drawn over the surface even where it hides them", "#333"),
-    ], size=11)
+    doc.lines(
+        8,
+        size + 20,
+        [
+            (
+                f"caged: {result.get('caged')}   grasp opening {opening}   escape opening {escape}   caging sets: {limits}",
+                "#000",
+            ),
+            (
+                "green: immobilizing grasp (filled = finger 1)   orange: punctures   blue: start   red: escape point",
+                "#333",
+            ),
+            ("markers are drawn over the surface even where it hides them", "#333"),
+        ],
+        size=11,
+    )
     return doc.render()

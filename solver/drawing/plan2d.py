@@ -6,7 +6,8 @@ every planned grasp is a green finger pair, the first-ranked one larger.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,8 +19,11 @@ _REGION_COLORS = ("#9ecae1", "#a1d99b")
 
 
 def _rings(geojson: dict[str, Any]) -> list[np.ndarray]:
-    polys = geojson.get("coordinates", []) if geojson.get("type") == "MultiPolygon" else (
-        [geojson.get("coordinates", [])] if geojson.get("type") == "Polygon" else [])
+    polys = (
+        geojson.get("coordinates", [])
+        if geojson.get("type") == "MultiPolygon"
+        else ([geojson.get("coordinates", [])] if geojson.get("type") == "Polygon" else [])
+    )
     if geojson.get("type") == "GeometryCollection":
         return [r for g in geojson.get("geometries", []) for r in _rings(g)]
     return [np.asarray(poly[0], dtype=float) for poly in polys if poly and len(poly[0]) >= 3]
@@ -27,7 +31,9 @@ def _rings(geojson: dict[str, Any]) -> list[np.ndarray]:
 
 def _region(p: _Panel, ring: np.ndarray, color: str, label: str) -> None:
     pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(v) for v in ring))
-    p.parts.append(f'<polygon points="{pts}" fill="{color}" fill-opacity="0.7" stroke="{color}"><title>{label}</title></polygon>')
+    p.parts.append(
+        f'<polygon points="{pts}" fill="{color}" fill-opacity="0.7" stroke="{color}"><title>{label}</title></polygon>'
+    )
 
 
 def render_plan2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
@@ -51,9 +57,14 @@ def render_plan2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
                     _region(p, ring, color, f"{k} capture region, area {regions[k]['area']:.4g}")
         for e in reversed(grasps):
             g = e["grasp"]
-            p.fingers(g["finger1"]["point"], g["finger2"]["point"], _COLORS["grasp"],
-                      f"rank {e['rank']}: opening window [{e['opening_window'][0]:.6g}, {e['opening_window'][1]:.6g}), "
-                      f"eps survived {e['eps_survived']:.3g}", scale=1.2 if e is best else 0.7)
+            p.fingers(
+                g["finger1"]["point"],
+                g["finger2"]["point"],
+                _COLORS["grasp"],
+                f"rank {e['rank']}: opening window [{e['opening_window'][0]:.6g}, {e['opening_window'][1]:.6g}), "
+                f"eps survived {e['eps_survived']:.3g}",
+                scale=1.2 if e is best else 0.7,
+            )
 
     panels = _panels(v, marks, draw)
     lines = [(f"{len(grasps)} caging grasps ranked by {result.get('score', 'robustness')}", "#000")]

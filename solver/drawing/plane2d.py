@@ -41,7 +41,9 @@ class _Panel:
         pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (self.xy(v) for v in vertices))
         self.parts.append(f'<polygon points="{pts}" fill="#d9d9d9" stroke="#333" stroke-width="1.2"/>')
 
-    def fingers(self, p1: Sequence[float], p2: Sequence[float], color: str, label: str, dash: bool = False, scale: float = 1.0) -> None:
+    def fingers(
+        self, p1: Sequence[float], p2: Sequence[float], color: str, label: str, dash: bool = False, scale: float = 1.0
+    ) -> None:
         (x1, y1), (x2, y2) = self.xy(p1), self.xy(p2)
         style = ' stroke-dasharray="5,3"' if dash else ""
         r = self.r * scale
@@ -79,7 +81,9 @@ def _document(panels: list[_Panel], lines: list[tuple[str, str]]) -> str:
     y = panels[-1].top + panels[-1].h + 20
     text = []
     for s, color in lines:
-        text.append(f'<text x="8" y="{y:.1f}" font-family="sans-serif" font-size="12" fill="{color}" xml:space="preserve">{escape(s)}</text>')
+        text.append(
+            f'<text x="8" y="{y:.1f}" font-family="sans-serif" font-size="12" fill="{color}" xml:space="preserve">{escape(s)}</text>'
+        )
         y += 16
     return (
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{_WIDTH:.0f}" height="{y:.0f}" viewBox="0 0 {_WIDTH:.2f} {y:.2f}">'
@@ -118,13 +122,25 @@ def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
     def draw(p: _Panel) -> None:
         for cs in sets:
             pu = cs["puncture"]
-            p.fingers(pu["finger1"]["point"], pu["finger2"]["point"], _COLORS["puncture"],
-                      f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}", dash=True)
+            p.fingers(
+                pu["finger1"]["point"],
+                pu["finger2"]["point"],
+                _COLORS["puncture"],
+                f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}",
+                dash=True,
+            )
         if start:
-            p.fingers(start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4)
+            p.fingers(
+                start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4
+            )
         if grasp:
-            p.fingers(grasp["finger1"]["point"], grasp["finger2"]["point"], _COLORS["grasp"],
-                      f"immobilizing grasp, opening {grasp['opening']:.6g}", scale=0.8)
+            p.fingers(
+                grasp["finger1"]["point"],
+                grasp["finger2"]["point"],
+                _COLORS["grasp"],
+                f"immobilizing grasp, opening {grasp['opening']:.6g}",
+                scale=0.8,
+            )
         if esc:
             p.cross(esc["finger1"]["point"], _COLORS["escape"], "escape point")
 
@@ -132,7 +148,10 @@ def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
     sigma = result.get("escape_opening")
     limits = ", ".join(f"{cs['kind']} < {cs['max_opening']:.4g}" for cs in sets) or "none"
     lines = [
-        (f"caged: {result.get('caged')}    escape opening: {'none' if sigma is None else f'{sigma:.6g}'}    caging sets: {limits}", "#000"),
+        (
+            f"caged: {result.get('caged')}    escape opening: {'none' if sigma is None else f'{sigma:.6g}'}    caging sets: {limits}",
+            "#000",
+        ),
         ("blue: start placement (filled dot = finger 1)    green: immobilizing grasp", "#333"),
         ("orange dashed: puncture grasps (hover for openings)    red x: escape point", "#333"),
     ]
@@ -149,8 +168,15 @@ def render_grasps2d(vertices: Sequence[Sequence[float]], result: dict[str, Any])
     def draw(p: _Panel) -> None:
         for i, g in enumerate(grasps):
             esc = g.get("escape_opening")
-            p.fingers(g["finger1"]["point"], g["finger2"]["point"], _COLORS["grasp"],
-                      f"grasp {i}: opening {g['opening']:.6g}, escape {'none' if esc is None else f'{esc:.6g}'}", scale=0.8)
+            p.fingers(
+                g["finger1"]["point"],
+                g["finger2"]["point"],
+                _COLORS["grasp"],
+                f"grasp {i}: opening {g['opening']:.6g}, escape {'none' if esc is None else f'{esc:.6g}'}",
+                scale=0.8,
+            )
 
     panels = _panels(v, [], draw)
-    return _document(panels, [(f"{len(grasps)} immobilizing grasps (green; hover for openings and escape openings)", "#000")])
+    return _document(
+        panels, [(f"{len(grasps)} immobilizing grasps (green; hover for openings and escape openings)", "#000")]
+    )

@@ -33,10 +33,14 @@ def _union(result: dict[str, Any]) -> Any:
     return RobustUnion.of(convex_geometry(poly), [tuple(t) for t in result["union"]["triads"]])
 
 
-def _finger_polygons(result: dict[str, Any], union: Any, shape: np.ndarray | None) -> tuple[list[list[np.ndarray]], np.ndarray | None]:
+def _finger_polygons(
+    result: dict[str, Any], union: Any, shape: np.ndarray | None
+) -> tuple[list[list[np.ndarray]], np.ndarray | None]:
     placement = result.get("placement")
     if placement:
-        return [[np.asarray(r, float) for r in f["polygons"]] for f in placement["fingers"]], np.asarray(placement["shape"], float)
+        return [[np.asarray(r, float) for r in f["polygons"]] for f in placement["fingers"]], np.asarray(
+            placement["shape"], float
+        )
     if shape is None:
         return [[], [], []], None
     from ..robust3.placement import placement_regions
@@ -48,7 +52,9 @@ def _finger_polygons(result: dict[str, Any], union: Any, shape: np.ndarray | Non
     return out, shape
 
 
-def _polygon_panel(doc: SvgDoc, union: Any, fingers: list[list[np.ndarray]], left: float, top: float, size: float) -> None:
+def _polygon_panel(
+    doc: SvgDoc, union: Any, fingers: list[list[np.ndarray]], left: float, top: float, size: float
+) -> None:
     geom = union.geom
     v = geom.vertices
     pts = [v] + [r for f in fingers for r in f]
@@ -60,19 +66,30 @@ def _polygon_panel(doc: SvgDoc, union: Any, fingers: list[list[np.ndarray]], lef
 
     def xy(p: np.ndarray) -> np.ndarray:
         p = np.atleast_2d(p)
-        return np.column_stack([left + size / 2 + (p[:, 0] - centre[0]) * k, top + size / 2 - (p[:, 1] - centre[1]) * k])
+        return np.column_stack(
+            [left + size / 2 + (p[:, 0] - centre[0]) * k, top + size / 2 - (p[:, 1] - centre[1]) * k]
+        )
 
-    doc.add(f'<clipPath id="r3clip"><rect x="{fmt(left)}" y="{fmt(top)}" width="{fmt(size)}" height="{fmt(size)}"/></clipPath>')
+    doc.add(
+        f'<clipPath id="r3clip"><rect x="{fmt(left)}" y="{fmt(top)}" width="{fmt(size)}" height="{fmt(size)}"/></clipPath>'
+    )
     body = [f'<path d="{path_d(xy(v))}" fill="{PALETTE["object"]}" stroke="#333" stroke-width="1.2"/>']
     for i in range(geom.n):
         end = v[i] + 2 * half * geom.ray_dirs[i]
         a, b = xy(v[i])[0], xy(end)[0]
-        body.append(f'<line x1="{fmt(a[0])}" y1="{fmt(a[1])}" x2="{fmt(b[0])}" y2="{fmt(b[1])}" stroke="#888" stroke-dasharray="5,3"><title>bounding line b{i}</title></line>')
+        body.append(
+            f'<line x1="{fmt(a[0])}" y1="{fmt(a[1])}" x2="{fmt(b[0])}" y2="{fmt(b[1])}" stroke="#888" stroke-dasharray="5,3"><title>bounding line b{i}</title></line>'
+        )
     doc.add(f'<g clip-path="url(#r3clip)">{"".join(body)}</g>')
     for rings, name in zip(fingers, ("f1", "f2", "f3"), strict=True):
         d = "".join(path_d(xy(r)) for r in rings)
         if d:
-            doc.group(f"placements of {name}", [f'<path d="{d}" fill="{PALETTE[name]}" fill-opacity="0.55" stroke="{PALETTE[name]}" stroke-width="0.6" fill-rule="nonzero" clip-path="url(#r3clip)"/>'])
+            doc.group(
+                f"placements of {name}",
+                [
+                    f'<path d="{d}" fill="{PALETTE[name]}" fill-opacity="0.55" stroke="{PALETTE[name]}" stroke-width="0.6" fill-rule="nonzero" clip-path="url(#r3clip)"/>'
+                ],
+            )
     diam = float(geom.polygon.scale)
     for i in range(geom.n):
         mid = 0.5 * (v[i] + v[(i + 1) % geom.n]) + 0.08 * diam * geom.normals[i]
@@ -81,10 +98,14 @@ def _polygon_panel(doc: SvgDoc, union: Any, fingers: list[list[np.ndarray]], lef
     for i in range(geom.n):
         p = xy(v[i])[0]
         doc.text(p[0] + 4, p[1] - 4, str(i), size=9, color="#777")
-    doc.add(f'<rect x="{fmt(left + 0.5)}" y="{fmt(top + 0.5)}" width="{fmt(size - 1)}" height="{fmt(size - 1)}" fill="none" stroke="#bbb"/>')
+    doc.add(
+        f'<rect x="{fmt(left + 0.5)}" y="{fmt(top + 0.5)}" width="{fmt(size - 1)}" height="{fmt(size - 1)}" fill="none" stroke="#bbb"/>'
+    )
 
 
-def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | None, left: float, top: float, size: float) -> str:
+def _slices(
+    doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | None, left: float, top: float, size: float
+) -> str:
     from ..robust3.shape_space import sample_h
 
     grid = sample_h(union, SLICE_RESOLUTION, np.asarray(h["bounds"], float))
@@ -116,13 +137,26 @@ def _slices(doc: SvgDoc, union: Any, h: dict[str, Any], centre: np.ndarray | Non
             return np.column_stack([px0 + (rc[:, 0] + 0.5) / g * inner, py0 + inner - (rc[:, 1] + 0.5) / g * inner])
 
         d = "".join(path_d(to_xy(o)) for o in mask_outlines(inside[:, :, iz]))
-        doc.add(f'<rect x="{fmt(px0)}" y="{fmt(py0)}" width="{fmt(inner)}" height="{fmt(inner)}" fill="#fafafa" stroke="#999"/>')
-        doc.group(f"H at sigma3 = {grid.axes[2, iz]:.4g} (sampled)", [f'<path d="{d}" fill="#ff7f0e" fill-opacity="0.7" fill-rule="evenodd" stroke="#b35806" stroke-width="0.6"/>'])
+        doc.add(
+            f'<rect x="{fmt(px0)}" y="{fmt(py0)}" width="{fmt(inner)}" height="{fmt(inner)}" fill="#fafafa" stroke="#999"/>'
+        )
+        doc.group(
+            f"H at sigma3 = {grid.axes[2, iz]:.4g} (sampled)",
+            [
+                f'<path d="{d}" fill="#ff7f0e" fill-opacity="0.7" fill-rule="evenodd" stroke="#b35806" stroke-width="0.6"/>'
+            ],
+        )
         if centre is not None and iz == int(np.argmin(np.abs(grid.axes[2] - centre[2]))):
             cx = px0 + (centre[0] - ax0[0]) / (ax0[-1] - ax0[0] + ax0[1] - ax0[0]) * inner + 0.5 / g * inner
             cy = py0 + inner - ((centre[1] - ax1[0]) / (ax1[-1] - ax1[0] + ax1[1] - ax1[0]) * inner + 0.5 / g * inner)
             doc.group("most robust shape (ball centre)", [f'<circle cx="{fmt(cx)}" cy="{fmt(cy)}" r="4" fill="#000"/>'])
-        doc.text(px0 + inner / 2, py0 + inner + 13, f"sigma3 = {grid.axes[2, iz]:.3g}; sigma1 {ax0[0]:.3g}..{ax0[-1]:.3g} across", size=9, anchor="middle")
+        doc.text(
+            px0 + inner / 2,
+            py0 + inner + 13,
+            f"sigma3 = {grid.axes[2, iz]:.3g}; sigma1 {ax0[0]:.3g}..{ax0[-1]:.3g} across",
+            size=9,
+            anchor="middle",
+        )
         doc.text(px0 - 6, py0 + inner / 2, f"sigma2 {ax1[0]:.3g}..{ax1[-1]:.3g}", size=9, anchor="middle", rotate=-90)
     return f"{len(picks_sorted)} slices of H at fixed sigma3, re-sampled on {SLICE_RESOLUTION}^3 over H's bounding box"
 
@@ -149,10 +183,20 @@ def robust3_svg(result: dict[str, Any], size: float = 440.0) -> str:
     triads = ", ".join("(" + ",".join(str(i) for i in t) + ")" for t in result["union"]["triads"])
     rows.append((f"union of triads {triads}", "#000"))
     if shape is not None:
-        rows.append((f"placements of f1 (red), f2 (green), f3 (blue) for shape ({shape[0]:.4g}, {shape[1]:.4g}, {shape[2]:.4g})", "#333"))
+        rows.append(
+            (
+                f"placements of f1 (red), f2 (green), f3 (blue) for shape ({shape[0]:.4g}, {shape[1]:.4g}, {shape[2]:.4g})",
+                "#333",
+            )
+        )
     if h:
         note = _slices(doc, union, h, centre, size + 20, 0, size)
-        rows.append((f"right: {note}; H volume {h['volume']:.4g}, ball radius {h['ball']['radius']:.4g} (dot: ball centre)", "#333"))
+        rows.append(
+            (
+                f"right: {note}; H volume {h['volume']:.4g}, ball radius {h['ball']['radius']:.4g} (dot: ball centre)",
+                "#333",
+            )
+        )
     else:
         doc.text(size + 28, 24, "no H in this answer (grid: null)", size=12, color="#a00")
     doc.lines(8, size + 22, rows, size=11)

@@ -66,8 +66,16 @@ class SvgDoc:
     def add(self, element: str) -> None:
         self.parts.append(element)
 
-    def text(self, x: float, y: float, s: str, size: float = 12, color: str = "#000", anchor: str = "start",
-             rotate: float | None = None) -> None:
+    def text(
+        self,
+        x: float,
+        y: float,
+        s: str,
+        size: float = 12,
+        color: str = "#000",
+        anchor: str = "start",
+        rotate: float | None = None,
+    ) -> None:
         transform = f' transform="rotate({rotate:.1f} {fmt(x)} {fmt(y)})"' if rotate is not None else ""
         self.parts.append(
             f'<text x="{fmt(x)}" y="{fmt(y)}" font-family="sans-serif" font-size="{size:g}" fill="{color}" '
@@ -134,5 +142,7 @@ def side_by_side(documents: Sequence[str], gap: float = 16.0) -> str:
         x += w + gap
         height = max(height, h)
     width = x - gap
-    return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
-            f'viewBox="0 0 {fmt(width)} {fmt(height)}">' + "".join(parts) + "</svg>")
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
+        f'viewBox="0 0 {fmt(width)} {fmt(height)}">' + "".join(parts) + "</svg>"
+    )

@@ -31,8 +31,16 @@ import shapely
 from ..errors import CagingError
 from ..polygon import Polygon, normalize_polygon
 
-__all__ = ["QUAD_SEGS", "offset_polygon", "outward_direction", "push_out", "Band", "band_for_placement", "band_for_grasp",
-           "largest_eps_survived"]
+__all__ = [
+    "QUAD_SEGS",
+    "offset_polygon",
+    "outward_direction",
+    "push_out",
+    "Band",
+    "band_for_placement",
+    "band_for_grasp",
+    "largest_eps_survived",
+]
 
 QUAD_SEGS = 4
 """Segments per quarter circle in the offset polygons."""
@@ -120,9 +128,15 @@ class Band:
     guaranteed: bool
 
     def to_dict(self) -> dict[str, Any]:
-        return {"eps": self.eps, "placement": self.placement, "escape_lower": self.lower,
-                "escape_upper": self.upper, "guaranteed": self.guaranteed,
-                "model": "hausdorff: erode(B, eps) inside the true object inside grow(B, eps)", "kind": "proven"}
+        return {
+            "eps": self.eps,
+            "placement": self.placement,
+            "escape_lower": self.lower,
+            "escape_upper": self.upper,
+            "guaranteed": self.guaranteed,
+            "model": "hausdorff: erode(B, eps) inside the true object inside grow(B, eps)",
+            "kind": "proven",
+        }
 
 
 def _escape(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> float:
@@ -142,9 +156,10 @@ def band_for_placement(shape: Any, a: np.ndarray, b: np.ndarray, eps: float, upp
     outer = offset_polygon(shape, eps)
     clear = outer is not None and not any(
         shapely.contains_xy(outer.shape, *p) or shapely.distance(outer.shape.exterior, shapely.Point(p)) <= outer.eps
-        for p in (a, b))
+        for p in (a, b)
+    )
     lower = _escape(inner, a, b) if inner is not None and clear else None
-    high = _escape(outer, a, b) if clear and upper else None
+    high = _escape(outer, a, b) if outer is not None and clear and upper else None
     guaranteed = lower is not None and lower > opening * (1 + 1e-9)
     return Band(eps, {"finger1": a.tolist(), "finger2": b.tolist(), "opening": opening}, lower, high, guaranteed)
 

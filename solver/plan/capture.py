@@ -26,7 +26,8 @@ radius grown so its chords clear m, so that approximation only shrinks the regio
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import shapely
@@ -60,8 +61,9 @@ def _complement(poly: Polygon, intervals: Sequence[Sequence[float]]) -> list[tup
     return out
 
 
-def _region(poly: Polygon, own: Sequence[Sequence[float]], other: Sequence[Sequence[float]], sigma: float,
-            margin: float) -> Any:
+def _region(
+    poly: Polygon, own: Sequence[Sequence[float]], other: Sequence[Sequence[float]], sigma: float, margin: float
+) -> Any:
     near_own = boundary_pieces(poly, own).buffer(margin, quad_segs=_QUAD)
     reach = boundary_pieces(poly, other).buffer(sigma, quad_segs=_QUAD)
     region = near_own.intersection(reach).difference(poly.shape)
@@ -115,8 +117,10 @@ def _sample_in(region: Any, count: int, rng: np.random.Generator) -> np.ndarray:
 
 def _same_grasp(poly: Polygon, a: dict[str, Any], grasps: list[dict[str, Any]]) -> bool:
     tol = 1e3 * poly.eps
-    return any(abs(a["finger1"]["s"] - g["finger1"]["s"]) <= tol and abs(a["finger2"]["s"] - g["finger2"]["s"]) <= tol
-               for g in grasps)
+    return any(
+        abs(a["finger1"]["s"] - g["finger1"]["s"]) <= tol and abs(a["finger2"]["s"] - g["finger2"]["s"]) <= tol
+        for g in grasps
+    )
 
 
 def _decide(poly: Polygon, tree: Any, p1: np.ndarray, p2: np.ndarray, caging_set: dict[str, Any]) -> bool:
@@ -124,12 +128,17 @@ def _decide(poly: Polygon, tree: Any, p1: np.ndarray, p2: np.ndarray, caging_set
     from ..planar.placement import cage_placement
 
     res = cage_placement(poly, p1, p2, tree=tree)
-    return bool(res.caged and res.escape_opening >= caging_set["max_opening"] - poly.eps
-                and res.immobilizing_grasp is not None and _same_grasp(poly, res.immobilizing_grasp, caging_set["grasps"]))
+    return bool(
+        res.caged
+        and res.escape_opening >= caging_set["max_opening"] - poly.eps
+        and res.immobilizing_grasp is not None
+        and _same_grasp(poly, res.immobilizing_grasp, caging_set["grasps"])
+    )
 
 
-def verify_regions(poly: Polygon, tree: Any, caging_set: dict[str, Any], regions: dict[str, Any],
-                   samples: int, seed: int = 0) -> dict[str, Any]:
+def verify_regions(
+    poly: Polygon, tree: Any, caging_set: dict[str, Any], regions: dict[str, Any], samples: int, seed: int = 0
+) -> dict[str, Any]:
     """Check the regions by sampling, and measure what share of the caging set they cover.
 
     Inner check: ``samples`` placements with p1 in R1, p2 in R2 and opening below the limit,
@@ -151,7 +160,7 @@ def verify_regions(poly: Polygon, tree: Any, caging_set: dict[str, Any], regions
     ok = total = 0
     if r1.area > 0 and r2.area > 0:
         a, b = _sample_in(r1, 4 * samples, rng), _sample_in(r2, 4 * samples, rng)
-        a, b = a[:len(b)], b[:len(a)]
+        a, b = a[: len(b)], b[: len(a)]
         close = np.flatnonzero(np.hypot(*(a - b).T) < sigma * (1 - 1e-9))[:samples]
         for k in close:
             total += 1
@@ -163,14 +172,20 @@ def verify_regions(poly: Polygon, tree: Any, caging_set: dict[str, Any], regions
     caging = covered = 0
     if w1.area > 0 and w2.area > 0:
         a, b = _sample_in(w1, 4 * samples, rng), _sample_in(w2, 4 * samples, rng)
-        a, b = a[:len(b)], b[:len(a)]
+        a, b = a[: len(b)], b[: len(a)]
         close = np.flatnonzero(np.hypot(*(a - b).T) < sigma * (1 - 1e-9))[:samples]
         for k in close:
             if _decide(poly, tree, a[k], b[k], caging_set):
                 caging += 1
                 covered += bool(shapely.contains_xy(r1, *a[k]) and shapely.contains_xy(r2, *b[k]))
-    return {"kind": "sampled", "samples": int(samples), "inside_ok": int(ok), "inside_total": int(total),
-            "caging_in_window": int(caging), "coverage": covered / caging if caging else None}
+    return {
+        "kind": "sampled",
+        "samples": int(samples),
+        "inside_ok": int(ok),
+        "inside_total": int(total),
+        "caging_in_window": int(caging),
+        "coverage": covered / caging if caging else None,
+    }
 
 
 def regions_json(regions: dict[str, Any]) -> dict[str, Any]:

@@ -28,8 +28,9 @@ from .capture import capture_regions, regions_json, verify_regions
 __all__ = ["plan2d"]
 
 
-def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, tree: Any = None,
-           seed: int = 0) -> dict[str, Any]:
+def plan2d(
+    poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, tree: Any = None, seed: int = 0
+) -> dict[str, Any]:
     """The ranked grasp plan of a polygon.
 
     Parameters
@@ -72,8 +73,12 @@ def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, t
             res = tree.query({"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}}).to_dict()
             for k, c in enumerate(res["caging_sets"]):
                 regions = capture_regions(poly, c)
-                item = {"kind": c["kind"], "max_opening": c["max_opening"], "extent": c["extent"],
-                        "capture_regions": regions_json(regions)}
+                item = {
+                    "kind": c["kind"],
+                    "max_opening": c["max_opening"],
+                    "extent": c["extent"],
+                    "capture_regions": regions_json(regions),
+                }
                 if samples and k == 0:
                     item["check"] = verify_regions(poly, tree, c, regions, samples, seed)
                 entry["caging_sets"].append(item)
@@ -91,6 +96,11 @@ def plan2d(poly: Polygon, *, eps: float = 0.0, top: int = 5, samples: int = 0, t
         "grasps": planned,
         "eps": float(eps),
         "score": "eps_survived, then margin (escape opening - opening), then the smaller capture-region area",
-        "stats": {"grasps": len(planned), "detailed": min(top, len(planned)), "nodes_total": tree.nodes_total,
-                  "elapsed_s": time.perf_counter() - t0, "method": "merge_tree"},
+        "stats": {
+            "grasps": len(planned),
+            "detailed": min(top, len(planned)),
+            "nodes_total": tree.nodes_total,
+            "elapsed_s": time.perf_counter() - t0,
+            "method": "merge_tree",
+        },
     }

@@ -181,8 +181,13 @@ def cage2d(
             escape_point=node_grasp(space, node) if space.is_escape(node) else None,
             caging_sets=[],
             trace=[],
-            stats={"nodes_explored": len(path), "nodes_total": table.nodes_total, "tunnel_edges": graph.tunnel_edges,
-                   "elapsed_s": time.perf_counter() - t0, "method": "search"},
+            stats={
+                "nodes_explored": len(path),
+                "nodes_total": table.nodes_total,
+                "tunnel_edges": graph.tunnel_edges,
+                "elapsed_s": time.perf_counter() - t0,
+                "method": "search",
+            },
             polygon=poly_out,
             notes=notes,
         )

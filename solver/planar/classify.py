@@ -22,7 +22,9 @@ from .predicates import in_normal_cone
 __all__ = ["ray_slopes", "classify_nodes", "feasibility"]
 
 
-def ray_slopes(poly: Polygon, kind: np.ndarray, i: np.ndarray, j: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+def ray_slopes(
+    poly: Polygon, kind: np.ndarray, i: np.ndarray, j: np.ndarray, p1: np.ndarray, p2: np.ndarray
+) -> np.ndarray:
     """First-order change of ``d`` along the four axis rays of each node.
 
     Parameters

@@ -57,7 +57,9 @@ class ContactSpace:
         self._rect: dict[int, tuple[int, list[int]]] = {}
         self._foot: dict[int, float | None] = {}
         self._value: dict[int, float] = {}
-        self.minima_table: MinimaTable | None = None  # set by minima.table_for: the per-object table of minima and tunnels
+        self.minima_table: MinimaTable | None = (
+            None  # set by minima.table_for: the per-object table of minima and tunnels
+        )
 
     # -- encoding -------------------------------------------------------
     def node(self, kind: int, i: int, j: int) -> int:
@@ -92,7 +94,9 @@ class ContactSpace:
 
     def _foot_distance(self, vertex: int, edge: int) -> float:
         """Perpendicular distance from a vertex to the line of an edge."""
-        return abs((self._vx[vertex] - self._vx[edge]) * self._ty[edge] - (self._vy[vertex] - self._vy[edge]) * self._tx[edge])
+        return abs(
+            (self._vx[vertex] - self._vx[edge]) * self._ty[edge] - (self._vy[vertex] - self._vy[edge]) * self._tx[edge]
+        )
 
     # -- geometry of a node ---------------------------------------------------
     def points(self, node: int) -> tuple[float, float, float, float]:
@@ -195,8 +199,12 @@ class ContactSpace:
         nodes = [a * n + b, a1 * n + b, a * n + b1, a1 * n + b1]
         ds = [math.hypot(vx[p] - vx[q], vy[p] - vy[q]) for p, q in ((a, b), (a1, b), (a, b1), (a1, b1))]
         # Feet: vertex a or a+1 on edge b (VE), vertex b or b+1 on edge a (EV).
-        for vert, edge, node in ((a, b, nn + a * n + b), (a1, b, nn + a1 * n + b),
-                                 (b, a, 2 * nn + a * n + b), (b1, a, 2 * nn + a * n + b1)):
+        for vert, edge, node in (
+            (a, b, nn + a * n + b),
+            (a1, b, nn + a1 * n + b),
+            (b, a, 2 * nn + a * n + b),
+            (b1, a, 2 * nn + a * n + b1),
+        ):
             wx, wy = vx[vert] - vx[edge], vy[vert] - vy[edge]
             t = wx * tx[edge] + wy * ty[edge]
             if eps < t < length[edge] - eps:

@@ -139,8 +139,13 @@ class DiscResult:
 
 def _angles(base: np.ndarray, steps: int, extra: Sequence[float]) -> np.ndarray:
     """Sorted angles in [0, 2 pi): a uniform grid of ``steps`` plus the given directions."""
-    a = np.concatenate([np.arange(steps) * (2.0 * math.pi / steps), np.mod(base, 2.0 * math.pi),
-                        np.mod(np.asarray(extra, float), 2.0 * math.pi)])
+    a = np.concatenate(
+        [
+            np.arange(steps) * (2.0 * math.pi / steps),
+            np.mod(base, 2.0 * math.pi),
+            np.mod(np.asarray(extra, float), 2.0 * math.pi),
+        ]
+    )
     a = np.unique(a)
     # Directions closer than float noise would give a degenerate tangent corner.
     keep = np.concatenate([[True], np.diff(a) > 1e-12])
@@ -210,13 +215,19 @@ def centre_from_contact(poly: Polygon, contact: Sequence[float], r: float) -> np
     s, dist, edge = poly.project(p[None, :])
     tol = poly.tol.snap_length(poly.scale)
     if dist[0] > tol:
-        raise GraspError("grasp_off_boundary", f"contact {p.tolist()} is {dist[0]:.6g} from the boundary",
-                         {"point": p.tolist(), "distance": float(dist[0])})
+        raise GraspError(
+            "grasp_off_boundary",
+            f"contact {p.tolist()} is {dist[0]:.6g} from the boundary",
+            {"point": p.tolist(), "distance": float(dist[0])},
+        )
     e = int(edge[0])
     t = float(s[0] - poly.arc[e]) % poly.perimeter
     if t <= poly.eps or poly.edge_lengths[e] - t <= poly.eps:
-        raise GraspError("ambiguous_contact", f"contact {p.tolist()} is at a vertex: give the disc centre instead",
-                         {"point": p.tolist()})
+        raise GraspError(
+            "ambiguous_contact",
+            f"contact {p.tolist()} is at a vertex: give the disc centre instead",
+            {"point": p.tolist()},
+        )
     return poly.point_at(s[0]) + r * poly.outward_normals[e]
 
 
@@ -363,15 +374,20 @@ def cage_discs(
     t0 = time.perf_counter()
     r = float(radius)
     if not math.isfinite(r) or r <= 0.0:
-        raise GraspError("bad_radius", f"the finger radius must be a positive number, got {radius!r}", {"radius": radius})
+        raise GraspError(
+            "bad_radius", f"the finger radius must be a positive number, got {radius!r}", {"radius": radius}
+        )
     a, b = np.asarray(c1, float).reshape(2), np.asarray(c2, float).reshape(2)
     _check_centre(poly, a, r, 1)
     _check_centre(poly, b, r, 2)
     opening = float(np.hypot(*(a - b)))
     band = 2.0 * r
     if opening < band - poly.eps:
-        raise GraspError("discs_overlap", f"the discs overlap: centre distance {opening:.6g} < 2 r = {band:.6g}",
-                         {"opening": opening, "radius": r})
+        raise GraspError(
+            "discs_overlap",
+            f"the discs overlap: centre distance {opening:.6g} < 2 r = {band:.6g}",
+            {"opening": opening, "radius": r},
+        )
     tol = float(tolerance) if tolerance is not None else 1e-6 * poly.scale
     n = poly.n
     k = np.full(n, int(steps), dtype=np.int64)
@@ -389,9 +405,12 @@ def cage_discs(
         inner, outer = grown_pair(poly, r, k, extra)
         for c, j in ((a, 1), (b, 2)):
             if shapely.Polygon(outer.exterior).contains(shapely.Point(c)) and not outer.contains(shapely.Point(c)):
-                raise GraspError("finger_in_hole", f"disc {j} is inside a cavity closed off by the grown object "
-                                 "(a disc there cages the object by itself); fingers in holes are not supported yet",
-                                 {"finger": j})
+                raise GraspError(
+                    "finger_in_hole",
+                    f"disc {j} is inside a cavity closed off by the grown object "
+                    "(a disc there cages the object by itself); fingers in holes are not supported yet",
+                    {"finger": j},
+                )
         lo_side = _answer(np.asarray(inner.exterior.coords), a, b, band)
         hi_side = _answer(np.asarray(outer.exterior.coords), a, b, band)
         lo, hi = lo_side.bottleneck, hi_side.bottleneck
@@ -431,16 +450,23 @@ def cage_discs(
         x1, y1, x2, y2 = hi_side.space.points(hi_side.grasp)
         g1, g2 = np.array([x1, y1]), np.array([x2, y2])
         d = float(np.hypot(*(g1 - g2)))
-        grasp = {"finger1": {"centre": g1.tolist(), "contacts": _contacts_on_b(poly, g1, r)},
-                 "finger2": {"centre": g2.tolist(), "contacts": _contacts_on_b(poly, g2, r)},
-                 "opening": d, "gap": d - band}
+        grasp = {
+            "finger1": {"centre": g1.tolist(), "contacts": _contacts_on_b(poly, g1, r)},
+            "finger2": {"centre": g2.tolist(), "contacts": _contacts_on_b(poly, g2, r)},
+            "opening": d,
+            "gap": d - band,
+        }
     first = None
     if hi_side.contact is not None and hi_side.first is not None:
         j = hi_side.first
         c = hi_side.contact[j - 1]
         start_c = a if j == 1 else b
-        first = {"finger": j, "centre": c.tolist(), "contacts": _contacts_on_b(poly, c, r),
-                 "travel": float(np.hypot(*(c - start_c)))}
+        first = {
+            "finger": j,
+            "centre": c.tolist(),
+            "contacts": _contacts_on_b(poly, c, r),
+            "travel": float(np.hypot(*(c - start_c))),
+        }
     if caged is False and hi_side.contact is None:
         notes.append("the discs close along the line between them without touching the object")
     stats = {
@@ -452,9 +478,21 @@ def cage_discs(
         "method": "search",
     }
     return DiscResult(
-        caged=caged, exact=bool(hi - lo <= poly.eps), finger_radius=r, opening=opening, gap=opening - band,
-        escape_opening=float(lo), escape_opening_upper=float(hi), escape_gap=float(lo - band),
-        escape_gap_upper=float(hi - band), interval_width=float(hi - lo), tolerance=tol,
-        converged=bool(hi - lo <= tol), start={"finger1": a.tolist(), "finger2": b.tolist()},
-        immobilizing_grasp=grasp, first_contact=first, stats=stats, notes=notes,
+        caged=caged,
+        exact=bool(hi - lo <= poly.eps),
+        finger_radius=r,
+        opening=opening,
+        gap=opening - band,
+        escape_opening=float(lo),
+        escape_opening_upper=float(hi),
+        escape_gap=float(lo - band),
+        escape_gap_upper=float(hi - band),
+        interval_width=float(hi - lo),
+        tolerance=tol,
+        converged=bool(hi - lo <= tol),
+        start={"finger1": a.tolist(), "finger2": b.tolist()},
+        immobilizing_grasp=grasp,
+        first_contact=first,
+        stats=stats,
+        notes=notes,
     )

@@ -60,8 +60,23 @@ class DistanceField:
 
     def core(self) -> DistanceField:
         """Drop the first row (the extra row ``start - 1`` of :func:`field_rows`)."""
-        return DistanceField(*(a[1:] for a in (self.rows, self.vv, self.ve, self.ev, self.side1, self.side1_arg,
-                                               self.side2, self.side2_arg, self.rect, self.rect_arg)))
+        return DistanceField(
+            *(
+                a[1:]
+                for a in (
+                    self.rows,
+                    self.vv,
+                    self.ve,
+                    self.ev,
+                    self.side1,
+                    self.side1_arg,
+                    self.side2,
+                    self.side2_arg,
+                    self.rect,
+                    self.rect_arg,
+                )
+            )
+        )
 
     def side1_node(self, k: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Node ids attaining ``side1`` at local rows ``k`` (global vertex ``rows[k]``), columns ``b``."""
@@ -110,8 +125,9 @@ def field_rows(poly: Polygon, start: int, stop: int) -> DistanceField:
     side1, side1_arg = _argmin(vv, np.roll(vv, -1, axis=1), ve)
     side2, side2_arg = _argmin(vv[:-1], vv[1:], ev[:-1])
     rect, rect_arg = _argmin(side1[:-1], side1[1:], side2, np.roll(side2, -1, axis=1))
-    return DistanceField(ext[:-1], vv[:-1], ve[:-1], ev[:-1], side1[:-1], side1_arg[:-1],
-                         side2, side2_arg, rect, rect_arg)
+    return DistanceField(
+        ext[:-1], vv[:-1], ve[:-1], ev[:-1], side1[:-1], side1_arg[:-1], side2, side2_arg, rect, rect_arg
+    )
 
 
 def _argmin(*arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -64,9 +64,7 @@ class CagingGraph2D:
         cached = self._immobilizing.get(node)
         if cached is None:
             cached = (
-                self.value(node) > self.space.eps
-                and self.table.is_candidate(node)
-                and self.plateau_exit(node) is None
+                self.value(node) > self.space.eps and self.table.is_candidate(node) and self.plateau_exit(node) is None
             )
             self._immobilizing[node] = cached
         return cached
@@ -95,4 +93,3 @@ class CagingGraph2D:
                         nxt.append(w)
             frontier = nxt
         return None
-

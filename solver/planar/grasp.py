@@ -123,7 +123,9 @@ def place_grasp(space: ContactSpace, spec: Mapping[str, Any], snap_tolerance: fl
         given = [key for key in ("point", "s", "vertex", "edge") if f.get(key) is not None]
         if len(given) != 1:
             raise GraspError(
-                "bad_grasp", f"finger{k}: give exactly one of point, s, vertex, edge (got {given or 'none'})", {"finger": k}
+                "bad_grasp",
+                f"finger{k}: give exactly one of point, s, vertex, edge (got {given or 'none'})",
+                {"finger": k},
             )
         fingers.append((given[0], f[given[0]]))
     tol = snap_tolerance if snap_tolerance is not None else spec.get("snap_tolerance")
@@ -182,11 +184,7 @@ def squeeze(graph: CagingGraph2D, placement: Placement) -> tuple[int, list[int]]
     if placement.node is not None:
         node = placement.node
     else:
-        rects = [
-            (a, b)
-            for a in _edges_of(sp, placement.features[0])
-            for b in _edges_of(sp, placement.features[1])
-        ]
+        rects = [(a, b) for a in _edges_of(sp, placement.features[0]) for b in _edges_of(sp, placement.features[1])]
         node = min((sp.rectangle_min(a, b) for a, b in rects), key=lambda v: (graph.value(v), v))
     path = [node]
     seen = {node}

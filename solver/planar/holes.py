@@ -47,9 +47,7 @@ HOLE_NOTE = (
 )
 
 
-def hole_polygon(
-    outer: Any, holes: Sequence[Any], k: int, tol: Tolerance = TOL
-) -> tuple[Polygon, NormalizationReport]:
+def hole_polygon(outer: Any, holes: Sequence[Any], k: int, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
     """The boundary of hole ``k`` as the solvers' polygon for fingers inside it.
 
     Parameters

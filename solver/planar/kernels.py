@@ -15,8 +15,17 @@ __all__ = ["walk_many"]
 
 @njit
 def walk_many(
-    heads: np.ndarray, leaves: np.ndarray, d0: np.ndarray, eps: float, parent: np.ndarray, level: np.ndarray,
-    left: np.ndarray, right: np.ndarray, sub_min: np.ndarray, escape: np.ndarray, saddle: np.ndarray,
+    heads: np.ndarray,
+    leaves: np.ndarray,
+    d0: np.ndarray,
+    eps: float,
+    parent: np.ndarray,
+    level: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    sub_min: np.ndarray,
+    escape: np.ndarray,
+    saddle: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Punctures and escape opening of every grasp, walking from its leaf to the root.
 

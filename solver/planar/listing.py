@@ -49,11 +49,13 @@ def critical_points(poly: Polygon, tree: MergeTree | None = None) -> list[dict[s
     space = tree.space
     nn = poly.n * poly.n
     field = distance_field(poly)
-    ids = np.concatenate([
-        np.arange(nn, dtype=np.int64),
-        nn + np.flatnonzero(np.isfinite(field.ve).ravel()),
-        2 * nn + np.flatnonzero(np.isfinite(field.ev).ravel()),
-    ])
+    ids = np.concatenate(
+        [
+            np.arange(nn, dtype=np.int64),
+            nn + np.flatnonzero(np.isfinite(field.ve).ravel()),
+            2 * nn + np.flatnonzero(np.isfinite(field.ev).ravel()),
+        ]
+    )
     del field
     kind, i, j, p1, p2 = node_geometry(space, ids)
     s1 = poly.arc[i] + np.where(kind == EV, np.einsum("ij,ij->i", p1 - poly.vertices[i], poly.tangents[i]), 0.0)
@@ -67,7 +69,9 @@ def critical_points(poly: Polygon, tree: MergeTree | None = None) -> list[dict[s
     feasible, squeezing = feasibility(space, ids)
     strict = np.isin(ids, tree.immobilizing_nodes())
     out = []
-    for v, label, fe, sq, im in zip(ids.tolist(), labels.tolist(), feasible.tolist(), squeezing.tolist(), strict.tolist()):
+    for v, label, fe, sq, im in zip(
+        ids.tolist(), labels.tolist(), feasible.tolist(), squeezing.tolist(), strict.tolist()
+    ):
         g = node_grasp(space, v)
         g.update(critical=label, feasible=fe, squeezing=sq, immobilizing=im)
         out.append(g)

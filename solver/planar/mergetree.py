@@ -47,8 +47,21 @@ COMPILED_WALK_MIN = 10_000
 second) then costs less than the Python walks (about 0.1 ms per grasp on a rough outline)."""
 
 _ARRAY_FIELDS = (
-    "vertices", "labels", "rect", "leaf_min", "leaf_escape", "parent", "level", "saddle",
-    "left", "right", "leaf_lo", "leaf_hi", "leaf_pos", "immobilizing", "nodes_total",
+    "vertices",
+    "labels",
+    "rect",
+    "leaf_min",
+    "leaf_escape",
+    "parent",
+    "level",
+    "saddle",
+    "left",
+    "right",
+    "leaf_lo",
+    "leaf_hi",
+    "leaf_pos",
+    "immobilizing",
+    "nodes_total",
 )
 
 
@@ -299,9 +312,13 @@ class MergeTree:
         if arrays["vertices"].shape != poly.vertices.shape or not np.array_equal(arrays["vertices"], poly.vertices):
             raise ValueError("cached merge tree belongs to another polygon")
         fields = {name: np.asarray(arrays[name]) for name in _ARRAY_FIELDS if name != "vertices"}
-        table = MinimaTable(minima=np.asarray(arrays["table_minima"]), candidates=np.asarray(arrays["table_candidates"]),
-                            tunnel_src=np.asarray(arrays["table_tunnel_src"]), tunnel_dst=np.asarray(arrays["table_tunnel_dst"]),
-                            nodes_total=int(arrays["table_nodes_total"]))
+        table = MinimaTable(
+            minima=np.asarray(arrays["table_minima"]),
+            candidates=np.asarray(arrays["table_candidates"]),
+            tunnel_src=np.asarray(arrays["table_tunnel_src"]),
+            tunnel_dst=np.asarray(arrays["table_tunnel_dst"]),
+            nodes_total=int(arrays["table_nodes_total"]),
+        )
         return cls(poly, _Tree(**fields), table)
 
     # -- queries -------------------------------------------------------------
@@ -345,12 +362,23 @@ class MergeTree:
 
         t = self._t
         start, levels, _, _, esc = walk_many(
-            np.asarray(heads, dtype=np.int64), np.asarray(leaves, dtype=np.int64),
-            np.array([self.space.value(h) for h in heads], dtype=float), float(self.space.eps),
-            t.parent.astype(np.int64), t.level.astype(float), t.left.astype(np.int64), t.right.astype(np.int64),
-            np.asarray(self._sub_min, dtype=float), np.asarray(self._escape, dtype=bool), t.saddle.astype(np.int64))
+            np.asarray(heads, dtype=np.int64),
+            np.asarray(leaves, dtype=np.int64),
+            np.array([self.space.value(h) for h in heads], dtype=float),
+            float(self.space.eps),
+            t.parent.astype(np.int64),
+            t.level.astype(float),
+            t.left.astype(np.int64),
+            t.right.astype(np.int64),
+            np.asarray(self._sub_min, dtype=float),
+            np.asarray(self._escape, dtype=bool),
+            t.saddle.astype(np.int64),
+        )
         bounds = start.tolist()
-        return [(levels[bounds[i]:bounds[i + 1]].tolist(), None if math.isnan(e) else e) for i, e in enumerate(esc.tolist())]
+        return [
+            (levels[bounds[i] : bounds[i + 1]].tolist(), None if math.isnan(e) else e)
+            for i, e in enumerate(esc.tolist())
+        ]
 
     def _grasps_in(self, subtree: int) -> list[int]:
         lo, hi = int(self._t.leaf_lo[subtree]), int(self._t.leaf_hi[subtree])
@@ -368,7 +396,9 @@ class MergeTree:
         """sigma_esc of an immobilizing grasp node."""
         return self._walk(node)[1]
 
-    def query(self, grasp: Mapping[str, Any], report: NormalizationReport | None = None, extent: bool = True) -> CageResult:
+    def query(
+        self, grasp: Mapping[str, Any], report: NormalizationReport | None = None, extent: bool = True
+    ) -> CageResult:
         """Caging sets around a grasp, read from the tree (same shape as ``cage2d``)."""
         t0 = time.perf_counter()
         space = self.space
@@ -377,17 +407,32 @@ class MergeTree:
         start = placement_grasp(space, placement)
         node, _ = squeeze(graph, placement)
         squeezed = placement.node != node
-        stats = {"nodes_explored": 0, "nodes_total": self.nodes_total, "tunnel_edges": graph.tunnel_edges,
-                 "elapsed_s": 0.0, "method": "merge_tree"}
+        stats = {
+            "nodes_explored": 0,
+            "nodes_total": self.nodes_total,
+            "tunnel_edges": graph.tunnel_edges,
+            "elapsed_s": 0.0,
+            "method": "merge_tree",
+        }
         notes = []
         if report is not None and report.holes_ignored:
             notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
         if space.is_escape(node) or not graph.is_immobilizing(node):
             notes.append("squeezing from this placement lets the fingers meet: the object is not caged there")
             stats["elapsed_s"] = time.perf_counter() - t0
-            return CageResult(False, start, squeezed, None, None,
-                              node_grasp(space, node) if space.is_escape(node) else None, [], [], stats,
-                              polygon=polygon_report(self.poly, report), notes=notes)
+            return CageResult(
+                False,
+                start,
+                squeezed,
+                None,
+                None,
+                node_grasp(space, node) if space.is_escape(node) else None,
+                [],
+                [],
+                stats,
+                polygon=polygon_report(self.poly, report),
+                notes=notes,
+            )
         if squeezed:
             notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
         sets, esc = self._walk(node)
@@ -405,9 +450,19 @@ class MergeTree:
         if note:
             notes.append(note)
         return CageResult(
-            caged=caged, grasp_caged=grasp_caged, caged_below=caged_below, start=start, squeezed=squeezed,
-            immobilizing_grasp=node_grasp(space, node), escape_opening=esc, escape_point=None,
-            caging_sets=caging, trace=[], stats=stats, polygon=polygon_report(self.poly, report), notes=notes,
+            caged=caged,
+            grasp_caged=grasp_caged,
+            caged_below=caged_below,
+            start=start,
+            squeezed=squeezed,
+            immobilizing_grasp=node_grasp(space, node),
+            escape_opening=esc,
+            escape_point=None,
+            caging_sets=caging,
+            trace=[],
+            stats=stats,
+            polygon=polygon_report(self.poly, report),
+            notes=notes,
         )
 
     def immobilizing_nodes(self) -> np.ndarray:
@@ -416,7 +471,9 @@ class MergeTree:
 
     def node_of(self, grasp: Mapping[str, Any]) -> int:
         """The node of a ``Grasp2D`` dict produced by this tree."""
-        placement = place_grasp(self.space, {"finger1": {"s": grasp["finger1"]["s"]}, "finger2": {"s": grasp["finger2"]["s"]}})
+        placement = place_grasp(
+            self.space, {"finger1": {"s": grasp["finger1"]["s"]}, "finger2": {"s": grasp["finger2"]["s"]}}
+        )
         if placement.node is None:
             raise ValueError("the grasp is not a node of the caging graph")
         return placement.node
@@ -467,9 +524,15 @@ class MergeTree:
         for members, fe, sq, (punctures, esc) in zip(members_of, feasible.tolist(), squeezing.tolist(), walks):
             head = members[0]
             g = node_grasp(sp, head)
-            g.update(critical="minimum", feasible=fe, squeezing=sq, immobilizing=True,
-                     escape_opening=esc, punctures=punctures,
-                     plateau=[node_grasp(sp, v) for v in members[1:]])
+            g.update(
+                critical="minimum",
+                feasible=fe,
+                squeezing=sq,
+                immobilizing=True,
+                escape_opening=esc,
+                punctures=punctures,
+                plateau=[node_grasp(sp, v) for v in members[1:]],
+            )
             out.append(g)
         out.sort(key=lambda g: (g["opening"], g["finger1"]["s"], g["finger2"]["s"]))
         return out
@@ -507,8 +570,22 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     parent, level, saddle, left, right = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
     leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
     nodes_total = np.array(table.nodes_total)
-    tree = _Tree(labels, rect, leaf_min, leaf_escape, parent, level, saddle, left, right,
-                 leaf_lo, leaf_hi, leaf_pos, table.candidates.copy(), nodes_total)
+    tree = _Tree(
+        labels,
+        rect,
+        leaf_min,
+        leaf_escape,
+        parent,
+        level,
+        saddle,
+        left,
+        right,
+        leaf_lo,
+        leaf_hi,
+        leaf_pos,
+        table.candidates.copy(),
+        nodes_total,
+    )
     merge_tree = MergeTree(poly, tree, table)
     merge_tree._keep_strict()
     merge_tree.elapsed_s = time.perf_counter() - t0

@@ -104,8 +104,13 @@ class MinimaTable:
         return node in self._candidate_set
 
     def to_arrays(self) -> dict[str, np.ndarray]:
-        return {"minima": self.minima, "candidates": self.candidates, "tunnel_src": self.tunnel_src,
-                "tunnel_dst": self.tunnel_dst, "nodes_total": np.array(self.nodes_total)}
+        return {
+            "minima": self.minima,
+            "candidates": self.candidates,
+            "tunnel_src": self.tunnel_src,
+            "tunnel_dst": self.tunnel_dst,
+            "nodes_total": np.array(self.nodes_total),
+        }
 
 
 def free_fingers(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -148,8 +153,11 @@ def retraction_targets(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarr
         d = np.linalg.norm(end - start, axis=1)
         escape = (hit < 0) | (t >= 1.0 - space.eps / d)
         a, b = (hit, still) if mover == 0 else (still, hit)
-        dst = np.where(escape, VV * space.nn + still * space.n + still,
-                       rect_min_nodes(space.polygon, np.where(escape, 0, a), np.where(escape, 0, b)))
+        dst = np.where(
+            escape,
+            VV * space.nn + still * space.n + still,
+            rect_min_nodes(space.polygon, np.where(escape, 0, a), np.where(escape, 0, b)),
+        )
         keep = dst != nodes[sel]
         srcs.append(nodes[sel][keep])
         dsts.append(dst[keep])
@@ -158,7 +166,9 @@ def retraction_targets(space: ContactSpace, nodes: np.ndarray) -> tuple[np.ndarr
     return np.concatenate(srcs), np.concatenate(dsts)
 
 
-def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: DistanceField | None = None) -> MinimaTable:
+def build_minima_table(
+    poly: Polygon, space: ContactSpace | None = None, field: DistanceField | None = None
+) -> MinimaTable:
     """All local minima and tunnel edges of a polygon.
 
     Parameters
@@ -175,8 +185,13 @@ def build_minima_table(poly: Polygon, space: ContactSpace | None = None, field: 
     """
     space = space or ContactSpace(poly)
     n = poly.n
-    blocks = [field] if field is not None else (
-        field_rows(poly, s, min(s + max(1, _BLOCK_CELLS // n), n)) for s in range(0, n, max(1, _BLOCK_CELLS // n)))
+    blocks = (
+        [field]
+        if field is not None
+        else (
+            field_rows(poly, s, min(s + max(1, _BLOCK_CELLS // n), n)) for s in range(0, n, max(1, _BLOCK_CELLS // n))
+        )
+    )
     found, nodes_total = [], 0
     for f in blocks:
         found.append(block_minima(f, poly.eps))

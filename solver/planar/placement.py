@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
+from numpy.typing import ArrayLike
 
 from ..errors import GraspError
 from ..polygon import NormalizationReport, Polygon
@@ -163,7 +164,7 @@ def segment_entry(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> tuple[float,
     return float(lo[k[0]]), float(hi[k[-1]])
 
 
-def _finger_point(poly: Polygon, value: Sequence[float], k: int) -> np.ndarray:
+def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
     try:
         pt = np.asarray(value, dtype=np.float64).reshape(2)
     except (TypeError, ValueError):
@@ -182,8 +183,8 @@ def _finger_point(poly: Polygon, value: Sequence[float], k: int) -> np.ndarray:
 
 def cage_placement(
     poly: Polygon,
-    p1: Sequence[float],
-    p2: Sequence[float],
+    p1: ArrayLike,
+    p2: ArrayLike,
     *,
     tree: MergeTree | None = None,
     space: ContactSpace | None = None,
@@ -246,8 +247,13 @@ def cage_placement(
     travel1, travel2 = t_in * opening, (1.0 - t_out) * opening
     first = 1 if travel1 <= travel2 else 2
     touched = contact[f"finger{first}"]
-    first_contact = {"finger": first, "point": list(touched["point"]), "s": touched["s"],
-                     "feature": touched["feature"], "travel": float(min(travel1, travel2))}
+    first_contact = {
+        "finger": first,
+        "point": list(touched["point"]),
+        "s": touched["s"],
+        "feature": touched["feature"],
+        "travel": float(min(travel1, travel2)),
+    }
     grasp_esc = res.escape_opening if res.immobilizing_grasp is not None else None
     caged = grasp_esc is not None and grasp_esc > opening + poly.eps
     sets = [c for c in res.caging_sets if c["max_opening"] > opening + poly.eps] if caged else []

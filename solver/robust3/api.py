@@ -136,7 +136,9 @@ def _check(geom: ConvexGeometry, req: Robust3Query) -> None:
         try:
             parse_triad(t, geom.n)
         except CagingError as exc:
-            raise GraspError(exc.code, f"triads[{i}]: {exc.message}", {"field": f"triads.{i}", **exc.location}) from None
+            raise GraspError(
+                exc.code, f"triads[{i}]: {exc.message}", {"field": f"triads.{i}", **exc.location}
+            ) from None
     if req.placement is not None and req.placement.shape is not None:
         longest = max(abs(x) for x in req.placement.shape)
         if longest > PLACEMENT_SCALE * geom.polygon.scale:
@@ -194,7 +196,13 @@ def _h(union: RobustUnion, spec: GridQuery, seeds: np.ndarray) -> tuple[dict[str
         "volume": grid.volume,
         "touches_bounds": grid.touches_bounds,
         "may_be_incomplete": cov.missed > 0,
-        "search": {"seeds": grid.seeds, "explored": grid.explored, "checked": cov.checked, "caging": cov.caging, "missed": cov.missed},
+        "search": {
+            "seeds": grid.seeds,
+            "explored": grid.explored,
+            "checked": cov.checked,
+            "caging": cov.caging,
+            "missed": cov.missed,
+        },
         "ball": _ball(ball),
         "cube": _ball(cube),
     }

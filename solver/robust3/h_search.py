@@ -192,7 +192,9 @@ def grid_coverage(
     # And random shapes in the band of cells around the caging samples, where
     # slivers thinner than a cell stick out of the sampled H.
     rng = np.random.default_rng(seed)
-    band = np.argwhere(ndimage.binary_dilation(inside, structure=np.ones((3, 3, 3), dtype=bool), iterations=2)[:-1, :-1, :-1])
+    band = np.argwhere(
+        ndimage.binary_dilation(inside, structure=np.ones((3, 3, 3), dtype=bool), iterations=2)[:-1, :-1, :-1]
+    )
     if band.size:
         pick = band[rng.integers(band.shape[0], size=min(band_samples, 4 * band.shape[0]))]
         step0 = axes[:, 1] - axes[:, 0]

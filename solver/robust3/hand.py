@@ -81,4 +81,3 @@ def spoke_lengths(sigma: np.ndarray, finger: int) -> tuple[np.ndarray, np.ndarra
     s = np.asarray(sigma, dtype=float)
     # |f_c - f_{c+1}| is the side opposite finger c+2, and so on.
     return s[..., (finger + 2) % 3], s[..., (finger + 1) % 3]
-

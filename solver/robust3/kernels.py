@@ -30,7 +30,14 @@ next), num (evaluations so far), phase (0 before the first evaluation, 1 running
 
 @njit
 def row_best(
-    a: np.ndarray, X: np.ndarray, Y: np.ndarray, d: np.ndarray, c: float, s: float, b: np.ndarray, floor: float = -np.inf
+    a: np.ndarray,
+    X: np.ndarray,
+    Y: np.ndarray,
+    d: np.ndarray,
+    c: float,
+    s: float,
+    b: np.ndarray,
+    floor: float = -np.inf,
 ) -> tuple[float, float]:
     """Best slack over ``s >= 0`` at one rotation (``cos = c``, ``sin = s``), and the distance attaining it.
 
@@ -127,7 +134,18 @@ def brent_start(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 @njit
 def _step(st: np.ndarray, t: int, xatol: float) -> None:
     """After an update: stop the lane or put the next rotation to evaluate in column 10."""
-    a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc = st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 5], st[t, 6], st[t, 7], st[t, 8], st[t, 9]
+    a, b, fulc, nfc, xf, rat, e, fx, ffulc, fnfc = (
+        st[t, 0],
+        st[t, 1],
+        st[t, 2],
+        st[t, 3],
+        st[t, 4],
+        st[t, 5],
+        st[t, 6],
+        st[t, 7],
+        st[t, 8],
+        st[t, 9],
+    )
     xm = 0.5 * (a + b)
     tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
     tol2 = 2.0 * tol1
@@ -162,8 +180,15 @@ def _step(st: np.ndarray, t: int, xatol: float) -> None:
 
 @njit
 def brent_advance(
-    st: np.ndarray, A: np.ndarray, X: np.ndarray, Y: np.ndarray, D: np.ndarray, cos: np.ndarray, sin: np.ndarray,
-    xatol: float, maxiter: int,
+    st: np.ndarray,
+    A: np.ndarray,
+    X: np.ndarray,
+    Y: np.ndarray,
+    D: np.ndarray,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    xatol: float,
+    maxiter: int,
 ) -> bool:
     """Feed every running lane the objective (minus the best slack) at its rotation; True while any runs.
 
@@ -183,7 +208,16 @@ def brent_advance(
             st[t, 12] = 1.0
         else:
             x = st[t, 10]
-            a, b, fulc, nfc, xf, fx, ffulc, fnfc = st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 7], st[t, 8], st[t, 9]
+            a, b, fulc, nfc, xf, fx, ffulc, fnfc = (
+                st[t, 0],
+                st[t, 1],
+                st[t, 2],
+                st[t, 3],
+                st[t, 4],
+                st[t, 7],
+                st[t, 8],
+                st[t, 9],
+            )
             st[t, 11] += 1.0
             if fu <= fx:
                 if x >= xf:
@@ -203,7 +237,16 @@ def brent_advance(
                     nfc, fnfc = x, fu
                 elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
                     fulc, ffulc = x, fu
-            st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 7], st[t, 8], st[t, 9] = a, b, fulc, nfc, xf, fx, ffulc, fnfc
+            st[t, 0], st[t, 1], st[t, 2], st[t, 3], st[t, 4], st[t, 7], st[t, 8], st[t, 9] = (
+                a,
+                b,
+                fulc,
+                nfc,
+                xf,
+                fx,
+                ffulc,
+                fnfc,
+            )
             if st[t, 11] >= maxiter:
                 st[t, 12] = 2.0
                 continue

@@ -217,6 +217,8 @@ def query_shape(union: RobustUnion, sigma: Any, compiled: bool | None = None) ->
         out["feasibility"] = feas
         out["decided_by"] = {"reason": "no_placement_in_union"}
         return out
-    out["decided_by"] = {"reason": "not_a_triangle", "detail": "sides must be positive and obey the triangle inequality"}
+    out["decided_by"] = {
+        "reason": "not_a_triangle",
+        "detail": "sides must be positive and obey the triangle inequality",
+    }
     return out
-

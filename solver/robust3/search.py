@@ -23,7 +23,17 @@ from .shape_space import inscribed_ball, sample_h
 from .triads import Triad, spans_plane, transitions
 from .union import RobustUnion
 
-__all__ = ["spanning_triads", "count_spanning_triads", "check_rankable", "UnionScore", "score_union", "rank_triads", "grow_union", "best_unions", "MAX_RANKED"]
+__all__ = [
+    "spanning_triads",
+    "count_spanning_triads",
+    "check_rankable",
+    "UnionScore",
+    "score_union",
+    "rank_triads",
+    "grow_union",
+    "best_unions",
+    "MAX_RANKED",
+]
 
 MAX_RANKED = 2000
 """Most single triads :func:`rank_triads` scores (each costs a coarse sampling of ``H``)."""
@@ -123,9 +133,7 @@ def score_union(geom: ConvexGeometry, triads: list[Triad], resolution: int = 24)
     the grid is not checked.
     """
     union = RobustUnion(geom, list(triads))
-    grid = sample_h(
-        union, resolution, coarse=max(resolution // 2, 8), check=False, rounds=2, budget=resolution**3 // 4
-    )
+    grid = sample_h(union, resolution, coarse=max(resolution // 2, 8), check=False, rounds=2, budget=resolution**3 // 4)
     ball = inscribed_ball(union, grid, checks=200)
     return UnionScore(union.triads, grid.volume, ball.radius, ball.centre)
 

@@ -172,7 +172,9 @@ def sample_h(
         b = np.asarray(bounds, dtype=float).reshape(3, 2)
         if not (np.isfinite(b).all() and (b[:, 0] < b[:, 1]).all()):
             raise GraspError(
-                "bounds_inverted", f"grid bounds need finite lo < hi on every axis, got {b.tolist()}", {"field": "grid.bounds"}
+                "bounds_inverted",
+                f"grid bounds need finite lo < hi on every axis, got {b.tolist()}",
+                {"field": "grid.bounds"},
             )
         grid = _classify_grid(union, np.array([np.linspace(lo, hi, int(resolution)) for lo, hi in b]))
         explored = 0
@@ -184,7 +186,9 @@ def sample_h(
     return grid
 
 
-def _grid_around(union: RobustUnion, known: np.ndarray, first: ShapeGrid, wide: np.ndarray, resolution: int) -> ShapeGrid:
+def _grid_around(
+    union: RobustUnion, known: np.ndarray, first: ShapeGrid, wide: np.ndarray, resolution: int
+) -> ShapeGrid:
     """Fine grid over the box of the known caging shapes (the whole range when there are none)."""
     if known.shape[0] == 0:
         return _grow_until_inside(union, wide, wide, resolution)

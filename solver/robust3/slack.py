@@ -116,7 +116,10 @@ class SlackBatch:
         val, s = final_best(A, X, Y, D, cx, sx)
         cons = A * s[:, None] + X * cx[:, None] + Y * sx[:, None] - D
         fingers = self._witnesses(sigma, alpha, s, x)
-        return [TransitionSlack(float(val[t]), float(s[t]), float(x[t]), cons[t], fingers[t]) for t in range(len(self.systems))]
+        return [
+            TransitionSlack(float(val[t]), float(s[t]), float(x[t]), cons[t], fingers[t])
+            for t in range(len(self.systems))
+        ]
 
     def _witnesses(self, sigma: np.ndarray, alpha: np.ndarray, s: np.ndarray, phi: np.ndarray) -> np.ndarray:
         """:func:`.escape.escape_witness` of every transition: (T, 3, 2) finger positions."""

@@ -195,7 +195,9 @@ class RobustUnion:
         verdict[open_] = np.where(feasible, CAGING, INFEASIBLE)
         return Classification(verdict, which, phi)
 
-    def _classify_small(self, s: np.ndarray, idx: np.ndarray, verdict: np.ndarray, which: np.ndarray, phi: np.ndarray) -> None:
+    def _classify_small(
+        self, s: np.ndarray, idx: np.ndarray, verdict: np.ndarray, which: np.ndarray, phi: np.ndarray
+    ) -> None:
         """A few shapes: every transition at once (stacked), no elimination order needed."""
         if idx.size == 0:
             return

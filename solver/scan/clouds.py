@@ -58,8 +58,9 @@ def points_from_array(values: Any, name: str = "the points") -> np.ndarray:
     if arr.ndim != 2 or arr.shape[1] not in (2, 3):
         raise GeometryError("bad_coordinates", f"{name}: expected (n, 2) or (n, 3) points, got shape {arr.shape}")
     if arr.shape[0] > MAX_POINTS:
-        raise GeometryError("vertex_limit", f"{name}: {arr.shape[0]} points, more than {MAX_POINTS}",
-                            {"points": int(arr.shape[0])})
+        raise GeometryError(
+            "vertex_limit", f"{name}: {arr.shape[0]} points, more than {MAX_POINTS}", {"points": int(arr.shape[0])}
+        )
     bad = ~np.isfinite(arr).all(axis=1)
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
@@ -90,7 +91,7 @@ def _from_ply(data: bytes, name: str) -> np.ndarray:
 
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type="ply", process=False)
-        vertices = np.asarray(loaded.vertices, dtype=np.float64)
+        vertices = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))), dtype=np.float64)
     except Exception as exc:  # trimesh raises many types for malformed PLY headers and bodies
         raise GeometryError("unreadable_file", f"cannot read {name} as PLY: {exc}") from None
     return points_from_array(vertices, name)
@@ -125,11 +126,15 @@ def _from_text(data: bytes, name: str) -> np.ndarray:
         try:
             [float(v) for v in fields]
         except ValueError:
-            raise GeometryError("bad_coordinates", f"{name}: line {k + 1 + header} is not numbers",
-                                {"line": k + 1 + header}) from None
+            raise GeometryError(
+                "bad_coordinates", f"{name}: line {k + 1 + header} is not numbers", {"line": k + 1 + header}
+            ) from None
         if len(fields) not in (2, 3):
-            raise GeometryError("bad_coordinates", f"{name}: line {k + 1 + header} has {len(fields)} numbers, not 2 or 3",
-                                {"line": k + 1 + header})
+            raise GeometryError(
+                "bad_coordinates",
+                f"{name}: line {k + 1 + header} has {len(fields)} numbers, not 2 or 3",
+                {"line": k + 1 + header},
+            )
     raise GeometryError("bad_coordinates", f"{name}: lines with different numbers of values")
 
 
@@ -167,8 +172,11 @@ def read_cloud(data: bytes, fmt: str, name: str = "the data") -> np.ndarray:
         return _from_npy(data, name)
     if fmt in ("xyz", "csv", "txt"):
         return _from_text(data, name)
-    raise GeometryError("unsupported_format", f"{name}: {fmt!r} is not a point-cloud format "
-                        f"({', '.join(CLOUD_FORMATS)})", {"formats": list(CLOUD_FORMATS)})
+    raise GeometryError(
+        "unsupported_format",
+        f"{name}: {fmt!r} is not a point-cloud format ({', '.join(CLOUD_FORMATS)})",
+        {"formats": list(CLOUD_FORMATS)},
+    )
 
 
 def cloud_from_file(path: str | Path) -> np.ndarray:

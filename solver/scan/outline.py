@@ -23,8 +23,9 @@ Every outline carries ``eps`` and where it comes from:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
@@ -137,7 +138,7 @@ def _boundary_cells(xy: np.ndarray, cell: float) -> np.ndarray:
     full = np.ones_like(occ)
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
-            full[1:-1, 1:-1] &= occ[1 + di:shape[0] - 1 + di, 1 + dj:shape[1] - 1 + dj]
+            full[1:-1, 1:-1] &= occ[1 + di : shape[0] - 1 + di, 1 + dj : shape[1] - 1 + dj]
     return ~full[ij[:, 0], ij[:, 1]]
 
 
@@ -188,7 +189,9 @@ def outline_from_points(
     from scipy.spatial import cKDTree
 
     if not (0.0 <= ratio <= 1.0) or not 8 <= cells <= 4096:
-        raise GeometryError("bad_request", f"ratio must be within [0, 1] and cells within [8, 4096], got {ratio}, {cells}")
+        raise GeometryError(
+            "bad_request", f"ratio must be within [0, 1] and cells within [8, 4096], got {ratio}, {cells}"
+        )
     if not (np.isfinite(noise) and noise >= 0):
         raise GeometryError("bad_request", f"noise must be a finite number >= 0, got {noise}")
     frame = choose_frame(points, plane, pose)
@@ -221,12 +224,21 @@ def outline_from_points(
         eps_kind="estimate",
         eps_parts={"simplify": tol, "hull": gap, "noise": float(noise)},
         method="concave_hull",
-        parameters={"ratio": ratio, "allow_holes": holes, "tolerance": tol, "cells": cells, "grid_cell": cell,
-                    "points": int(len(points)), "hull_points": int(len(rep))},
+        parameters={
+            "ratio": ratio,
+            "allow_holes": holes,
+            "tolerance": tol,
+            "cells": cells,
+            "grid_cell": cell,
+            "points": len(points),
+            "hull_points": len(rep),
+        },
         frame=frame,
         parts=parts,
-        notes=["eps for a cloud is an estimate: it bounds the outline's distance to the data, which bounds "
-               "the distance to the true outline only if the boundary is densely sampled"],
+        notes=[
+            "eps for a cloud is an estimate: it bounds the outline's distance to the data, which bounds "
+            "the distance to the true outline only if the boundary is densely sampled"
+        ],
     )
 
 
@@ -280,23 +292,36 @@ def mesh_section(mesh: Any, frame: Frame, height: float, tolerance: float | None
     planar, _ = section.to_2D(to_2D=to_2d)
     polys = list(planar.polygons_full)
     if not polys:
-        raise GeometryError("empty_section", f"the section at height {height:g} has no closed outline", {"height": height})
+        raise GeometryError(
+            "empty_section", f"the section at height {height:g} has no closed outline", {"height": height}
+        )
     exact, parts = _largest(shapely.MultiPolygon(polys) if len(polys) > 1 else polys[0], "the section")
     tol = _tolerance(exact, tolerance)
-    return Outline(simplify_bounded(exact, tol), tol, "bound", {"simplify": tol}, "section",
-                   {"height": float(height), "tolerance": tol}, at, parts)
+    return Outline(
+        simplify_bounded(exact, tol),
+        tol,
+        "bound",
+        {"simplify": tol},
+        "section",
+        {"height": float(height), "tolerance": tol},
+        at,
+        parts,
+    )
 
 
 def mesh_silhouette(mesh: Any, frame: Frame, tolerance: float | None = None) -> Outline:
     """The mesh's silhouette along ``frame.normal``: the union of its projected triangles."""
     tri = frame.project(mesh.vertices)[np.asarray(mesh.faces)]
-    area = 0.5 * np.abs((tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1])
-                        - (tri[:, 2, 0] - tri[:, 0, 0]) * (tri[:, 1, 1] - tri[:, 0, 1]))
+    area = 0.5 * np.abs(
+        (tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1])
+        - (tri[:, 2, 0] - tri[:, 0, 0]) * (tri[:, 1, 1] - tri[:, 0, 1])
+    )
     tri = tri[area > 0]
     if len(tri) == 0:
         raise GeometryError("zero_area", "the mesh projects onto no area")
     union = shapely.union_all(shapely.polygons(np.concatenate([tri, tri[:, :1]], axis=1)))
     exact, parts = _largest(union, "the silhouette")
     tol = _tolerance(exact, tolerance)
-    return Outline(simplify_bounded(exact, tol), tol, "bound", {"simplify": tol}, "silhouette",
-                   {"tolerance": tol}, frame, parts)
+    return Outline(
+        simplify_bounded(exact, tol), tol, "bound", {"simplify": tol}, "silhouette", {"tolerance": tol}, frame, parts
+    )

@@ -8,8 +8,9 @@ bound on the outline in plane coordinates is one in object units.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -53,11 +54,18 @@ class Frame:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready frame."""
-        return {"origin": self.origin.tolist(), "u": self.u.tolist(), "v": self.v.tolist(),
-                "normal": self.normal.tolist(), "method": self.method}
+        return {
+            "origin": self.origin.tolist(),
+            "u": self.u.tolist(),
+            "v": self.v.tolist(),
+            "normal": self.normal.tolist(),
+            "method": self.method,
+        }
 
 
-def frame_from_normal(normal: Sequence[float], origin: Sequence[float] = (0.0, 0.0, 0.0), method: str = "normal") -> Frame:
+def frame_from_normal(
+    normal: Sequence[float], origin: Sequence[float] = (0.0, 0.0, 0.0), method: str = "normal"
+) -> Frame:
     """The frame of the plane through ``origin`` with normal ``normal``.
 
     ``u`` is the world axis least aligned with the normal, made orthogonal to it, so
@@ -121,8 +129,9 @@ def stable_pose_frame(points: np.ndarray, pose: int = 0) -> Frame:
     except Exception as exc:  # qhull raises for flat or degenerate clouds
         raise GeometryError("bad_plane", f"no stable pose: the points span no volume ({exc})") from None
     if not 0 <= pose < len(transforms):
-        raise GeometryError("bad_plane", f"pose {pose} does not exist ({len(transforms)} stable poses)",
-                            {"poses": len(transforms)})
+        raise GeometryError(
+            "bad_plane", f"pose {pose} does not exist ({len(transforms)} stable poses)", {"poses": len(transforms)}
+        )
     t = np.asarray(transforms[int(np.argsort(-np.asarray(probs), kind="stable")[pose])])
     # The pose maps the object onto z >= 0; in object coordinates the table's normal is R^T e_z.
     normal = t[:3, :3].T @ np.array([0.0, 0.0, 1.0])

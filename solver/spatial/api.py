@@ -42,9 +42,14 @@ from .tunnels import wants_table
 __all__ = ["solve"]
 
 
-def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
-          tunnel_table: Any = None, table_source: Callable[[ContactSpace3D], Any] | None = None,
-          table_option: str = "complete_tunnels=true") -> dict[str, Any]:
+def solve(
+    request: Mapping[str, Any],
+    space: ContactSpace3D | None = None,
+    *,
+    tunnel_table: Any = None,
+    table_source: Callable[[ContactSpace3D], Any] | None = None,
+    table_option: str = "complete_tunnels=true",
+) -> dict[str, Any]:
     """Answer one request (see the module docstring).
 
     Parameters
@@ -69,28 +74,49 @@ def solve(request: Mapping[str, Any], space: ContactSpace3D | None = None, *,
     """
     if not isinstance(request, Mapping) or "mesh" not in request:
         raise CagingError("bad_request", "a request needs 'mesh'")
-    mesh, report = load_mesh(request["mesh"], file_type=request.get("file_type"),
-                             repair=bool(request.get("repair", False)))
+    mesh, report = load_mesh(
+        request["mesh"], file_type=request.get("file_type"), repair=bool(request.get("repair", False))
+    )
     space = space if space is not None else ContactSpace3D(mesh)
     operation = request.get("operation", "cage")
     options = dict(request.get("options") or {})
     searches = operation != "grasps" or bool(request.get("escapes", True)) or bool(request.get("caging_only"))
-    if (tunnel_table is None and table_source is not None and searches and bool(options.get("tunnels", True))
-            and wants_table(space.feat.n_faces, options.get("complete_tunnels"))):
+    if (
+        tunnel_table is None
+        and table_source is not None
+        and searches
+        and bool(options.get("tunnels", True))
+        and wants_table(space.feat.n_faces, options.get("complete_tunnels"))
+    ):
         tunnel_table = table_source(space)
     if operation == "grasps":
-        out = list_grasps(space, near=request.get("near"), radius=request.get("radius"),
-                          escapes=bool(request.get("escapes", True)), caging_only=bool(request.get("caging_only", False)),
-                          complete_tunnels=options.get("complete_tunnels"), max_nodes=options.get("max_nodes"),
-                          table_option=table_option, tunnel_table=tunnel_table)
+        out = list_grasps(
+            space,
+            near=request.get("near"),
+            radius=request.get("radius"),
+            escapes=bool(request.get("escapes", True)),
+            caging_only=bool(request.get("caging_only", False)),
+            complete_tunnels=options.get("complete_tunnels"),
+            max_nodes=options.get("max_nodes"),
+            table_option=table_option,
+            tunnel_table=tunnel_table,
+        )
         out["mesh"] = report.to_dict()
         return out
     if operation != "cage":
         raise CagingError("bad_request", f"unknown operation {operation!r} (use 'cage' or 'grasps')")
     if "grasp" not in request:
         raise CagingError("bad_request", "a cage request needs 'grasp'")
-    res = cage3d(mesh, request["grasp"], tunnels=bool(options.get("tunnels", True)),
-                 trace=bool(options.get("trace", True)), max_nodes=options.get("max_nodes"), space=space,
-                 mesh_report=report.to_dict(), complete_tunnels=options.get("complete_tunnels"),
-                 tunnel_table=tunnel_table, table_option=table_option)
+    res = cage3d(
+        mesh,
+        request["grasp"],
+        tunnels=bool(options.get("tunnels", True)),
+        trace=bool(options.get("trace", True)),
+        max_nodes=options.get("max_nodes"),
+        space=space,
+        mesh_report=report.to_dict(),
+        complete_tunnels=options.get("complete_tunnels"),
+        tunnel_table=tunnel_table,
+        table_option=table_option,
+    )
     return res.to_dict()

@@ -66,14 +66,26 @@ def _trace(graph: CagingGraph3D, closed, interp: Interpretation) -> list[dict[st
     out = []
     for node, d, role in zip(closed.nodes, closed.values, roles):
         p1, p2 = sp.points(node)
-        out.append({"finger1": tuple(map(float, p1)), "finger2": tuple(map(float, p2)), "opening": float(d),
-                    "role": role, "node_type": sp.node_type(node)})
+        out.append(
+            {
+                "finger1": tuple(map(float, p1)),
+                "finger2": tuple(map(float, p2)),
+                "opening": float(d),
+                "role": role,
+                "node_type": sp.node_type(node),
+            }
+        )
     return out
 
 
-def caging_graph(space: ContactSpace3D, *, tunnels: bool = True, complete_tunnels: bool | None = None,
-                 tunnel_table: TunnelTable | None = None,
-                 table_option: str = "complete_tunnels=true") -> tuple[CagingGraph3D, str, list[str]]:
+def caging_graph(
+    space: ContactSpace3D,
+    *,
+    tunnels: bool = True,
+    complete_tunnels: bool | None = None,
+    tunnel_table: TunnelTable | None = None,
+    table_option: str = "complete_tunnels=true",
+) -> tuple[CagingGraph3D, str, list[str]]:
     """The lazy caging graph a query searches, with or without the mesh's tunnel table.
 
     Parameters are those of :func:`cage3d`.
@@ -89,8 +101,10 @@ def caging_graph(space: ContactSpace3D, *, tunnels: bool = True, complete_tunnel
     notes: list[str] = []
     complete = tunnels and wants_table(space.feat.n_faces, complete_tunnels)
     if tunnels and not complete and complete_tunnels is None:
-        notes.append(f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
-                     f"faces); {table_option} builds the mesh's tunnel table, which may find a lower way out")
+        notes.append(
+            f"tunnel edges were generated forward only (the mesh has more than {AUTO_TABLE_MAX_FACES} "
+            f"faces); {table_option} builds the mesh's tunnel table, which may find a lower way out"
+        )
     reverse = None
     if complete:
         if tunnel_table is None:
@@ -178,24 +192,42 @@ def cage3d(
     """
     t0 = time.perf_counter()
     space = space or ContactSpace3D(mesh)
-    graph, mode, notes = caging_graph(space, tunnels=tunnels, complete_tunnels=complete_tunnels,
-                                      tunnel_table=tunnel_table, table_option=table_option)
+    graph, mode, notes = caging_graph(
+        space, tunnels=tunnels, complete_tunnels=complete_tunnels, tunnel_table=tunnel_table, table_option=table_option
+    )
     placement = place_grasp(space, grasp)
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)
     squeezed = len(path) > 1 or abs(space.value(node) - start["opening"]) > space.eps
 
     def stats(explored: int) -> dict[str, Any]:
-        return {"nodes_explored": explored, "nodes_total": None, "tunnel_edges": graph.tunnel_edges,
-                "polychora_evaluated": space.polychora_evaluated, "elapsed_s": time.perf_counter() - t0,
-                "method": "search", "tunnels": mode}
+        return {
+            "nodes_explored": explored,
+            "nodes_total": None,
+            "tunnel_edges": graph.tunnel_edges,
+            "polychora_evaluated": space.polychora_evaluated,
+            "elapsed_s": time.perf_counter() - t0,
+            "method": "search",
+            "tunnels": mode,
+        }
 
     if space.is_escape(node) or not graph.is_immobilizing(node):
-        notes.append("squeezing from this placement lets the fingers meet or slide apart: "
-                     "the object is not caged there")
-        return Cage3DResult(False, start, squeezed, None, None,
-                            node_grasp(space, node) if space.is_escape(node) else None, [], [],
-                            stats(len(path)), mesh=mesh_report, notes=notes)
+        notes.append(
+            "squeezing from this placement lets the fingers meet or slide apart: the object is not caged there"
+        )
+        return Cage3DResult(
+            False,
+            start,
+            squeezed,
+            None,
+            None,
+            node_grasp(space, node) if space.is_escape(node) else None,
+            [],
+            [],
+            stats(len(path)),
+            mesh=mesh_report,
+            notes=notes,
+        )
     if squeezed:
         notes.append("the start is not an immobilizing grasp; it was squeezed onto the one it closes to")
     closed = best_first(graph, node, max_nodes=max_nodes)

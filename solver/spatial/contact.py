@@ -150,4 +150,3 @@ class ContactSpace3D:
         if k == FACE:
             return np.array([fid, *feat.faces[i], *(feat.n_vertices + feat.face_edges[i])])
         return np.array([fid])
-

@@ -93,8 +93,19 @@ class Features:
         side = np.roll(tri, -1, axis=1) - tri
         inward = np.cross(n[:, None, :], side)
         inward /= np.linalg.norm(inward, axis=2, keepdims=True)
-        return cls(v, f, n, edges, face_edges, edge_faces, kind.astype(np.int8), vertex_faces, inward, scale,
-                   TOL.mesh_length(scale))
+        return cls(
+            v,
+            f,
+            n,
+            edges,
+            face_edges,
+            edge_faces,
+            kind.astype(np.int8),
+            vertex_faces,
+            inward,
+            scale,
+            TOL.mesh_length(scale),
+        )
 
     @property
     def n_vertices(self) -> int:

@@ -46,7 +46,7 @@ class FullGraph3D:
         pairs = np.arange(F * F, dtype=np.int64)
         node_poly_min_k, node_poly_min_v = [], []
         for start in range(0, len(pairs), chunk):
-            p = pairs[start:start + chunk]
+            p = pairs[start : start + chunk]
             keys, vals = space.candidates(p // F, p % F)
             arg = np.argmin(vals, axis=1)
             rows = np.arange(len(p))
@@ -68,8 +68,9 @@ class FullGraph3D:
         src = np.searchsorted(self.keys, np.concatenate(edge_src))
         dst = np.searchsorted(self.keys, np.concatenate(edge_dst))
         poly_min = np.full(n, np.inf)
-        np.minimum.at(poly_min, np.searchsorted(self.keys, np.concatenate(node_poly_min_k)),
-                      np.concatenate(node_poly_min_v))
+        np.minimum.at(
+            poly_min, np.searchsorted(self.keys, np.concatenate(node_poly_min_k)), np.concatenate(node_poly_min_v)
+        )
         self.local_min = poly_min >= self.values - space.eps
         self._lazy = CagingGraph3D(space, tunnels=tunnels)
         t_src: list[int] = []
@@ -106,7 +107,7 @@ class FullGraph3D:
 
     def neighbours(self, node: int) -> list[int]:
         i = self._index(node)
-        return self.keys[self.indices[self.indptr[i]:self.indptr[i + 1]]].tolist()
+        return self.keys[self.indices[self.indptr[i] : self.indptr[i + 1]]].tolist()
 
     def is_escape(self, node: int) -> bool:
         return self.value(node) <= self.space.eps
@@ -116,5 +117,6 @@ class FullGraph3D:
 
     def nbytes(self) -> int:
         """Memory held by the graph's arrays."""
-        return int(self.keys.nbytes + self.values.nbytes + self.indptr.nbytes + self.indices.nbytes
-                   + self.local_min.nbytes)
+        return int(
+            self.keys.nbytes + self.values.nbytes + self.indptr.nbytes + self.indices.nbytes + self.local_min.nbytes
+        )

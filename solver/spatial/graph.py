@@ -35,8 +35,9 @@ class CagingGraph3D:
         lets the search cross tunnel edges from their low end too.
     """
 
-    def __init__(self, space: ContactSpace3D, tunnels: bool = True,
-                 reverse_tunnels: dict[int, list[int]] | None = None):
+    def __init__(
+        self, space: ContactSpace3D, tunnels: bool = True, reverse_tunnels: dict[int, list[int]] | None = None
+    ):
         self.space = space
         self.tunnels = tunnels
         self.reverse_tunnels = reverse_tunnels if tunnels else None

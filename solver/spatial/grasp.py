@@ -45,8 +45,11 @@ class Placement3D:
 
 def _index(value: Any, n: int, what: str, finger: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= int(value) < n:
-        raise GraspError("bad_feature_index", f"finger {finger}: {what} {value!r} does not exist (the mesh has {n})",
-                         {"finger": finger, what: value})
+        raise GraspError(
+            "bad_feature_index",
+            f"finger {finger}: {what} {value!r} does not exist (the mesh has {n})",
+            {"finger": finger, what: value},
+        )
     return int(value)
 
 
@@ -71,8 +74,11 @@ def _finger(space: ContactSpace3D, spec: Mapping[str, Any], finger: int, snap: f
     feat = space.feat
     given = [k for k in ("point", "vertex", "edge", "face") if spec.get(k) is not None]
     if len(given) != 1:
-        raise GraspError("bad_grasp", f"finger {finger}: give exactly one of point, vertex, edge, face (got {given})",
-                         {"finger": finger})
+        raise GraspError(
+            "bad_grasp",
+            f"finger {finger}: give exactly one of point, vertex, edge, face (got {given})",
+            {"finger": finger},
+        )
     kind = given[0]
     # A companion field of another kind would be silently ignored: refuse it instead.
     unknown = sorted(set(spec) - {"point", "vertex", "edge", "face", "t", "barycentric"})
@@ -80,8 +86,11 @@ def _finger(space: ContactSpace3D, spec: Mapping[str, Any], finger: int, snap: f
         raise GraspError("bad_grasp", f"finger {finger}: unknown field(s) {unknown}", {"finger": finger})
     for extra, owner in (("t", "edge"), ("barycentric", "face")):
         if spec.get(extra) is not None and kind != owner:
-            raise GraspError("bad_grasp", f"finger {finger}: {extra} goes with {owner} only, not with {kind}",
-                             {"finger": finger, "field": extra})
+            raise GraspError(
+                "bad_grasp",
+                f"finger {finger}: {extra} goes with {owner} only, not with {kind}",
+                {"finger": finger, "field": extra},
+            )
     if kind == "point":
         try:
             p = np.asarray(spec["point"], dtype=float).reshape(3)
@@ -112,8 +121,9 @@ def _finger(space: ContactSpace3D, spec: Mapping[str, Any], finger: int, snap: f
     f = _index(spec["face"], feat.n_faces, "face", finger)
     bary = np.asarray(spec.get("barycentric", (1 / 3, 1 / 3, 1 / 3)), dtype=float).reshape(-1)
     if bary.shape != (3,) or np.any(bary <= 0) or abs(bary.sum() - 1.0) > TOL.mesh_angle:
-        raise GraspError("bad_grasp", f"finger {finger}: barycentric must be three positive weights summing to 1",
-                         {"finger": finger})
+        raise GraspError(
+            "bad_grasp", f"finger {finger}: barycentric must be three positive weights summing to 1", {"finger": finger}
+        )
     return bary @ feat.vertices[feat.faces[f]], feat.fid(FACE, f)
 
 

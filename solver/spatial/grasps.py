@@ -183,7 +183,7 @@ def count_nodes(space: ContactSpace3D) -> int:
         m = {"E": E, "F": feat.n_faces}[kind]
         step = max(1, _CHUNK // max(m, 1))
         for i in range(0, len(A), step):
-            total += len(scan_pairs(space, A[i:i + step], kind, after=True)[0])
+            total += len(scan_pairs(space, A[i : i + step], kind, after=True)[0])
     return V * V + 2 * total
 
 
@@ -246,8 +246,9 @@ def group_plateaus(space: ContactSpace3D, keys: list[int]) -> list[list[int]]:
     return [[order[i] for i in group] for group in sets.groups()]
 
 
-def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = None,
-                        radius: float | None = None, with_keys: bool = False) -> dict[str, Any]:
+def immobilizing_grasps(
+    space: ContactSpace3D, near: Sequence[float] | None = None, radius: float | None = None, with_keys: bool = False
+) -> dict[str, Any]:
     """Immobilizing grasps, one per plateau, sorted by opening.
 
     Parameters
@@ -274,18 +275,23 @@ def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = No
     feat = space.feat
     if near is None:
         if feat.n_faces > MAX_FACES_ALL:
-            raise LimitError("too_many_faces",
-                             f"listing all immobilizing grasps is limited to {MAX_FACES_ALL} faces "
-                             f"(this mesh has {feat.n_faces}); give a point to list grasps near it",
-                             {"faces": feat.n_faces})
+            raise LimitError(
+                "too_many_faces",
+                f"listing all immobilizing grasps is limited to {MAX_FACES_ALL} faces "
+                f"(this mesh has {feat.n_faces}); give a point to list grasps near it",
+                {"faces": feat.n_faces},
+            )
         keys = immobilizing_nodes(space)
     else:
         p = np.asarray(near, dtype=float).reshape(3)
         r = 0.05 * feat.scale if radius is None else float(radius)
         # The feature prefilter is a superset (a finger on a feature is never nearer than the feature);
         # the listing promises a finger within r, so keep exactly those nodes.
-        keys = [k for k in immobilizing_nodes(space, _features_near(feat, p, r))
-                if min(float(np.linalg.norm(x - p)) for x in space.points(k)) <= r]
+        keys = [
+            k
+            for k in immobilizing_nodes(space, _features_near(feat, p, r))
+            if min(float(np.linalg.norm(x - p)) for x in space.points(k)) <= r
+        ]
     groups = group_plateaus(space, keys)
     out = []
     for g in groups:
@@ -293,8 +299,10 @@ def immobilizing_grasps(space: ContactSpace3D, near: Sequence[float] | None = No
         item["plateau_size"] = len(g)
         out.append((item, g[0]))
     out.sort(key=lambda x: x[0]["opening"])
-    result: dict[str, Any] = {"grasps": [item for item, _ in out],
-                              "stats": {"candidates_kept": len(keys), "elapsed_s": time.perf_counter() - t0}}
+    result: dict[str, Any] = {
+        "grasps": [item for item, _ in out],
+        "stats": {"candidates_kept": len(keys), "elapsed_s": time.perf_counter() - t0},
+    }
     if with_keys:
         result["keys"] = [k for _, k in out]
     return result

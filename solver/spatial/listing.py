@@ -73,8 +73,9 @@ def list_grasps(
         g["escape_opening"] = None
         g["caged"] = None
     if escapes or caging_only:
-        graph, mode, notes = caging_graph(space, complete_tunnels=complete_tunnels, tunnel_table=tunnel_table,
-                                          table_option=table_option)
+        graph, mode, notes = caging_graph(
+            space, complete_tunnels=complete_tunnels, tunnel_table=tunnel_table, table_option=table_option
+        )
         stats["tunnels"] = mode
         unknown = False
         for key, g in zip(keys, grasps):

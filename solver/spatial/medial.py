@@ -291,8 +291,15 @@ def classify_contact_pair(links: LinkCache, fa: int, fb: int, p1: np.ndarray, p2
     d = p2 - p1
     n = float(np.linalg.norm(d))
     if n <= links.feat.eps:
-        return {"m1": "connected", "m2": "connected", "m1_surface": True, "m2_surface": True,
-                "free1": False, "free2": False, "type": "escape"}
+        return {
+            "m1": "connected",
+            "m2": "connected",
+            "m1_surface": True,
+            "m2_surface": True,
+            "free1": False,
+            "free2": False,
+            "type": "escape",
+        }
     w = d / n
     la, lb = links(fa), links(fb)
     m1, m2 = medial_class(la, w), medial_class(lb, -w)

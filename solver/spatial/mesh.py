@@ -97,8 +97,9 @@ def _from_file(source: str | os.PathLike, file_type: str | None) -> trimesh.Trim
     path = os.fspath(source)
     ext = (file_type or os.path.splitext(path)[1].lstrip(".")).lower()
     if ext not in _FORMATS:
-        raise GeometryError("unsupported_format",
-                            f"{path}: unsupported mesh format {ext!r} (use {', '.join(_FORMATS)})")
+        raise GeometryError(
+            "unsupported_format", f"{path}: unsupported mesh format {ext!r} (use {', '.join(_FORMATS)})"
+        )
     if not os.path.exists(path):
         raise GeometryError("file_not_found", f"{path}: no such file")
     try:
@@ -158,8 +159,10 @@ def _repair(mesh: trimesh.Trimesh, report: MeshReport) -> trimesh.Trimesh:
     mesh.remove_unreferenced_vertices()
     before = mesh.faces.copy()
     trimesh.repair.fix_winding(mesh)
-    flipped = int(np.any(np.sort(before, axis=1) == np.sort(mesh.faces, axis=1), axis=1).sum()
-                  - np.all(before == mesh.faces, axis=1).sum())
+    flipped = int(
+        np.any(np.sort(before, axis=1) == np.sort(mesh.faces, axis=1), axis=1).sum()
+        - np.all(before == mesh.faces, axis=1).sum()
+    )
     if flipped:
         report.changes.append({"kind": "fixed_winding", "faces_flipped": flipped})
     if mesh.is_watertight and mesh.volume < 0:
@@ -240,8 +243,7 @@ def validate_mesh(mesh: trimesh.Trimesh, where: str = "mesh") -> int:
             if bodies == 1 or vol == 0:
                 raise GeometryError(
                     "non_positive_volume",
-                    f"{where}: the surface encloses volume {vol:.6g} <= 0 (faces point inward); "
-                    "repair=True inverts it",
+                    f"{where}: the surface encloses volume {vol:.6g} <= 0 (faces point inward); repair=True inverts it",
                     {"face": k, "volume": vol},
                 )
             raise GeometryError(

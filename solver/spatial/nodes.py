@@ -24,6 +24,7 @@ from .features import EDGE, FACE, VERTEX, Features
 
 __all__ = ["polychoron_nodes", "node_points", "cross", "edge_edge_params"]
 
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the last axis (``np.cross`` is slow on small arrays)."""
     a, b = np.broadcast_arrays(a, b)
@@ -58,8 +59,9 @@ def _vertex_edge(p: np.ndarray, e0: np.ndarray, e1: np.ndarray, eps: float) -> t
     return np.linalg.norm(p - foot, axis=-1), ok
 
 
-def _vertex_face(p: np.ndarray, tri: np.ndarray, n: np.ndarray, inward: np.ndarray,
-                 eps: float) -> tuple[np.ndarray, np.ndarray]:
+def _vertex_face(
+    p: np.ndarray, tri: np.ndarray, n: np.ndarray, inward: np.ndarray, eps: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Distance from points to face planes and whether the foot is strictly inside.
 
     Parameters

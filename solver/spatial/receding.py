@@ -75,7 +75,7 @@ class Receding:
         self.sizes = link_sizes(S)
         self.deg = self.sizes[:V]
         self.SV = S[:V]
-        SE = S[V:V + E, :2]  # the two in-face perpendiculars of each edge
+        SE = S[V : V + E, :2]  # the two in-face perpendiculars of each edge
         self.SE = SE
         self.SEb0 = np.einsum("ejk,ek->ej", SE, self.b0)
         # S_a . (u_a x v) = v . (S_a x u_a) and S_b . (u x v_b) = u . (v_b x S_b): one product each.
@@ -101,10 +101,9 @@ class Receding:
             k = max(k, 1)
             step = max(1, _BLOCK // (V * k))
             for i in range(0, len(group), step):
-                block = group[i:i + step]
+                block = group[i : i + step]
                 Sa, Xa = self.SV[block, :k], X[block]
-                lift = (Sa.reshape(-1, 3) @ X.T).reshape(len(block), k, V) \
-                    - np.einsum("pjk,pk->pj", Sa, Xa)[:, :, None]
+                lift = (Sa.reshape(-1, 3) @ X.T).reshape(len(block), k, V) - np.einsum("pjk,pk->pj", Sa, Xa)[:, :, None]
                 d = np.sqrt(np.maximum(self.sq[block][:, None] + self.sq[None] - 2 * Xa @ X.T, 0.0))
                 ok = (d > 0.5 * self.eps) & (lift.max(axis=1) <= self.tol * d + self.slack)
                 if after:
@@ -124,7 +123,7 @@ class Receding:
         step = max(1, _BLOCK // (4 * len(cols)))
         lo = self.eps - self.slack
         for i in range(0, len(rows), step):
-            block = rows[i:i + step]
+            block = rows[i : i + step]
             Xa = X[block]
             tau = Xa @ u.T - b0u[None]
             d = np.sqrt(np.maximum(self.sq[block][:, None] + sq_b0[None] - 2 * Xa @ b0.T - tau**2, 0.0))
@@ -145,7 +144,7 @@ class Receding:
         step = max(1, _BLOCK // (2 * len(cols)))
         lo = self.eps - self.slack
         for i in range(0, len(rows), step):
-            block = rows[i:i + step]
+            block = rows[i : i + step]
             Xa = X[block]
             ok = Xa @ inward[:, 0].T - inward_c[None, :, 0] > lo
             for side in (1, 2):
@@ -168,7 +167,7 @@ class Receding:
         out_a, out_b = [], []
         step = max(1, _BLOCK // (8 * E))
         for i in range(0, len(rows), step):
-            block = rows[i:i + step]
+            block = rows[i : i + step]
             cols = np.arange(int(block.min()) + 1, E) if after else np.arange(E)
             v = u[cols]
             ua = u[block]
@@ -223,8 +222,9 @@ def _recedes(S: np.ndarray, sizes: np.ndarray, f: np.ndarray, w: np.ndarray) -> 
     return ok
 
 
-def confirm(feat: Features, S: np.ndarray, fa: np.ndarray, fb: np.ndarray,
-            sizes: np.ndarray | None = None) -> np.ndarray:
+def confirm(
+    feat: Features, S: np.ndarray, fa: np.ndarray, fb: np.ndarray, sizes: np.ndarray | None = None
+) -> np.ndarray:
     """The exact test on candidate pairs: node in both relative interiors, surfaces receding.
 
     Parameters
@@ -306,8 +306,9 @@ def pair_points(feat: Features, fa: np.ndarray, fb: np.ndarray) -> tuple[np.ndar
     return p1, p2, ok
 
 
-def receding_keys(feat: Features, S: np.ndarray, A: np.ndarray, kind: str, after: bool,
-                  scan: Receding | None = None) -> list[int]:
+def receding_keys(
+    feat: Features, S: np.ndarray, A: np.ndarray, kind: str, after: bool, scan: Receding | None = None
+) -> list[int]:
     """Keys of nodes (finger 1 on ``A``, finger 2 on every feature of ``kind``) whose surfaces recede.
 
     Parameters

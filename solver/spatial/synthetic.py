@@ -19,8 +19,9 @@ import trimesh
 __all__ = ["spool", "dimpled_slab", "crater_bipyramid"]
 
 
-def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
-          thickness: float | None = None) -> trimesh.Trimesh:
+def spool(
+    polygon: np.ndarray, height: float = 1.0, flange: float | None = None, thickness: float | None = None
+) -> trimesh.Trimesh:
     """A prism of ``polygon`` over ``[0, height]`` between two square flanges.
 
     Parameters
@@ -53,8 +54,9 @@ def spool(polygon: np.ndarray, height: float = 1.0, flange: float | None = None,
     high.apply_translation((0, 0, height + T))
     mesh = trimesh.boolean.union([low, prism, high], engine="manifold")
     ring = np.asarray(poly.exterior.coords)[:-1]
-    exact = np.concatenate([np.c_[ring, np.zeros(len(ring))], np.c_[ring, np.full(len(ring), height)],
-                            low.vertices, high.vertices])
+    exact = np.concatenate(
+        [np.c_[ring, np.zeros(len(ring))], np.c_[ring, np.full(len(ring), height)], low.vertices, high.vertices]
+    )
     return _snap_to(mesh, exact)
 
 
@@ -98,14 +100,26 @@ def dimpled_slab(size: float, thickness: float, depth: float, radius: float, seg
     ang = 2 * np.pi * np.arange(segments) / segments
     rim = np.c_[radius * np.cos(ang), radius * np.sin(ang)]
     h = thickness / 2
-    exact = np.concatenate([slab.vertices, np.c_[rim, np.full(segments, h)], np.c_[rim, np.full(segments, -h)],
-                            [[0, 0, h - depth], [0, 0, depth - h]]])
+    exact = np.concatenate(
+        [
+            slab.vertices,
+            np.c_[rim, np.full(segments, h)],
+            np.c_[rim, np.full(segments, -h)],
+            [[0, 0, h - depth], [0, 0, depth - h]],
+        ]
+    )
     return _snap_to(mesh, exact)
 
 
-def crater_bipyramid(lip_sides: int = 7, equator_sides: int = 9, lip_radius: float = 1.0, lip_height: float = 2.0,
-                     apex_height: float = 1.0, equator_radius: float = 2.0,
-                     twists: tuple[float, float, float] = (0.0, 0.13, 0.37)) -> trimesh.Trimesh:
+def crater_bipyramid(
+    lip_sides: int = 7,
+    equator_sides: int = 9,
+    lip_radius: float = 1.0,
+    lip_height: float = 2.0,
+    apex_height: float = 1.0,
+    equator_radius: float = 2.0,
+    twists: tuple[float, float, float] = (0.0, 0.13, 0.37),
+) -> trimesh.Trimesh:
     """A double pyramid with a pyramidal crater at each end, twisted so that no faces or edges are parallel.
 
     The solid is the convex hull of three regular polygons — the top lip
