@@ -231,10 +231,13 @@ def _tolerance_shallow(v: np.ndarray, tie: float):
     Two ways a minimum can be arbitrarily shallow: a foot a distance e from
     its edge's end, where d is only e^2 / (2 d) below its value at that end
     (and may fall beyond it); and a finger at a vertex whose edge is almost
-    perpendicular to the segment between the fingers (d's slope along that
-    edge within 1e-6 of zero, either side). Whether such a point is an
-    immobilizing grasp is a tolerance decision, not a fact, so these grasps
-    are left out of the comparison on both sides.
+    perpendicular to the segment between the fingers: with slope g along the
+    edge, d dips at most g^2 d / 2 below its value there before rising again
+    (d is convex along the edge), so when that dip is within the tolerance the
+    vertex is a minimum or not by rounding (either side of zero). Both use the
+    same threshold, 100 ``tie``. Whether such a point is an immobilizing grasp
+    is a tolerance decision, not a fact, so these grasps are left out of the
+    comparison on both sides.
     """
     t_out = np.roll(v, -1, axis=0) - v
     t_out /= np.hypot(*t_out.T)[:, None]
@@ -251,7 +254,8 @@ def _tolerance_shallow(v: np.ndarray, tie: float):
                 return True
             if dist[k] <= 1e3 * tie:
                 g = (p - q) / d0
-                if min(abs(g @ t_out[k]), abs(g @ t_back[k])) < 1e-6:
+                slope = min(abs(g @ t_out[k]), abs(g @ t_back[k]))
+                if slope * slope * d0 / 2.0 < 100.0 * tie:
                     return True
         return False
 
