@@ -79,10 +79,16 @@ def hole_polygon(outer: Any, holes: Sequence[Any], k: int, tol: Tolerance = TOL)
             f"hole {k} does not exist: the outline has {len(holes)} hole(s)",
             {"hole": k, "holes": len(holes)},
         )
-    whole = shapely.Polygon(
-        np.asarray(outer, dtype=float)[:, :2],
-        [np.asarray(h, dtype=float)[:, :2] for h in holes],
-    )
+    try:
+        whole = shapely.Polygon(
+            np.asarray(outer, dtype=float)[:, :2],
+            [np.asarray(h, dtype=float)[:, :2] for h in holes],
+        )
+    except (TypeError, ValueError, IndexError, shapely.errors.GEOSException) as exc:
+        # Ragged or non-numeric rings, or a ring of fewer than three points.
+        raise GeometryError(
+            "invalid_hole", f"the outline's rings are not coordinate rings: {exc}", {"hole": k}
+        ) from None
     if not whole.is_valid:
         raise GeometryError(
             "invalid_hole",

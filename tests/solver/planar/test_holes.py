@@ -46,9 +46,7 @@ MUSHROOM = [
     (6, 6),
     (0, 6),
 ]
-HANGING = [(x, 6 - y) for x, y in MUSHROOM][
-    ::-1
-]  # the mushroom hanging from the top wall
+HANGING = [(x, 6 - y) for x, y in MUSHROOM][::-1]  # the mushroom hanging from the top wall
 LEFT_CAP = [
     (0, 0),
     (2.5, 0),
@@ -130,21 +128,15 @@ def _grasps(outer, holes, k):
 
 
 @pytest.mark.parametrize("name,outer,holes,k", CASES, ids=[c[0] for c in CASES])
-def test_escape_openings_in_a_hole_match_the_free_space_grid(
-    name, outer, holes, k
-) -> None:
+def test_escape_openings_in_a_hole_match_the_free_space_grid(name, outer, holes, k) -> None:
     poly, grasps = _grasps(outer, holes, k)
     if name.startswith("square"):
         # Every chord of a convex hole lies in the hole: nothing to squeeze, so no grasp.
         assert grasps == []
-        res = cage2d(
-            poly, {"finger1": {"point": (0, 3)}, "finger2": {"point": (6, 3)}}
-        ).to_dict()
+        res = cage2d(poly, {"finger1": {"point": (0, 3)}, "finger2": {"point": (6, 3)}}).to_dict()
         assert not res["caged"] and res["immobilizing_grasp"] is None
         grid = ref.free_space_escape(outer, (0, 3), (6, 3), 0.5, holes=holes)
-        assert grid.value == pytest.approx(
-            6.0
-        )  # the fingers pinch without ever opening wider
+        assert grid.value == pytest.approx(6.0)  # the fingers pinch without ever opening wider
         return
     assert grasps, name
     h = 0.25
@@ -161,9 +153,7 @@ def test_escape_openings_in_a_hole_match_the_free_space_grid(
             grid.value,
             grid.bound,
         )
-        lazy = cage2d(
-            poly, {"finger1": {"point": p1}, "finger2": {"point": p2}}
-        ).to_dict()
+        lazy = cage2d(poly, {"finger1": {"point": p1}, "finger2": {"point": p2}}).to_dict()
         assert lazy["escape_opening"] == pytest.approx(esc, abs=1e-9)
 
 
@@ -185,42 +175,28 @@ def test_fingers_outside_an_object_with_holes_get_the_outer_rings_answer() -> No
         (7, 7.5),
         (-1, 7.5),
     ]  # a notch in the right side
-    holes = [
-        MUSHROOM[:1] + [(0.5, 0), (0.5, 1), (0, 1)]
-    ]  # a small hole near the corner
+    holes = [MUSHROOM[:1] + [(0.5, 0), (0.5, 1), (0, 1)]]  # a small hole near the corner
     poly, _ = normalize_polygon(outer)
     grasps = build_merge_tree(poly).immobilizing_grasps()
     assert grasps
     for g in grasps:
         if g["escape_opening"] is None:
             continue
-        grid = ref.free_space_escape(
-            outer, g["finger1"]["point"], g["finger2"]["point"], 0.5, holes=holes
-        )
+        grid = ref.free_space_escape(outer, g["finger1"]["point"], g["finger2"]["point"], 0.5, holes=holes)
         assert -1e-9 <= grid.value - g["escape_opening"] <= grid.bound + 1e-9
 
 
-@pytest.mark.parametrize(
-    "angle,mirror,scale", [(0.7, False, 1.0), (2.1, True, 3.5), (-1.2, True, 0.01)]
-)
-def test_hole_answers_move_with_the_object(
-    angle: float, mirror: bool, scale: float
-) -> None:
+@pytest.mark.parametrize("angle,mirror,scale", [(0.7, False, 1.0), (2.1, True, 3.5), (-1.2, True, 0.01)])
+def test_hole_answers_move_with_the_object(angle: float, mirror: bool, scale: float) -> None:
     c, s = np.cos(angle), np.sin(angle)
-    m = (
-        np.array([[c, -s], [s, c]])
-        @ (np.diag([-1.0, 1.0]) if mirror else np.eye(2))
-        * scale
-    )
+    m = np.array([[c, -s], [s, c]]) @ (np.diag([-1.0, 1.0]) if mirror else np.eye(2)) * scale
 
     def moved(ring):
         return (np.asarray(ring, float) @ m.T + [10.0, -4.0]).tolist()
 
     _, base = _grasps(FRAME, [TWO_MUSHROOMS], 0)
     _, other = _grasps(moved(FRAME), [moved(TWO_MUSHROOMS)], 0)
-    assert sorted(g["opening"] * scale for g in base) == pytest.approx(
-        sorted(g["opening"] for g in other), rel=1e-9
-    )
+    assert sorted(g["opening"] * scale for g in base) == pytest.approx(sorted(g["opening"] for g in other), rel=1e-9)
     assert sorted(g["escape_opening"] * scale for g in base) == pytest.approx(
         sorted(g["escape_opening"] for g in other), rel=1e-9
     )
@@ -248,29 +224,27 @@ def test_a_real_parts_hole_is_read_and_answered() -> None:
         (hi[0] + m, hi[1] + m),
         (lo[0] - m, hi[1] + m),
     ]
-    grid = ref.free_space_escape(
-        frame, p1, p2, float((hi - lo).max()) / 40, holes=[slot]
-    )
+    grid = ref.free_space_escape(frame, p1, p2, float((hi - lo).max()) / 40, holes=[slot])
     # Squeezing never has to open wider than the start: the fingers pinch.
     assert grid.value == pytest.approx(float(np.hypot(*(p1 - p2))), abs=1e-9)
 
 
 def test_geojson_and_wkt_holes_are_kept() -> None:
-    geo = json.dumps(
-        {"type": "Polygon", "coordinates": [FRAME + FRAME[:1], MUSHROOM + MUSHROOM[:1]]}
-    )
+    geo = json.dumps({"type": "Polygon", "coordinates": [FRAME + FRAME[:1], MUSHROOM + MUSHROOM[:1]]})
     wkt = shapely.Polygon(FRAME, [MUSHROOM]).wkt
     for text in (geo, wkt):
         _, holes = read_rings(text)
-        assert len(holes) == 1 and shapely.Polygon(holes[0]).equals(
-            shapely.Polygon(MUSHROOM)
-        )
+        assert len(holes) == 1 and shapely.Polygon(holes[0]).equals(shapely.Polygon(MUSHROOM))
 
 
 def test_bad_holes_are_refused() -> None:
     with pytest.raises(GeometryError) as err:
         hole_polygon(FRAME, [MUSHROOM], 1)
     assert err.value.code == "bad_hole"
+    for broken in ([(0, 0), (1,)], [(0, 0), (1, 1)], [("a", 0), (1, 1), (2, 0)]):
+        with pytest.raises(GeometryError) as err:
+            hole_polygon(FRAME, [broken], 0)
+        assert err.value.code == "invalid_hole"
     crossing = [(5, 5), (9, 5), (9, 6), (5, 6)]
     with pytest.raises(GeometryError) as err:
         hole_polygon(FRAME, [crossing], 0)
@@ -287,10 +261,7 @@ def test_cli_hole_option(capsys, tmp_path) -> None:
             }
         )
     )
-    assert (
-        main(["cage2d", str(path), "--hole", "0", "--grasp", "2.5,1,3.5,1", "--json"])
-        == 0
-    )
+    assert main(["cage2d", str(path), "--hole", "0", "--grasp", "2.5,1,3.5,1", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["caged"] and res["escape_opening"] == pytest.approx(5**0.5)
     assert any("inside hole 0" in note for note in res["notes"])
@@ -309,9 +280,7 @@ def test_cli_hole_option(capsys, tmp_path) -> None:
         )
         == 0
     )
-    assert json.loads(capsys.readouterr().out)["escape_opening"] == pytest.approx(
-        5**0.5
-    )
+    assert json.loads(capsys.readouterr().out)["escape_opening"] == pytest.approx(5**0.5)
     assert main(["cage2d", str(path), "--hole", "3", "--grasp", "2.5,1,3.5,1"]) != 0
     assert "bad_hole" in capsys.readouterr().err
     assert main(["cage2d", str(path), "--hole", "0", "--at", "2,1,4,1"]) != 0
@@ -367,18 +336,11 @@ def test_random_holes_never_crash_and_their_openings_are_ordered(
     """Any simple ring as a hole: grasps, escape openings and caging sets are consistent, two algorithms agree."""
     poly, grasps = _grasps(_frame_around(hole), [hole], 0)
     for g in grasps:
-        assert (
-            g["escape_opening"] is not None
-            and g["escape_opening"] >= g["opening"] - poly.eps
-        )
+        assert g["escape_opening"] is not None and g["escape_opening"] >= g["opening"] - poly.eps
         res = cage2d(
             poly,
             {"finger1": {"s": g["finger1"]["s"]}, "finger2": {"s": g["finger2"]["s"]}},
         ).to_dict()
-        assert res["escape_opening"] == pytest.approx(
-            g["escape_opening"], rel=1e-9, abs=poly.eps
-        )
+        assert res["escape_opening"] == pytest.approx(g["escape_opening"], rel=1e-9, abs=poly.eps)
         limits = [c["max_opening"] for c in res["caging_sets"]]
-        assert limits == sorted(limits) and (
-            not limits or limits[-1] == pytest.approx(res["escape_opening"])
-        )
+        assert limits == sorted(limits) and (not limits or limits[-1] == pytest.approx(res["escape_opening"]))
