@@ -13,7 +13,8 @@ from solver.polygon import normalize_polygon
 from solver.robust3.escape import escape_witness, placement_slack
 from solver.robust3.geometry import convex_geometry
 from solver.robust3.hand import valid_shape
-from solver.robust3.api import COMPILE_AFTER, solve
+from service.kinds_robust3 import solve_json as solve
+from solver.robust3.api import COMPILE_AFTER
 from solver.robust3.query import best_slack, query_shape
 from solver.robust3.slack import kernels_loaded
 from solver.robust3.search import spanning_triads
