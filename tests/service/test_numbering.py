@@ -55,11 +55,9 @@ def _edge_index(vertices: list, a: list, b: list) -> int:
     for i in range(len(v)):
         p, q = v[i], v[(i + 1) % len(v)]
         d = q - p
-        on = [
-            abs(np.cross(d, np.asarray(x, float) - p)) < 1e-9
-            and -1e-9 <= (np.asarray(x, float) - p) @ d <= d @ d + 1e-9
-            for x in (a, b)
-        ]
+        rel = [np.asarray(x, float) - p for x in (a, b)]
+        # On the edge's line (zero 2D cross product) and between its ends.
+        on = [abs(d[0] * r[1] - d[1] * r[0]) < 1e-9 and -1e-9 <= r @ d <= d @ d + 1e-9 for r in rel]
         if all(on):
             return i
     raise AssertionError("no canonical edge holds the segment")
