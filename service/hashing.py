@@ -304,7 +304,7 @@ def mesh_numbering(
 
     v = np.asarray(vertices, dtype=np.float64)
     snap = 2.0 * (quantum + float(np.abs(v).max()) * 2.0**-24 + 1e-8)
-    return MeshNumbering(v, faces, canonical_vertices, canonical_faces, snap)
+    return MeshNumbering.by_position(v, faces, canonical_vertices, canonical_faces, snap)
 
 
 def object_id(obj: CanonicalObject) -> str:

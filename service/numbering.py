@@ -13,21 +13,20 @@ from typing import Any
 
 from schemas.objects import GeoJSONInput, MeshInput, PolygonInput
 
-from .hashing import CanonicalObject, mesh_numbering
+from .hashing import CanonicalObject
 
 __all__ = ["input_numbering", "to_canonical_numbering"]
 
 
 def input_numbering(body: PolygonInput | GeoJSONInput | MeshInput, canon: CanonicalObject) -> Any:
     """The translation from the inline ``body`` as sent to its canonical form ``canon``."""
-    from solver.numbering import PolygonNumbering
+    from solver.numbering import MeshNumbering, PolygonNumbering
 
     from .objects import geojson_ring
 
     if isinstance(body, MeshInput):
-        if canon.faces is None:
-            raise ValueError("a mesh body canonicalises to a mesh")
-        return mesh_numbering(body.vertices, body.faces, canon.vertices, canon.faces, canon.quantum)
+        # The registration matched the vertices already (canonical_mesh's index_map).
+        return MeshNumbering(body.faces, canon.faces, canon.index_map)
     ring = body.vertices if isinstance(body, PolygonInput) else geojson_ring(body.geojson)[0]
     return PolygonNumbering(ring, canon.vertices, canon.index_map)
 

@@ -46,6 +46,17 @@ def mesh_edges(faces: np.ndarray) -> np.ndarray:
     return np.unique(np.sort(corner, axis=1), axis=0)
 
 
+def _checked(index: int, count: int, what: str, where: str, code: str = "bad_feature_index") -> int:
+    """``index`` if it numbers one of ``count`` input features, else ``code`` located at ``where``."""
+    if not 0 <= int(index) < count:
+        raise GraspError(
+            code,
+            f"{where}: {what} {index} does not exist (the input has {count}, numbered 0 to {count - 1})",
+            {"field": where, what: int(index), "count": count},
+        )
+    return int(index)
+
+
 def _removed(where: str, what: str, why: str) -> GraspError:
     return GraspError(
         "feature_removed",
@@ -82,15 +93,6 @@ class PolygonNumbering:
         """Number of input vertices (and edges), the closing repeat not counted."""
         return len(self.ring)
 
-    def _check(self, index: int, what: str, where: str, code: str = "bad_feature_index") -> int:
-        if not 0 <= int(index) < self.n:
-            raise GraspError(
-                code,
-                f"{where}: {what} {index} does not exist (the input has {self.n}, numbered 0 to {self.n - 1})",
-                {"field": where, what: int(index), "count": self.n},
-            )
-        return int(index)
-
     def _point_on_target(self, p: np.ndarray) -> dict[str, Any]:
         gaps = np.hypot(*(self.vertices - p).T)
         j = int(np.argmin(gaps))
@@ -100,7 +102,7 @@ class PolygonNumbering:
 
     def vertex(self, index: int, where: str = "vertex") -> dict[str, Any]:
         """The target finger spec of input vertex ``index``: ``{"vertex": j}`` or, if dropped, ``{"point": ...}``."""
-        i = self._check(index, "vertex", where)
+        i = _checked(index, self.n, "vertex", where)
         j = self.index_map[i]
         return {"vertex": int(j)} if j is not None else self._point_on_target(self.ring[i])
 
@@ -110,7 +112,7 @@ class PolygonNumbering:
         ``code`` is the error code of an index beyond the input's edges (``bad_triad`` for a
         three-finger region).
         """
-        i = self._check(index, "edge", where, code)
+        i = _checked(index, self.n, "edge", where, code)
         a, b = self.ring[i], self.ring[(i + 1) % self.n]
         if np.hypot(*(b - a)) <= self.eps:
             raise _removed(where, f"edge {i}", "has zero length (its ends are duplicate vertices)")
@@ -149,38 +151,49 @@ class MeshNumbering:
 
     Parameters
     ----------
-    in_vertices : (n, 3) float
     in_faces : (m, 3) int
-        The mesh as the caller sent it.
-    vertices : (N, 3) float
+        The caller's triangles.
     faces : (M, 3) int
-        The target mesh.
-    snap : float
-        How far normalisation may have moved a vertex (merging and grid snapping);
-        input vertices farther than this from every target vertex were removed.
+        The target mesh's triangles.
+    vertex_map : sequence of int or None, length n
+        Input vertex -> target vertex (None or -1 where normalisation removed it), e.g. a
+        registration's ``index_map``; :meth:`by_position` finds it from the coordinates.
     """
 
-    def __init__(
-        self,
-        in_vertices: Any,
-        in_faces: Any,
-        vertices: np.ndarray,
-        faces: np.ndarray,
-        snap: float,
-    ):
-        from scipy.spatial import cKDTree
-
-        self.in_vertices = np.asarray(in_vertices, dtype=np.float64)
+    def __init__(self, in_faces: Any, faces: Any, vertex_map: Sequence[int | None] | np.ndarray):
         self.in_faces = np.asarray(in_faces, dtype=np.int64)
         self.faces = np.asarray(faces, dtype=np.int64)
-        dist, nearest = cKDTree(np.asarray(vertices, dtype=np.float64)).query(self.in_vertices)
-        used = np.zeros(len(vertices), dtype=bool)
-        used[self.faces.ravel()] = True
-        ok = (dist <= snap) & used[nearest]
-        self.vertex_map = np.where(ok, nearest, -1)
+        self.vertex_map = np.array([-1 if j is None else int(j) for j in vertex_map], dtype=np.int64)
         self.in_edges = mesh_edges(self.in_faces)
         self.edge_index = {(int(a), int(b)): k for k, (a, b) in enumerate(mesh_edges(self.faces))}
         self.face_index = {tuple(sorted(map(int, f))): k for k, f in enumerate(self.faces)}
+
+    @classmethod
+    def by_position(
+        cls, in_vertices: Any, in_faces: Any, vertices: np.ndarray, faces: np.ndarray, snap: float
+    ) -> MeshNumbering:
+        """Match input vertices to target vertices by position.
+
+        Parameters
+        ----------
+        in_vertices : (n, 3) float
+        in_faces : (m, 3) int
+            The mesh as the caller sent it.
+        vertices : (N, 3) float
+        faces : (M, 3) int
+            The target mesh.
+        snap : float
+            How far normalisation may have moved a vertex (merging and grid snapping);
+            input vertices farther than this from every target vertex, or nearest to one
+            no target face uses, were removed.
+        """
+        from scipy.spatial import cKDTree
+
+        faces = np.asarray(faces, dtype=np.int64)
+        dist, nearest = cKDTree(np.asarray(vertices, dtype=np.float64)).query(np.asarray(in_vertices, dtype=np.float64))
+        used = np.zeros(len(vertices), dtype=bool)
+        used[faces.ravel()] = True
+        return cls(in_faces, faces, np.where((dist <= snap) & used[nearest], nearest, -1))
 
     def index_map(self) -> list[int | None]:
         """Input vertex -> target vertex (None if removed)."""
@@ -191,15 +204,6 @@ class MeshNumbering:
         mapped = self.vertex_map[self.in_faces]
         return [self.face_index.get(tuple(sorted(map(int, f)))) if (f >= 0).all() else None for f in mapped]
 
-    def _check(self, index: int, count: int, what: str, where: str) -> int:
-        if not 0 <= int(index) < count:
-            raise GraspError(
-                "bad_feature_index",
-                f"{where}: {what} {index} does not exist (the input has {count}, numbered 0 to {count - 1})",
-                {"field": where, what: int(index), "count": count},
-            )
-        return int(index)
-
     def _vertex(self, i: int, where: str) -> int:
         j = int(self.vertex_map[i])
         if j < 0:
@@ -209,10 +213,10 @@ class MeshNumbering:
     def finger(self, spec: dict[str, Any], where: str) -> dict[str, Any]:
         """A finger spec (``point``, ``vertex``, ``edge`` [+ ``t``], ``face`` [+ ``barycentric``]) in the target numbering."""
         if spec.get("vertex") is not None:
-            i = self._check(spec["vertex"], len(self.in_vertices), "vertex", f"{where}.vertex")
+            i = _checked(spec["vertex"], len(self.vertex_map), "vertex", f"{where}.vertex")
             return {"vertex": self._vertex(i, f"{where}.vertex")}
         if spec.get("edge") is not None:
-            e = self._check(spec["edge"], len(self.in_edges), "edge", f"{where}.edge")
+            e = _checked(spec["edge"], len(self.in_edges), "edge", f"{where}.edge")
             a, b = (self._vertex(int(v), f"{where}.edge") for v in self.in_edges[e])
             k = self.edge_index.get((min(a, b), max(a, b)))
             if k is None:
@@ -226,7 +230,7 @@ class MeshNumbering:
                 out["t"] = float(spec["t"]) if a < b else 1.0 - float(spec["t"])
             return out
         if spec.get("face") is not None:
-            f = self._check(spec["face"], len(self.in_faces), "face", f"{where}.face")
+            f = _checked(spec["face"], len(self.in_faces), "face", f"{where}.face")
             corners = [self._vertex(int(v), f"{where}.face") for v in self.in_faces[f]]
             k = self.face_index.get(tuple(sorted(corners)))
             if k is None:

@@ -127,7 +127,7 @@ def test_mesh_references_keep_their_place(trial: int) -> None:
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     tv, tf = tv[order], rank[tf]
-    num = MeshNumbering(v, f, tv, tf, snap=1e-9)
+    num = MeshNumbering.by_position(v, f, tv, tf, snap=1e-9)
     for i in rng.integers(0, len(v), 8):
         assert np.allclose(tv[num.finger({"vertex": int(i)}, "g")["vertex"]], v[i])
     for j in rng.integers(0, len(f), 8):
@@ -150,7 +150,7 @@ def test_mesh_removed_and_missing_features_are_refused() -> None:
     v, f, _ = _shuffled_mesh(np.random.default_rng(7))
     extra = np.vstack([v, [[9.0, 9.0, 9.0]]])
     faces = np.vstack([f, [[f[0, 0], f[0, 0], f[0, 1]]]])
-    num = MeshNumbering(extra, faces, v, f, snap=1e-9)
+    num = MeshNumbering.by_position(extra, faces, v, f, snap=1e-9)
     with pytest.raises(GraspError) as err:
         num.finger({"vertex": len(v)}, "grasp.finger1")
     assert (
