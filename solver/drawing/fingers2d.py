@@ -80,13 +80,7 @@ def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, An
             scale=1.4,
         )
         if grasp:
-            p.fingers(
-                grasp["finger1"]["point"],
-                grasp["finger2"]["point"],
-                _COLORS["grasp"],
-                f"immobilizing grasp, opening {grasp['opening']:.6g}",
-                scale=0.8,
-            )
+            p.grasp(grasp)
         if first:
             p.cross(
                 first["point"],

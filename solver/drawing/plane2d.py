@@ -54,6 +54,16 @@ class _Panel:
             f'<circle cx="{x2:.2f}" cy="{y2:.2f}" r="{r:.2f}" fill="none" stroke="{color}" stroke-width="1.5"/></g>'
         )
 
+    def grasp(self, g: dict[str, Any]) -> None:
+        """The immobilizing grasp a squeeze ends at (a ``Grasp2D`` dict), green."""
+        self.fingers(
+            g["finger1"]["point"],
+            g["finger2"]["point"],
+            _COLORS["grasp"],
+            f"immobilizing grasp, opening {g['opening']:.6g}",
+            scale=0.8,
+        )
+
     def cross(self, p: Sequence[float], color: str, label: str) -> None:
         x, y = self.xy(p)
         r = 6.0
@@ -134,13 +144,7 @@ def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
                 start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4
             )
         if grasp:
-            p.fingers(
-                grasp["finger1"]["point"],
-                grasp["finger2"]["point"],
-                _COLORS["grasp"],
-                f"immobilizing grasp, opening {grasp['opening']:.6g}",
-                scale=0.8,
-            )
+            p.grasp(grasp)
         if esc:
             p.cross(esc["finger1"]["point"], _COLORS["escape"], "escape point")
 
