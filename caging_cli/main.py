@@ -116,17 +116,11 @@ def read_numbered_polygon(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     the references count the hole's ring as the file writes it.
     """
     from solver.numbering import PolygonNumbering
-    from solver.polygon import normalize_polygon
+    from solver.planar.holes import boundary_polygon
     from solver.readers2d import read_rings
 
-    ring, holes = read_rings(args.file, part=args.part)
-    if getattr(args, "hole", None) is not None:
-        from solver.planar.holes import hole_polygon
-
-        poly, report = hole_polygon(ring, holes, args.hole)
-        ring = holes[args.hole]
-    else:
-        poly, report = normalize_polygon(ring, holes=len(holes))
+    outer, holes = read_rings(args.file, part=args.part)
+    poly, report, ring = boundary_polygon(outer, holes, getattr(args, "hole", None))
     numbering = (
         PolygonNumbering(ring, poly.vertices, report.index_map)
         if getattr(args, "numbering", "polygon") == "file"

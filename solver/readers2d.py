@@ -2,8 +2,9 @@
 
 Supported: a vertex list, a GeoJSON Polygon (or a Feature holding one), WKT,
 and DXF/SVG files read with trimesh; files are recognised by extension or, failing
-that, by content (`solver.formats`). Only the outer ring is used: fingers stay
-outside the object, so holes are dropped and counted in the report.
+that, by content (`solver.formats`). The ``*_rings`` readers give the outer ring and the
+holes as read; the readers that return a normalised polygon use the outer ring (fingers
+outside the object) and count the holes in the report.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ __all__ = [
     "from_geojson",
     "from_wkt",
     "from_file",
+    "geojson_rings",
     "read_outline",
     "outline_ring",
     "outline_rings",
@@ -42,17 +44,21 @@ def from_vertices(coords: Any, tol: Tolerance = TOL) -> tuple[Polygon, Normaliza
     return normalize_polygon(coords, tol=tol)
 
 
-def _geojson_outer(obj: Any) -> tuple[Any, list[Any]]:
-    """The outer ring and the holes of a GeoJSON Polygon or Feature."""
+def geojson_rings(obj: Any) -> tuple[Any, list[Any]]:
+    """The outer ring and the holes (in the object's order, as written) of a GeoJSON Polygon or Feature."""
     if not isinstance(obj, dict):
         raise GeometryError("bad_geojson", "GeoJSON must be an object")
     if obj.get("type") == "Feature":
         obj = obj.get("geometry") or {}
-    if obj.get("type") != "Polygon":
-        raise GeometryError("bad_geojson", f"expected a GeoJSON Polygon, got {obj.get('type')!r}")
+    kind = obj.get("type") if isinstance(obj, dict) else type(obj).__name__
+    if kind != "Polygon":
+        raise GeometryError("bad_geojson", f"expected a GeoJSON Polygon, got {kind!r}")
     rings = obj.get("coordinates")
     if not isinstance(rings, list) or not rings or not isinstance(rings[0], list):
         raise GeometryError("bad_geojson", "a GeoJSON Polygon needs at least one ring")
+    bad = [k for k, ring in enumerate(rings) if not isinstance(ring, list)]
+    if bad:
+        raise GeometryError("bad_geojson", f"ring {bad[0]} of the GeoJSON Polygon is not a list of positions")
     outer, *holes = ([pt[:2] if isinstance(pt, (list, tuple)) else pt for pt in ring] for ring in rings)
     return outer, holes
 
@@ -74,7 +80,7 @@ def _geojson_any(obj: dict[str, Any] | str) -> tuple[Any, list[Any]]:
             obj = json.loads(obj)
         except (json.JSONDecodeError, RecursionError) as exc:
             raise GeometryError("bad_geojson", f"not valid JSON: {exc}") from None
-    return _geojson_outer(obj)
+    return geojson_rings(obj)
 
 
 def from_geojson(obj: dict[str, Any] | str, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
@@ -178,7 +184,7 @@ def outline_rings(
     obj = _json(data, name)
     if isinstance(obj, list):
         return obj, []
-    return _geojson_outer(obj)
+    return geojson_rings(obj)
 
 
 def outline_ring(data: bytes, fmt: str | None, part: int | None = None, name: str = "the data") -> tuple[Any, int]:

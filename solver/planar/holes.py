@@ -39,7 +39,7 @@ from ..errors import GeometryError
 from ..polygon import NormalizationReport, Polygon, normalize_polygon
 from ..tolerance import TOL, Tolerance
 
-__all__ = ["HOLE_NOTE", "hole_polygon"]
+__all__ = ["HOLE_NOTE", "boundary_polygon", "hole_containing", "hole_polygon"]
 
 HOLE_NOTE = (
     "fingers inside hole {k}: contact space is the hole's boundary (clockwise, the object to the left of "
@@ -100,3 +100,55 @@ def hole_polygon(outer: Any, holes: Sequence[Any], k: int, tol: Tolerance = TOL)
     report.index_map = [None if j is None else m - 1 - j for j in report.index_map]
     report.changes.append({"kind": "hole_ring_clockwise", "hole": k})
     return Polygon(ccw.vertices[::-1].copy(), tol), report
+
+
+def boundary_polygon(
+    outer: Any, holes: Sequence[Any], hole: int | None = None, tol: Tolerance = TOL
+) -> tuple[Polygon, NormalizationReport, Any]:
+    """The polygon the planar solver runs on for fingers outside the object or inside one of its holes.
+
+    The one choice the CLI (``--hole K``) and the service (``hole: K``) both make, so that the
+    same question gets the same polygon and the same numbering in both.
+
+    Parameters
+    ----------
+    outer : (n, 2) float
+        The object's outer ring.
+    holes : sequence of (m, 2) float
+        Its interior rings.
+    hole : int, optional
+        None: both fingers outside (the outer ring, the holes counted in
+        ``report.holes_ignored``); ``k``: both inside hole ``k`` (:func:`hole_polygon`).
+
+    Returns
+    -------
+    polygon : Polygon
+    report : NormalizationReport
+    ring : (m, 2) float
+        The ring as given that the polygon normalises: what feature references in the
+        input's own numbering count (``solver.numbering.PolygonNumbering``).
+    """
+    from ..polygon import normalize_polygon
+
+    if hole is None:
+        poly, report = normalize_polygon(outer, holes=len(holes), tol=tol)
+        return poly, report, outer
+    poly, report = hole_polygon(outer, holes, hole, tol=tol)
+    return poly, report, holes[hole]
+
+
+def hole_containing(holes: Sequence[Any], point: Any, margin: float) -> int | None:
+    """The first hole whose closed region, grown by ``margin``, holds ``point`` (a finger there is in the hole).
+
+    Parameters
+    ----------
+    holes : sequence of (m, 2) float
+    point : (2,) float
+    margin : float
+        Points this close to a hole's boundary count as in it (a finger on the boundary).
+    """
+    p = shapely.Point(np.asarray(point, dtype=float).reshape(2))
+    for k, ring in enumerate(holes):
+        if shapely.Polygon(np.asarray(ring, dtype=float)[:, :2]).dwithin(p, margin):
+            return k
+    return None
