@@ -18,7 +18,7 @@ from pydantic import ConfigDict, Field, model_validator
 
 from .base import Model
 from .cage2d import CagingSet, FeatureRef, Grasp2D, PolygonReport, SolveStats
-from .jobs import JobRequestBase
+from .jobs import JobRequestBase, hole_field
 
 __all__ = [
     "FingerPoints",
@@ -86,6 +86,7 @@ class Placement2DJobRequest(JobRequestBase):
 
     kind: Literal["placement2d"] = "placement2d"
     fingers: FingerPoints
+    hole: int | None = hole_field(supported=False)
     options: Placement2DOptions = Field(default_factory=Placement2DOptions)
 
     model_config = ConfigDict(
@@ -174,6 +175,7 @@ class Discs2DJobRequest(JobRequestBase):
 
     kind: Literal["discs2d"] = "discs2d"
     finger_radius: float = Field(gt=0, description="Disc radius r (object units).")
+    hole: int | None = hole_field(supported=False)
     centres: FingerPoints | None = Field(default=None, description="Disc centres, at least r from the polygon.")
     contacts: FingerPoints | None = Field(
         default=None,

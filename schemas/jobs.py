@@ -15,7 +15,7 @@ from pydantic import ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
 
 from .base import Model
-from .cage2d import GraspSpec2D
+from .cage2d import MAX_INDEX, GraspSpec2D
 from .objects import ObjectCreate
 from .problem import Problem
 
@@ -23,6 +23,8 @@ __all__ = [
     "JobStatus",
     "JobStatusField",
     "JobRequestBase",
+    "HOLE_DESCRIPTION",
+    "hole_field",
     "Cage2DOptions",
     "Cage2DJobRequest",
     "Grasps2DJobRequest",
@@ -106,6 +108,25 @@ class JobRequestBase(Model):
         return self
 
 
+HOLE_DESCRIPTION = (
+    "Both fingers inside hole K of the object (thesis Fig. 2.19a; null, the default: both outside). K numbers the "
+    "object's canonical holes (GET /v1/objects/{id}: geometry.holes) or, with numbering: input, the inline object's "
+    "holes as sent (the report's hole_map translates). Contact space is then that hole's boundary: feature "
+    "references (vertex, edge, s) and every answer count along the hole's ring, canonical: geometry.holes[K], "
+    "clockwise from its vertex 0; input: the ring as sent, from its vertex 0 in its direction. Escape means the "
+    "fingers meet inside the hole. A hole the object does not have: bad_hole."
+)
+HOLE_UNSUPPORTED = (
+    "Fingers inside a hole are not supported for this kind yet: leave null (fingers outside the object); a hole is "
+    "refused with finger_in_hole, as is a finger placed inside one of the object's holes."
+)
+
+
+def hole_field(supported: bool = True) -> Any:
+    """The ``hole`` field of a planar job request (described as supported by the kind or not)."""
+    return Field(default=None, ge=0, le=MAX_INDEX, description=HOLE_DESCRIPTION if supported else HOLE_UNSUPPORTED)
+
+
 class Cage2DOptions(Model):
     """How to answer a planar two-finger caging query."""
 
@@ -124,6 +145,7 @@ class Cage2DJobRequest(JobRequestBase):
 
     kind: Literal["cage2d"] = "cage2d"
     grasp: GraspSpec2D
+    hole: int | None = hole_field()
     options: Cage2DOptions = Field(default_factory=Cage2DOptions)
 
     model_config = ConfigDict(
@@ -147,6 +169,7 @@ class Grasps2DJobRequest(JobRequestBase):
     """All immobilizing grasps of a polygon with their escape openings (from its merge tree)."""
 
     kind: Literal["grasps2d"] = "grasps2d"
+    hole: int | None = hole_field()
 
     model_config = ConfigDict(
         extra="forbid",

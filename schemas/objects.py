@@ -42,8 +42,18 @@ def _bounded_items(**bounds: float) -> Any:
     return extra
 
 
+def _bounded_rings(**bounds: float) -> Any:
+    """``json_schema_extra`` that adds ``bounds`` to each number of a list of lists of tuples."""
+
+    def extra(schema: dict[str, Any]) -> None:
+        for item in schema.get("items", {}).get("items", {}).get("prefixItems", []):
+            item.update(bounds)
+
+    return extra
+
+
 class PolygonInput(Model):
-    """A simple polygon as a vertex list, in either orientation, closed or not."""
+    """A simple polygon as a vertex list, in either orientation, closed or not, optionally with holes."""
 
     type: Literal["polygon"] = "polygon"
     vertices: list[tuple[float, float]] = Field(
@@ -52,14 +62,22 @@ class PolygonInput(Model):
         json_schema_extra=_bounded_items(minimum=-1e100, maximum=1e100),
         examples=[[[0, 0], [4, 0], [4, 3], [0, 3]]],
     )
+    holes: list[list[tuple[float, float]]] = Field(
+        default_factory=list,
+        description="Interior rings (holes), each like vertices (either orientation, closed or not), in any order. "
+        "They must lie inside the outer ring without crossing it or each other (invalid_hole); a hole's own defects "
+        "carry its input index in the location. Kept: jobs may put both fingers inside hole K (the job's hole field).",
+        json_schema_extra=_bounded_rings(minimum=-1e100, maximum=1e100),
+    )
 
 
 class GeoJSONInput(Model):
-    """A GeoJSON ``Polygon`` geometry or a ``Feature`` holding one (holes are dropped)."""
+    """A GeoJSON ``Polygon`` geometry or a ``Feature`` holding one; its interior rings are kept as holes."""
 
     type: Literal["geojson"] = "geojson"
     geojson: dict[str, Any] = Field(
-        description="GeoJSON Polygon or Feature.",
+        description="GeoJSON Polygon or Feature. Interior rings are the object's holes (input hole k: the "
+        "(k+1)-th ring of coordinates).",
         examples=[{"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]]]}],
     )
 
@@ -107,7 +125,24 @@ class ObjectReport(Model):
         description="Mesh only: for every input triangle, its index in the canonical faces (None if removed as "
         "degenerate or repeated). Empty for polygons.",
     )
-    holes_ignored: int = Field(default=0, ge=0)
+    holes: int = Field(default=0, ge=0, description="Holes (interior rings) kept: geometry.holes.")
+    hole_map: list[int] = Field(
+        default_factory=list,
+        description="For every input hole (GeoJSON and WKT: the file's order of interior rings; DXF/SVG: by "
+        "decreasing area; polygon: the order of holes), its index in geometry.holes. The hole field of a job "
+        "counts geometry.holes (or, with numbering: input, the input holes).",
+    )
+    hole_index_maps: list[list[int | None]] = Field(
+        default_factory=list,
+        description="For every input hole, for each of its vertices, the vertex of its canonical hole "
+        "(geometry.holes[hole_map[k]]) it became (None if removed).",
+    )
+    holes_ignored: int = Field(
+        default=0,
+        ge=0,
+        description="Interior rings dropped. 0 since holes are kept; an object registered by an earlier version "
+        "shows how many it dropped (its geometry has no holes).",
+    )
     quantum: float = Field(
         gt=0,
         allow_inf_nan=False,
@@ -120,6 +155,13 @@ class ObjectGeometry(Model):
 
     vertices: list[list[float]] = Field(description="Polygon: (n, 2) counter-clockwise; mesh: (n, 3).")
     faces: list[tuple[int, int, int]] | None = Field(default=None, description="Mesh triangles, outward winding.")
+    holes: list[list[list[float]]] = Field(
+        default_factory=list,
+        description="Polygon: the holes, each (m, 2) clockwise (the object to the left of each edge) starting at its "
+        "lexicographically smallest vertex, the holes sorted by their coordinates. Hole K of a job is holes[K], and "
+        "its vertex i, edge i (vertex i to i+1) and arc length s (from vertex 0, clockwise) number this ring. Empty "
+        "for meshes.",
+    )
 
 
 class ObjectOut(Model):

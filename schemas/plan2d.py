@@ -13,7 +13,7 @@ from pydantic import ConfigDict, Field
 
 from .base import FiniteModel
 from .cage2d import MAX_COORD, CriticalGrasp2D, Extent
-from .jobs import JobRequestBase
+from .jobs import JobRequestBase, hole_field
 
 __all__ = [
     "Plan2DJobRequest",
@@ -118,6 +118,7 @@ class Plan2DJobRequest(JobRequestBase):
     """A ranked grasp plan of a polygon, with capture regions and, for eps > 0, the proven band."""
 
     kind: Literal["plan2d"] = "plan2d"
+    hole: int | None = hole_field(supported=False)
     eps: float = Field(
         default=0.0,
         ge=0,

@@ -18,7 +18,7 @@ from typing import Any
 
 from .cache import Cache
 from .kinds import grasp_spec
-from .kinds_planar import grasps_result, merge_tree_key, tree_from_bytes
+from .kinds_planar import grasps_result, merge_tree_key, planar_polygon, tree_from_bytes, with_hole_notes
 from .metrics import Metrics
 
 __all__ = ["TreeAnswers"]
@@ -40,7 +40,7 @@ class TreeAnswers:
         self.metrics = metrics
         self.capacity = max(1, capacity)
         self.results_capacity = max(1, results)
-        self._trees: OrderedDict[str, Any] = OrderedDict()
+        self._trees: OrderedDict[tuple[str, int | None], Any] = OrderedDict()
         self._results: OrderedDict[str, dict[str, Any]] = OrderedDict()
         self._lock = threading.Lock()
 
@@ -63,27 +63,27 @@ class TreeAnswers:
         """Drop the tree and the answers of an object nobody holds any more."""
         prefix = object_id + "\n"
         with self._lock:
-            self._trees.pop(object_id, None)
+            for t in [t for t in self._trees if t[0] == object_id]:
+                del self._trees[t]
             for k in [k for k in self._results if k.startswith(prefix)]:
                 del self._results[k]
 
-    def tree(self, object_id: str, geometry: dict[str, Any]) -> Any | None:
-        """The object's merge tree if cached (memory, then the shared cache), else None."""
+    def tree(self, object_id: str, geometry: dict[str, Any], hole: int | None = None) -> Any | None:
+        """The merge tree of the object (or of its hole ``hole``) if cached (memory, then the shared cache), else None."""
+        tkey = (object_id, hole)
         with self._lock:
-            tree = self._trees.get(object_id)
+            tree = self._trees.get(tkey)
             if tree is not None:
-                self._trees.move_to_end(object_id)
+                self._trees.move_to_end(tkey)
         if tree is None:
-            data = self.cache.get(merge_tree_key(object_id))
+            data = self.cache.get(merge_tree_key(object_id, hole))
             if data is not None:
-                from solver.polygon import normalize_polygon
-
-                tree = tree_from_bytes(normalize_polygon(geometry["vertices"])[0], data)
+                tree = tree_from_bytes(planar_polygon(geometry, hole), data)
             if tree is None:
                 self.metrics.cache.labels(what="merge_tree", result="miss", where="api").inc()
                 return None
             with self._lock:
-                self._trees[object_id] = tree
+                self._trees[tkey] = tree
                 while len(self._trees) > self.capacity:
                     self._trees.popitem(last=False)
         self.metrics.cache.labels(what="merge_tree", result="hit", where="api").inc()
@@ -94,10 +94,11 @@ class TreeAnswers:
         options = request.get("options") or {}
         if options.get("method") == "search" or not options.get("tunnels", True):
             return None
-        tree = self.tree(object_id, geometry)
+        hole = request.get("hole")
+        tree = self.tree(object_id, geometry, hole)
         if tree is None:
             return None
-        result = tree.query(grasp_spec(request["grasp"])).to_dict()
+        result = with_hole_notes(tree.query(grasp_spec(request["grasp"])).to_dict(), geometry, hole)
         key = self._result_key(object_id, request)
         with self._lock:
             self._results[key] = result
@@ -105,10 +106,10 @@ class TreeAnswers:
                 self._results.popitem(last=False)
         return result
 
-    def grasps(self, object_id: str, geometry: dict[str, Any]) -> dict[str, Any] | None:
-        """The grasp listing from the cached tree, or None."""
+    def grasps(self, object_id: str, geometry: dict[str, Any], hole: int | None = None) -> dict[str, Any] | None:
+        """The grasp listing (of the object, or inside its hole ``hole``) from the cached tree, or None."""
         t0 = time.perf_counter()
-        tree = self.tree(object_id, geometry)
+        tree = self.tree(object_id, geometry, hole)
         if tree is None:
             return None
         return grasps_result(tree, time.perf_counter() - t0)

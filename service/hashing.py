@@ -9,6 +9,13 @@ Polygon
     dropped), and the ring is rotated to start at its lexicographically
     smallest vertex (as shapely's ``normalize`` does). A rotated start vertex
     or the reversed orientation therefore gives the same canonical ring.
+    Holes (interior rings) are kept: each is rounded to the same grid and
+    normalised the same way, then made clockwise (the object to the left of
+    each edge, as RFC 7946 and the solver's hole boundary have it) and rotated
+    to start at its smallest vertex; the holes are sorted by their grid
+    coordinates (lexicographic over the whole ring). Another order of the
+    holes, start vertex or direction of a hole gives the same canonical form.
+    The object with its holes must be a valid polygon (``invalid_hole``).
 Mesh
     Coincident vertices merged (before snapping, so that two noisy copies of
     one vertex cannot land in neighbouring cells and open the mesh),
@@ -32,7 +39,11 @@ Grid
 Hash
     ``sha256`` of the prefix ``b"caging-object|<schema>|<solver version>|<kind>|"``,
     the quantum exponent, and the canonical integer grid coordinates
-    (``<i8``, little-endian) followed, for meshes, by the faces (``<i8``).
+    (``<i8``, little-endian) followed, for meshes, by the faces (``<i8``) and,
+    for a polygon with holes, by ``b"holes|"``, their count and each hole's
+    vertex count and grid coordinates. A polygon without holes hashes exactly
+    as before holes were kept, so its id did not change; one with holes hashes
+    more bytes than its outer ring alone and gets an id of its own.
     The id is ``"ob_"`` and the first 40 hex digits.
 """
 
@@ -40,10 +51,13 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import shapely
+from shapely.validation import explain_validity
 
 from solver import SOLVER_VERSION
 from solver.errors import GeometryError
@@ -94,6 +108,15 @@ class CanonicalObject:
     checks : list of dict
         ``{"name", "passed", "detail"}`` validation checks.
     holes_ignored : int
+        Interior rings dropped (none since holes are kept; see :class:`schemas.objects.ObjectReport`).
+    face_map : list of int or None
+        Mesh only: input face -> canonical face.
+    holes : list of (m, 2) float
+        Polygon only: the canonical holes, clockwise, in canonical order.
+    hole_map : list of int
+        Input hole ``k`` -> its canonical index.
+    hole_index_maps : list of list of int or None
+        For input hole ``k``, input vertex -> vertex of canonical hole ``hole_map[k]``.
     """
 
     kind: str
@@ -105,6 +128,9 @@ class CanonicalObject:
     checks: list[dict[str, Any]] = field(default_factory=list)
     holes_ignored: int = 0
     face_map: list[int | None] = field(default_factory=list)
+    holes: list[np.ndarray] = field(default_factory=list)
+    hole_map: list[int] = field(default_factory=list)
+    hole_index_maps: list[list[int | None]] = field(default_factory=list)
 
     @property
     def id(self) -> str:
@@ -160,21 +186,30 @@ def _as_points(coords: Any, dim: int) -> np.ndarray:
     return arr
 
 
-def canonical_polygon(coords: Any, holes: int = 0, changes: list[dict[str, Any]] | None = None) -> CanonicalObject:
-    """Canonicalise a polygon ring.
+def canonical_polygon(
+    coords: Any, holes: Sequence[Any] = (), changes: list[dict[str, Any]] | None = None
+) -> CanonicalObject:
+    """Canonicalise a polygon with its holes.
 
     Parameters
     ----------
     coords : (n, 2) float
         The outer ring, any orientation, closed or not.
-    holes : int
-        Interior rings the caller dropped (reported).
+    holes : sequence of (m, 2) float
+        Interior rings, any orientation, closed or not, in any order.
     changes : list of dict, optional
         Changes made before (e.g. by a file reader), kept first.
 
     Returns
     -------
     CanonicalObject
+
+    Raises
+    ------
+    GeometryError
+        The outer ring's defects (``too_few_vertices``, ``self_intersection``, ...);
+        a hole's own defects with ``hole`` in the location; ``invalid_hole`` when the
+        holes cross the outer ring or each other.
     """
     from solver.polygon import normalize_polygon
 
@@ -183,22 +218,85 @@ def canonical_polygon(coords: Any, holes: int = 0, changes: list[dict[str, Any]]
         raise GeometryError("too_few_vertices", f"a polygon needs at least 3 vertices, got {arr.shape[0]}")
     q = quantum_for(arr, "polygon")
     snapped = _snap(arr, q)
-    poly, report = normalize_polygon(snapped, holes=holes)
-    v = poly.vertices
-    start = int(np.lexsort((v[:, 1], v[:, 0]))[0])
-    order = (np.arange(poly.n) + start) % poly.n
-    v = v[order]
+    poly, report = normalize_polygon(snapped)
+    v, order = _smallest_first(poly.vertices)
     new_index = {int(old): new for new, old in enumerate(order)}
     index_map = [None if i is None else new_index[i] for i in report.index_map]
     all_changes = list(changes or []) + list(report.changes)
-    if start:
-        all_changes.append({"kind": "start_vertex_rotated", "new_start_was": start})
+    if order[0]:
+        all_changes.append({"kind": "start_vertex_rotated", "new_start_was": int(order[0])})
+    rings = [_canonical_hole(h, k, q, all_changes) for k, h in enumerate(holes)]
+    rank = sorted(range(len(rings)), key=lambda k: np.rint(rings[k][0] / q).astype(np.int64).ravel().tolist())
+    hole_map = [0] * len(rings)
+    for new, k in enumerate(rank):
+        hole_map[k] = new
+    if hole_map != sorted(hole_map):
+        all_changes.append({"kind": "holes_reordered", "hole_map": hole_map})
     checks = [
         {"name": "finite", "passed": True, "detail": None},
         {"name": "simple", "passed": True, "detail": "no self-intersection"},
         {"name": "positive_area", "passed": True, "detail": f"area {poly.shape.area:.6g}"},
     ]
-    return CanonicalObject("polygon", v, None, q, all_changes, index_map, checks, report.holes_ignored)
+    if rings:
+        whole = shapely.Polygon(v, [r[0] for r in rings])
+        if not whole.is_valid:
+            raise GeometryError(
+                "invalid_hole",
+                f"the polygon with its holes is not valid: {explain_validity(whole)}",
+                {"holes": len(rings)},
+            )
+        checks.append({"name": "holes_valid", "passed": True, "detail": f"{len(rings)} hole(s), area {whole.area:.6g}"})
+    return CanonicalObject(
+        "polygon",
+        v,
+        None,
+        q,
+        all_changes,
+        index_map,
+        checks,
+        holes=[rings[k][0] for k in rank],
+        hole_map=hole_map,
+        hole_index_maps=[r[1] for r in rings],
+    )
+
+
+def _smallest_first(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ring ``v`` ``(n, 2)`` rotated to start at its lexicographically smallest vertex, and the old index of each."""
+    start = int(np.lexsort((v[:, 1], v[:, 0]))[0])
+    order = (np.arange(v.shape[0]) + start) % v.shape[0]
+    return v[order], order
+
+
+def _canonical_hole(
+    coords: Any, k: int, q: float, changes: list[dict[str, Any]]
+) -> tuple[np.ndarray, list[int | None]]:
+    """Hole ``k`` on the grid ``q``: normalised, clockwise, smallest vertex first; and its input -> canonical map.
+
+    Appends the hole's changes to ``changes`` (each with ``hole: k``). Its defects are the
+    outer ring's codes, located at the hole.
+    """
+    from solver.polygon import normalize_polygon
+
+    try:
+        arr = _as_points(coords, 2)
+        if arr.shape[0] < 3:
+            raise GeometryError("too_few_vertices", f"a polygon needs at least 3 vertices, got {arr.shape[0]}")
+        ccw, report = normalize_polygon(_snap(arr, q))
+    except GeometryError as exc:
+        raise GeometryError(exc.code, f"hole {k}: {exc.message}", {"hole": k, **(exc.location or {})}) from None
+    m = ccw.n
+    v, order = _smallest_first(ccw.vertices[::-1])
+    position = {int(old): new for new, old in enumerate(order)}
+    index_map = [None if j is None else position[m - 1 - j] for j in report.index_map]
+    # normalize_polygon made the ring counter-clockwise; a hole ends clockwise, so a hole
+    # given clockwise kept its direction and one given counter-clockwise was reversed.
+    reversed_ = not any(c["kind"] == "orientation_reversed" for c in report.changes)
+    changes.extend({**c, "hole": k} for c in report.changes if c["kind"] != "orientation_reversed")
+    if reversed_:
+        changes.append({"kind": "orientation_reversed", "hole": k})
+    if order[0]:
+        changes.append({"kind": "start_vertex_rotated", "new_start_was": int(order[0]), "hole": k})
+    return v, index_map
 
 
 def canonical_mesh(vertices: Any, faces: Any) -> CanonicalObject:
@@ -318,4 +416,12 @@ def object_id(obj: CanonicalObject) -> str:
     h.update(grid.tobytes())
     if obj.faces is not None:
         h.update(np.asarray(obj.faces, dtype="<i8").tobytes())
+    if obj.holes:
+        # Only after the outer ring: an object without holes hashes the bytes it always did.
+        h.update(b"holes|")
+        h.update(np.int64(len(obj.holes)).astype("<i8").tobytes())
+        for ring in obj.holes:
+            hole_grid = np.rint(np.asarray(ring) / obj.quantum).astype("<i8")
+            h.update(np.int64(hole_grid.shape[0]).astype("<i8").tobytes())
+            h.update(hole_grid.tobytes())
     return "ob_" + h.hexdigest()[:40]

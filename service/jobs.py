@@ -38,8 +38,12 @@ def canonical_request(request: BaseModel, object_id: str) -> dict[str, Any]:
 
     ``numbering`` is left out: a stored request is always in canonical numbering
     (:func:`service.numbering.to_canonical_numbering` translates the others first).
+    So is a ``hole`` of None (fingers outside the object): requests from before holes
+    were kept hash, and so keep their job ids, as they did; a hole index is part of it.
     """
     data = request.model_dump(mode="json", exclude={"object", "numbering"})
+    if data.get("hole", 0) is None:
+        del data["hole"]
     data["object_id"] = object_id
     return data
 
@@ -185,8 +189,8 @@ class JobService:
             )
         canonical = canonical_request(request, obj["id"])
         if request.numbering == "input" and canon is not None:
-            numbering = await to_thread.run_sync(input_numbering, request.object, canon)
-            canonical = to_canonical_numbering(canonical, numbering)
+            numbering = await to_thread.run_sync(input_numbering, request.object, canon, canonical.get("hole"))
+            canonical = to_canonical_numbering(canonical, numbering, canon.hole_map)
         await self.check(request.kind, obj, canonical)
         return obj, canonical
 

@@ -15,7 +15,8 @@ import solver.planar  # noqa: F401  (loaded with the kind so that worker forks i
 from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
 
 from .kinds import JobKind, RunContext, register
-from .kinds_planar import tree_for
+from .kinds_planar import check_fingers_outside_holes, refuse_hole, tree_for
+from .objects import object_holes
 
 __all__ = ["run_placement2d", "run_discs2d"]
 
@@ -53,16 +54,36 @@ def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, An
     return cage_discs(poly, r, c1, c2, tolerance=request.get("tolerance")).to_dict()
 
 
+def check_placement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: no hole asked for, and neither finger inside one of the object's holes."""
+    refuse_hole(request, "placement2d")
+    if object_holes(geometry):
+        poly = _polygon(geometry)
+        fingers = request["fingers"]
+        check_fingers_outside_holes(geometry, {f"fingers.{f}": fingers[f] for f in ("finger1", "finger2")}, poly.eps)
+
+
+def check_discs2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: no hole asked for, and neither disc centre (or contact) inside or on one of the object's holes."""
+    refuse_hole(request, "discs2d")
+    if object_holes(geometry):
+        poly = _polygon(geometry)
+        given = "centres" if request.get("centres") is not None else "contacts"
+        margin = poly.eps if given == "centres" else poly.tol.snap_length(poly.scale)
+        points = {f"{given}.{f}": request[given][f] for f in ("finger1", "finger2")}
+        check_fingers_outside_holes(geometry, points, margin)
+
+
 def _render_placement2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.fingers2d import render_placement2d
 
-    return render_placement2d(geometry["vertices"], result)
+    return render_placement2d(geometry["vertices"], result, holes=object_holes(geometry))
 
 
 def _render_discs2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.fingers2d import render_discs2d
 
-    return render_discs2d(geometry["vertices"], result)
+    return render_discs2d(geometry["vertices"], result, holes=object_holes(geometry))
 
 
 register(
@@ -73,6 +94,7 @@ register(
         object_kind="polygon",
         run=run_placement2d,
         summary="Two point fingers anywhere outside a polygon: caged, up to which opening, onto which grasp.",
+        check=check_placement2d,
         render=_render_placement2d,
     )
 )
@@ -84,6 +106,7 @@ register(
         object_kind="polygon",
         run=run_discs2d,
         summary="Two disc fingers around a polygon: a certified escape-opening interval.",
+        check=check_discs2d,
         render=_render_discs2d,
     )
 )

@@ -12,7 +12,8 @@ import solver.planar  # noqa: F401  (loaded with the kind so that worker forks i
 from schemas.plan2d import Plan2DJobRequest, Plan2DResult
 
 from .kinds import JobKind, RunContext, register
-from .kinds_planar import tree_for
+from .kinds_planar import refuse_hole, tree_for
+from .objects import object_holes
 
 __all__ = ["run_plan2d"]
 
@@ -32,10 +33,15 @@ def run_plan2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     )
 
 
+def check_plan2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: plans are of fingers outside the object (no hole)."""
+    refuse_hole(request, "plan2d")
+
+
 def _render_plan2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.plan2d import render_plan2d
 
-    return render_plan2d(geometry["vertices"], result)
+    return render_plan2d(geometry["vertices"], result, holes=object_holes(geometry))
 
 
 register(
@@ -45,6 +51,7 @@ register(
         result_model=Plan2DResult,
         object_kind="polygon",
         run=run_plan2d,
+        check=check_plan2d,
         summary="Caging grasps of a polygon ranked by robustness, with capture regions and the eps band.",
         render=_render_plan2d,
     )

@@ -21,7 +21,7 @@ import numpy as np
 from schemas.objects import GeoJSONInput, MeshInput, ObjectOut, PolygonInput
 from solver.errors import GeometryError
 from solver.formats import MESH_FORMATS, OUTLINE_FORMATS, resolve_format
-from solver.readers2d import outline_ring
+from solver.readers2d import geojson_rings, outline_rings
 
 from .errors import LimitExceeded, NotFound, ServiceError
 from .hashing import CanonicalObject, canonical_mesh, canonical_polygon
@@ -74,11 +74,11 @@ class ObjectService:
     def canonical_from_json(self, body: PolygonInput | GeoJSONInput | MeshInput) -> CanonicalObject:
         """Canonicalise a JSON object body."""
         if isinstance(body, PolygonInput):
-            self._check_vertices(len(body.vertices))
-            return canonical_polygon(body.vertices)
+            self._check_vertices(len(body.vertices) + sum(len(h) for h in body.holes))
+            return canonical_polygon(body.vertices, holes=body.holes)
         if isinstance(body, GeoJSONInput):
-            ring, holes = geojson_ring(body.geojson)
-            self._check_vertices(len(ring))
+            ring, holes = geojson_rings(body.geojson)
+            self._check_vertices(_ring_vertices(ring, holes))
             return canonical_polygon(ring, holes=holes)
         self._check_faces(len(body.faces))
         self._check_mesh_vertices(len(body.vertices))
@@ -118,25 +118,31 @@ class ObjectService:
         return canonical_mesh(vertices, faces)
 
     def _outline_file(self, data: bytes, ext: str, part: int | None, name: str) -> CanonicalObject:
-        ring, holes = outline_ring(data, ext, part, name)
-        self._check_vertices(len(ring))
+        ring, holes = outline_rings(data, ext, part, name)
+        self._check_vertices(_ring_vertices(ring, holes))
         return canonical_polygon(ring, holes=holes)
 
     # storage -----------------------------------------------------------------
     def save(self, tenant: str, obj: CanonicalObject) -> tuple[ObjectOut, bool]:
         """Store ``obj`` for ``tenant`` (idempotent); returns its description and whether it was new."""
+        geometry: dict[str, Any] = {
+            "vertices": obj.vertices.tolist(),
+            "faces": None if obj.faces is None else obj.faces.tolist(),
+        }
+        if obj.kind == "polygon":
+            geometry["holes"] = [h.tolist() for h in obj.holes]
         record = {
             "id": obj.id,
             "kind": obj.kind,
-            "geometry": {
-                "vertices": obj.vertices.tolist(),
-                "faces": None if obj.faces is None else obj.faces.tolist(),
-            },
+            "geometry": geometry,
             "report": {
                 "checks": obj.checks,
                 "changes": obj.changes,
                 "index_map": obj.index_map,
                 "face_map": obj.face_map,
+                "holes": len(obj.holes),
+                "hole_map": obj.hole_map,
+                "hole_index_maps": obj.hole_index_maps,
                 "holes_ignored": obj.holes_ignored,
                 "quantum": obj.quantum,
             },
@@ -196,14 +202,11 @@ def to_out(row: dict[str, Any]) -> ObjectOut:
     )
 
 
-def geojson_ring(obj: dict[str, Any]) -> tuple[list[Any], int]:
-    """The outer ring and the number of holes of a GeoJSON Polygon or Feature."""
-    if obj.get("type") == "Feature":
-        obj = obj.get("geometry") or {}
-    if obj.get("type") != "Polygon":
-        raise GeometryError("bad_geojson", f"expected a GeoJSON Polygon, got {obj.get('type')!r}")
-    rings = obj.get("coordinates")
-    if not isinstance(rings, list) or not rings or not isinstance(rings[0], list):
-        raise GeometryError("bad_geojson", "a GeoJSON Polygon needs at least one ring")
-    ring = [pt[:2] if isinstance(pt, (list, tuple)) else pt for pt in rings[0]]
-    return ring, len(rings) - 1
+def _ring_vertices(ring: Any, holes: list[Any]) -> int:
+    """Vertices of all rings, for the vertex limit (before any geometry work, so a ragged ring counts as read)."""
+    return sum(len(r) if hasattr(r, "__len__") else 1 for r in [ring, *holes])
+
+
+def object_holes(geometry: dict[str, Any]) -> list[Any]:
+    """The canonical holes of a stored polygon (none for records registered before holes were kept)."""
+    return list(geometry.get("holes") or [])

@@ -21,12 +21,6 @@ Renderer = Callable[[dict[str, Any], dict[str, Any], dict[str, Any]], Any]
 """``render(geometry, request, result)``: the object's canonical geometry, the canonical request, the result."""
 
 
-def _polygon(geometry: dict[str, Any]) -> Any:
-    from solver.polygon import normalize_polygon
-
-    return normalize_polygon(geometry["vertices"])[0]
-
-
 def _mesh(geometry: dict[str, Any]) -> Any:
     import trimesh
 
@@ -47,13 +41,17 @@ def _own(kind: str) -> Renderer:
 def _contact_cage2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.contact2d import contact_space_svg
 
-    return contact_space_svg(_polygon(geometry), result)
+    from .kinds_planar import planar_polygon
+
+    return contact_space_svg(planar_polygon(geometry, request.get("hole")), result)
 
 
 def _contact_grasps2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.contact2d import contact_space_svg
 
-    return contact_space_svg(_polygon(geometry), {"grasps": result.get("grasps", [])})
+    from .kinds_planar import planar_polygon
+
+    return contact_space_svg(planar_polygon(geometry, request.get("hole")), {"grasps": result.get("grasps", [])})
 
 
 def _projection_cage3d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:

@@ -99,7 +99,8 @@ CODES: dict[str, str] = {
     "ambiguous_contact": "a disc given by a contact point at a vertex (give the centre)",
     "bad_hole": "a hole index the outline does not have",
     "invalid_hole": "holes that cross the outer ring or each other",
-    "finger_in_hole": "a disc in a cavity closed off by the grown object (fingers in holes are not supported yet)",
+    "finger_in_hole": "a finger inside a hole where the request's mode does not support it yet (fingers anywhere, "
+    "disc fingers, plans), or a disc in a cavity closed off by the grown object",
     "no_escape": "an internal check: the search around the grown object found no escape (a bug if seen)",
     "interval_inverted": "an internal check: the outer disc bound fell below the inner one (a bug if seen)",
     # three fingers (library, CLI, API)

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from anyio import to_thread
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, Query, Request, Response
 from pydantic import TypeAdapter
 
-from schemas.cage2d import Grasps2DResult
+from schemas.cage2d import MAX_INDEX, Grasps2DResult
 from schemas.jobs import Grasps2DJobRequest
 from schemas.objects import ObjectCreate, ObjectOut
 
@@ -172,7 +172,9 @@ async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -
     summary="All immobilizing grasps of a polygon",
     description=(
         "Read from the object's cached merge tree. When the tree is not built yet, a `grasps2d` job builds it: the "
-        "answer comes directly if that takes less than the synchronous budget, else 202 with the job's Location."
+        "answer comes directly if that takes less than the synchronous budget, else 202 with the job's Location. "
+        "With `hole=K`, the grasps of both fingers inside hole K (geometry.holes[K]; its own merge tree, cached "
+        "per object and hole); positions, `s` and feature indices then count along that hole's ring."
     ),
     response_model=Grasps2DResult,
     responses={
@@ -180,7 +182,20 @@ async def delete_object(object_id: str, services: ServicesDep, tenant: Tenant) -
         404: OBJECT_NOT_FOUND,
     },
 )
-async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -> Response:
+async def object_grasps(
+    object_id: str,
+    services: ServicesDep,
+    tenant: Tenant,
+    hole: Annotated[
+        int | None,
+        Query(
+            ge=0,
+            le=MAX_INDEX,
+            description="Both fingers inside hole K of the object (geometry.holes[K]); absent: both outside. A hole "
+            "the object does not have: 422 bad_hole.",
+        ),
+    ] = None,
+) -> Response:
     obj = await to_thread.run_sync(services.objects.get, tenant, object_id)
     if obj["kind"] != "polygon":
         raise ServiceError(
@@ -188,10 +203,10 @@ async def object_grasps(object_id: str, services: ServicesDep, tenant: Tenant) -
             f"object {object_id} is a {obj['kind']}; grasp listings are planar",
             {"object_id": object_id},
         )
-    cached = await to_thread.run_sync(services.answers.grasps, object_id, obj["geometry"])
+    cached = await to_thread.run_sync(services.answers.grasps, object_id, obj["geometry"], hole)
     if cached is not None:
         return json_response(cached)
-    row, _ = await services.jobs.create(tenant, Grasps2DJobRequest(object_id=object_id))
+    row, _ = await services.jobs.create(tenant, Grasps2DJobRequest(object_id=object_id, hole=hole))
     row = await services.jobs.wait(tenant, row["id"], services.settings.sync_budget_s)
     return finished_or_accepted(row)
 

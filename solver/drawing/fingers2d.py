@@ -53,8 +53,10 @@ def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
     )
 
 
-def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
-    """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
+def render_placement2d(
+    vertices: Sequence[Sequence[float]], result: dict[str, Any], holes: Sequence[Sequence[Sequence[float]]] = ()
+) -> str:
+    """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white)."""
     v = np.asarray(vertices, dtype=float)
     start = result["start"]
     contact, grasp, first = (result.get(k) for k in ("contact", "immobilizing_grasp", "first_contact"))
@@ -88,7 +90,7 @@ def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, An
                 f"finger {first['finger']} touches first",
             )
 
-    panels = _panels(v, marks, draw)
+    panels = _panels(v, marks, draw, holes)
     lines = [
         (
             (
@@ -106,8 +108,10 @@ def render_placement2d(vertices: Sequence[Sequence[float]], result: dict[str, An
     return _document(panels, lines)
 
 
-def render_discs2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
-    """SVG of a ``Discs2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
+def render_discs2d(
+    vertices: Sequence[Sequence[float]], result: dict[str, Any], holes: Sequence[Sequence[Sequence[float]]] = ()
+) -> str:
+    """SVG of a ``Discs2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white)."""
     v = np.asarray(vertices, dtype=float)
     r = float(result["finger_radius"])
     start, grasp, first = (
@@ -148,7 +152,7 @@ def render_discs2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) 
             for c in first["contacts"]:
                 p.cross(c, _COLORS["puncture"], f"disc {first['finger']} touches first")
 
-    panels = _panels(v, marks, draw)
+    panels = _panels(v, marks, draw, holes)
     verdict = {
         True: "caged",
         False: "not caged",

@@ -36,8 +36,10 @@ def _region(p: _Panel, ring: np.ndarray, color: str, label: str) -> None:
     )
 
 
-def render_plan2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
-    """SVG of a ``Plan2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
+def render_plan2d(
+    vertices: Sequence[Sequence[float]], result: dict[str, Any], holes: Sequence[Sequence[Sequence[float]]] = ()
+) -> str:
+    """SVG of a ``Plan2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white)."""
     v = np.asarray(vertices, dtype=float)
     grasps = result.get("grasps", [])
     best = grasps[0] if grasps else None
@@ -66,7 +68,7 @@ def render_plan2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
                 scale=1.2 if e is best else 0.7,
             )
 
-    panels = _panels(v, marks, draw)
+    panels = _panels(v, marks, draw, holes)
     lines = [(f"{len(grasps)} caging grasps ranked by {result.get('score', 'robustness')}", "#000")]
     if best:
         w = best["opening_window"]

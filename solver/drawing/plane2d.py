@@ -16,7 +16,7 @@ import numpy as np
 
 __all__ = ["render_cage2d", "render_grasps2d"]
 
-_COLORS = {"start": "#1f77b4", "grasp": "#2ca02c", "puncture": "#ff7f0e", "escape": "#d62728"}
+_COLORS = {"start": "#1f77b4", "grasp": "#2ca02c", "puncture": "#ff7f0e", "escape": "#d62728", "hole": "#9467bd"}
 _WIDTH = 640.0
 _ZOOM_BELOW = 0.15
 """Add a zoom panel when the drawn grasps span less than this fraction of the object."""
@@ -37,9 +37,23 @@ class _Panel:
     def xy(self, p: Sequence[float]) -> tuple[float, float]:
         return (float(p[0]) - self.lo[0]) * self.k, self.top + (self.hi[1] - float(p[1])) * self.k
 
-    def polygon(self, vertices: np.ndarray) -> None:
-        pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (self.xy(v) for v in vertices))
-        self.parts.append(f'<polygon points="{pts}" fill="#d9d9d9" stroke="#333" stroke-width="1.2"/>')
+    def polygon(self, vertices: np.ndarray, holes: Sequence[np.ndarray] = (), hole: int | None = None) -> None:
+        """The object grey, its holes white (even-odd fill); hole ``hole``, where the fingers are, outlined."""
+        if not len(holes):
+            pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (self.xy(v) for v in vertices))
+            self.parts.append(f'<polygon points="{pts}" fill="#d9d9d9" stroke="#333" stroke-width="1.2"/>')
+            return
+        d = "".join(self._ring_path(r) for r in [vertices, *holes])
+        self.parts.append(f'<path d="{d}" fill="#d9d9d9" fill-rule="evenodd" stroke="#333" stroke-width="1.2"/>')
+        if hole is not None and 0 <= hole < len(holes):
+            self.parts.append(
+                f'<g><title>hole {hole}: the fingers are inside it</title><path d="{self._ring_path(holes[hole])}" '
+                f'fill="none" stroke="{_COLORS["hole"]}" stroke-width="2.5" stroke-dasharray="6,3"/></g>'
+            )
+
+    def _ring_path(self, ring: np.ndarray) -> str:
+        pts = [self.xy(v) for v in np.asarray(ring, dtype=float)]
+        return "M" + "L".join(f"{x:.2f},{y:.2f}" for x, y in pts) + "Z"
 
     def fingers(
         self, p1: Sequence[float], p2: Sequence[float], color: str, label: str, dash: bool = False, scale: float = 1.0
@@ -101,7 +115,13 @@ def _document(panels: list[_Panel], lines: list[tuple[str, str]]) -> str:
     )
 
 
-def _panels(v: np.ndarray, marks: list[Sequence[float]], draw: Any) -> list[_Panel]:
+def _panels(
+    v: np.ndarray,
+    marks: list[Sequence[float]],
+    draw: Any,
+    holes: Sequence[Sequence[Sequence[float]]] = (),
+    hole: int | None = None,
+) -> list[_Panel]:
     span = float((v.max(axis=0) - v.min(axis=0)).max())
     lo, hi = v.min(axis=0), v.max(axis=0)
     pad = 0.06 * span
@@ -113,14 +133,40 @@ def _panels(v: np.ndarray, marks: list[Sequence[float]], draw: Any) -> list[_Pan
         if extent < _ZOOM_BELOW * span:
             zlo, zhi = _window(pts, max(extent, span * 1e-3), span * 0.02)
             panels.append(_Panel(zlo, zhi, full.h + 8, "zoom"))
+    rings = [np.asarray(h, dtype=float) for h in holes]
     for p in panels:
-        p.polygon(v)
+        p.polygon(v, rings, hole)
         draw(p)
     return panels
 
 
-def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
-    """SVG of a ``Cage2DResult`` dict over its polygon ``vertices`` ``(n, 2)``."""
+def _hole_lines(holes: Sequence[Any], hole: int | None) -> list[tuple[str, str]]:
+    """The legend line about the object's holes (none for an object without holes)."""
+    if hole is not None:
+        return [(f"purple dashed: hole {hole}, both fingers inside it (escape: they meet in the hole)", "#333")]
+    if len(holes):
+        return [(f"white: the object's {len(holes)} hole(s); the fingers are outside the object", "#333")]
+    return []
+
+
+def render_cage2d(
+    vertices: Sequence[Sequence[float]],
+    result: dict[str, Any],
+    holes: Sequence[Sequence[Sequence[float]]] = (),
+    hole: int | None = None,
+) -> str:
+    """SVG of a ``Cage2DResult`` dict over its polygon.
+
+    Parameters
+    ----------
+    vertices : (n, 2) float
+        The object's outer ring.
+    result : dict
+    holes : sequence of (m, 2) float, optional
+        The object's holes, drawn white.
+    hole : int, optional
+        The hole the fingers are inside (outlined), when the answer is about one.
+    """
     v = np.asarray(vertices, dtype=float)
     sets = result.get("caging_sets", [])
     grasp, start, esc = result.get("immobilizing_grasp"), result.get("start"), result.get("escape_point")
@@ -148,7 +194,7 @@ def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
         if esc:
             p.cross(esc["finger1"]["point"], _COLORS["escape"], "escape point")
 
-    panels = _panels(v, marks, draw)
+    panels = _panels(v, marks, draw, holes, hole)
     sigma = result.get("escape_opening")
     limits = ", ".join(f"{cs['kind']} < {cs['max_opening']:.4g}" for cs in sets) or "none"
     lines = [
@@ -159,13 +205,22 @@ def render_cage2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -
         ("blue: start placement (filled dot = finger 1)    green: immobilizing grasp", "#333"),
         ("orange dashed: puncture grasps (hover for openings)    red x: escape point", "#333"),
     ]
+    lines += _hole_lines(holes, hole)
     if len(panels) > 1:
         lines.append(("lower panel: zoom onto the grasp", "#333"))
     return _document(panels, lines)
 
 
-def render_grasps2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]) -> str:
-    """SVG of a ``Grasps2DResult`` dict: every immobilizing grasp with its escape opening."""
+def render_grasps2d(
+    vertices: Sequence[Sequence[float]],
+    result: dict[str, Any],
+    holes: Sequence[Sequence[Sequence[float]]] = (),
+    hole: int | None = None,
+) -> str:
+    """SVG of a ``Grasps2DResult`` dict: every immobilizing grasp with its escape opening.
+
+    ``vertices`` ``(n, 2)``, ``holes`` and ``hole`` as for :func:`render_cage2d`.
+    """
     v = np.asarray(vertices, dtype=float)
     grasps = result.get("grasps", [])
 
@@ -180,7 +235,11 @@ def render_grasps2d(vertices: Sequence[Sequence[float]], result: dict[str, Any])
                 scale=0.8,
             )
 
-    panels = _panels(v, [], draw)
+    panels = _panels(v, [], draw, holes, hole)
     return _document(
-        panels, [(f"{len(grasps)} immobilizing grasps (green; hover for openings and escape openings)", "#000")]
+        panels,
+        [
+            (f"{len(grasps)} immobilizing grasps (green; hover for openings and escape openings)", "#000"),
+            *_hole_lines(holes, hole),
+        ],
     )

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from solver.readers2d import from_file
+from solver.readers2d import from_file, read_rings
 
 from .conftest import A, B, Api
 from .shapes import BAD, MESHES, WAIST, WRENCH
@@ -74,10 +74,16 @@ async def test_wrench_dxf_upload_matches_vertex_list(api: Api) -> None:
     r = await api.client.post("/v1/objects", files={"file": ("wrench.dxf", data)}, headers=A)
     assert r.status_code in (200, 201), r.text
     up = r.json()
-    assert up["kind"] == "polygon" and up["report"]["holes_ignored"] == 1
+    # The slot is kept as a hole: the same shape sent as rings gets the same id, its outer ring alone another.
+    assert up["kind"] == "polygon" and up["report"]["holes"] == 1 and up["report"]["holes_ignored"] == 0
+    assert len(up["geometry"]["holes"]) == 1
+    outer, holes = read_rings(WRENCH)
+    rings = {"type": "polygon", "vertices": np.asarray(outer).tolist(), "holes": [np.asarray(h).tolist() for h in holes]}
+    assert (await register(api, rings))["id"] == up["id"]
     poly, _ = from_file(WRENCH)
-    listed = await register(api, {"type": "polygon", "vertices": poly.vertices.tolist()})
-    assert listed["id"] == up["id"]
+    outer_only = await register(api, {"type": "polygon", "vertices": poly.vertices.tolist()})
+    assert outer_only["id"] != up["id"] and outer_only["report"]["holes"] == 0
+    assert outer_only["geometry"]["vertices"] == up["geometry"]["vertices"]
 
 
 @pytest.mark.parametrize("name", ["7_8ths_cube.stl", "angle_block.STL"])
