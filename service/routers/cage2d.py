@@ -12,6 +12,7 @@ from schemas.jobs import Cage2DJobRequest
 from ..deps import ServicesDep, Tenant
 from ..jobs import canonical_request
 from ..kinds import get_kind, job_model
+from ..objects import object_holes
 from ..problems import OBJECT_NOT_FOUND, PROBLEM_RESPONSES
 from .objects import finished_or_accepted
 from .responses import json_response
@@ -29,7 +30,8 @@ _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
     summary="Cage a polygon around a grasp, synchronously",
     description=(
         "Answers from the object's cached merge tree when there is one (milliseconds). Otherwise runs the `cage2d` "
-        "job and answers when it finishes within CAGING_SYNC_BUDGET_S, or 202 with the job's Location when not."
+        "job and answers when it finishes within CAGING_SYNC_BUDGET_S, or 202 with the job's Location when not. "
+        "With `hole: K` both fingers are inside hole K of the object (its own merge tree, cached per object and hole)."
     ),
     response_model=Cage2DResult,
     responses={
@@ -49,6 +51,11 @@ async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: Servi
         obj, canonical = await services.jobs.resolve(tenant, body)
     else:
         obj, canonical = known, canonical_request(body, known["id"])
+        if object_holes(known["geometry"]):
+            # Which ring a point finger is on (the outer one or a hole's) is the check's to
+            # say, before a cached tree of the wrong ring answers grasp_off_boundary.
+            await services.jobs.check(body.kind, obj, canonical)
+            checked = True
     query = {key: value for key, value in canonical.items() if key != "object_id"}
     result = services.answers.cached_cage2d(obj["id"], query)
     if result is None:
