@@ -52,7 +52,9 @@ class FeatureRef(FiniteModel):
     ``report.index_map`` sends each input vertex to it). From the library and the CLI,
     the polygon as ``normalize_polygon`` left it (``polygon.index_map`` of the result),
     which keeps the input's start vertex. Requests may use the caller's own numbering
-    instead (``numbering: input``, CLI ``--numbering file``; docs/numbering.md).
+    instead (``numbering: input``, CLI ``--numbering file``; docs/numbering.md). An answer
+    about fingers inside hole K (the request's ``hole``, CLI ``--hole K``) numbers that
+    hole's ring, clockwise: over the API ``geometry.holes[K]`` of the object.
     """
 
     kind: Literal["vertex", "edge"] = Field(description="Vertex or edge of the normalised polygon.")
@@ -63,7 +65,10 @@ class FingerContact(FiniteModel):
     """Where one finger touches the boundary."""
 
     point: tuple[float, float] = Field(description="Finger position (x, y).")
-    s: float = Field(description="Arc-length parameter from vertex 0, counter-clockwise.")
+    s: float = Field(
+        description="Arc-length parameter from vertex 0 of the ring the answer is about: the polygon, "
+        "counter-clockwise, or with hole K that hole's ring (geometry.holes[K]), clockwise."
+    )
     feature: FeatureRef
 
 
@@ -204,7 +209,8 @@ class FingerSpec(FiniteModel):
     Indices and ``s`` number the object's canonical polygon (``GET /v1/objects/{id}``)
     or, with the request's ``numbering: input``, the inline object as sent (its vertex
     order, start and direction; docs/numbering.md); an index beyond them is refused at
-    submit with ``bad_feature_index``.
+    submit with ``bad_feature_index``. With the request's ``hole: K`` they number that
+    hole's ring instead (``geometry.holes[K]``, or the hole as sent).
     """
 
     point: tuple[Coord, Coord] | None = Field(
@@ -215,7 +221,8 @@ class FingerSpec(FiniteModel):
         ge=-MAX_COORD,
         le=MAX_COORD,
         description="Arc length from vertex 0, counter-clockwise along the canonical polygon (numbering: input: along "
-        "the ring as sent, in its direction), taken modulo the perimeter.",
+        "the ring as sent, in its direction), taken modulo the perimeter. With the request's hole K: along that "
+        "hole's ring, clockwise along geometry.holes[K] (numbering: input: the hole's ring as sent).",
     )
     vertex: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Vertex index.")
     edge: int | None = Field(default=None, ge=0, le=MAX_INDEX, description="Edge index (edge i: vertex i to i+1).")

@@ -26,17 +26,29 @@ def add_drawing_options(parser: argparse.ArgumentParser, glb: bool = False) -> N
 
 
 def write_planar(args: argparse.Namespace, poly: Any, result: dict[str, Any]) -> None:
-    """Write ``--svg`` of a ``cage2d`` or ``grasps2d`` answer (``poly``: the normalised polygon)."""
+    """Write ``--svg`` of a ``cage2d`` or ``grasps2d`` answer.
+
+    ``poly`` is the polygon the answer is about: the normalised outer ring, or with ``--hole K``
+    that hole's boundary. The plane drawing shows the whole outline with its holes (the file is
+    read again for them) and outlines hole K; the contact-space plot is that of ``poly``.
+    """
     if getattr(args, "svg", None) is None:
         return
+    from ..readers2d import read_rings
     from .contact2d import contact_space_svg
     from .plane2d import render_cage2d, render_grasps2d
     from .svg import side_by_side
 
+    hole = getattr(args, "hole", None)
+    ring, holes = read_rings(args.file, part=getattr(args, "part", None))
+    outline = poly.vertices if hole is None else ring
     if "grasps" in result:
-        docs = [render_grasps2d(poly.vertices, result), contact_space_svg(poly, {"grasps": result["grasps"]})]
+        docs = [
+            render_grasps2d(outline, result, holes, hole),
+            contact_space_svg(poly, {"grasps": result["grasps"]}),
+        ]
     else:
-        docs = [render_cage2d(poly.vertices, result), contact_space_svg(poly, result)]
+        docs = [render_cage2d(outline, result, holes, hole), contact_space_svg(poly, result)]
     Path(args.svg).write_text(side_by_side(docs))
 
 

@@ -33,6 +33,24 @@ def test_grasps2d_svg(tmp_path: Path) -> None:
     assert ET.fromstring(out.read_text()) is not None
 
 
+def test_cage2d_svg_in_a_hole_draws_the_holes(tmp_path: Path, capsys) -> None:
+    from tests.solver.planar.test_holes import FRAME, MUSHROOM
+
+    part = tmp_path / "part.geojson"
+    rings = [[*map(list, r), list(r[0])] for r in (FRAME, MUSHROOM)]
+    part.write_text(json.dumps({"type": "Polygon", "coordinates": rings}))
+    out = tmp_path / "cage.svg"
+    assert main(["cage2d", str(part), "--hole", "0", "--grasp", "2.5,1,3.5,1", "--svg", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["caged"]
+    text = out.read_text()
+    root = ET.fromstring(text)
+    shaded = [e for e in root.iter(f"{NS}path") if e.get("fill") == "#d9d9d9"]  # the object, grey
+    assert shaded and all(e.get("d", "").count("M") == 2 for e in shaded)  # the frame and its hole, one shape
+    assert "hole 0: the fingers are inside it" in [t.text for t in root.iter(f"{NS}title")]
+    assert main(["grasps2d", str(part), "--svg", str(out)]) == 0
+    assert "1 hole(s); the fingers are outside" in out.read_text()
+
+
 def test_cage3d_svg_and_glb(tmp_path: Path) -> None:
     svg, glb = tmp_path / "m.svg", tmp_path / "m.glb"
     assert main(["cage3d", str(DATA_3D / "angle_block.STL"), "--grasp=-0.3345,0.079,-1.03073,-0.0769381,0.206178,-1.03073",
