@@ -42,7 +42,7 @@ def canonical_request(request: BaseModel, object_id: str) -> dict[str, Any]:
     were kept hash, and so keep their job ids, as they did; a hole index is part of it.
     """
     data = request.model_dump(mode="json", exclude={"object", "numbering"})
-    if data.get("hole", 0) is None:
+    if "hole" in data and data["hole"] is None:
         del data["hole"]
     data["object_id"] = object_id
     return data

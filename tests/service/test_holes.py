@@ -169,8 +169,8 @@ async def test_bad_holes_are_refused_where_they_are(api: Api) -> None:
         headers=A | {"content-type": "application/json"},
     )
     assert _problem(r, 422, "non_finite_coordinate")["location"] == {"hole": 0, "vertex": 2}
-    r = await api.client.post("/v1/objects", json={"type": "geojson", "geojson": {"type": "Polygon", "coordinates": [_closed(FRAME), 7]}}, headers=A)
-    _problem(r, 422, "bad_geojson")
+    for geojson in ({"type": "Polygon", "coordinates": [_closed(FRAME), 7]}, {"type": "Feature", "geometry": [1]}):
+        _problem(await api.client.post("/v1/objects", json={"type": "geojson", "geojson": geojson}, headers=A), 422, "bad_geojson")
 
 
 async def test_the_wrench_dxf_keeps_its_slot_and_answers_in_it(api: Api) -> None:
