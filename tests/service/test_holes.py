@@ -34,7 +34,7 @@ from solver.planar.cage import cage2d
 from solver.planar.holes import hole_polygon
 from solver.planar.mergetree import build_merge_tree
 from tests.solver.planar import reference as ref
-from tests.solver.planar.test_holes import FRAME, MUSHROOM, SMALL, TWO_MUSHROOMS
+from tests.solver.planar.test_holes import FRAME, MUSHROOM, SMALL, TWO_MUSHROOMS, mushroom_holes
 
 from .conftest import A, Api
 from .shapes import WRENCH
@@ -445,3 +445,23 @@ def test_records_from_before_holes_were_kept_read_as_hole_less() -> None:
     with pytest.raises(GeometryError) as err:
         check_cage2d(geometry, {"hole": 0, "grasp": {"finger1": {"vertex": 0}, "finger2": {"vertex": 2}}})
     assert err.value.code == "bad_hole" and err.value.location["field"] == "hole"
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(hole=mushroom_holes(), start=st.integers(0, 50), flip=st.booleans())
+def test_a_canonical_holes_numbering_is_the_solvers(hole: np.ndarray, start: int, flip: bool) -> None:
+    """Vertex i of geometry.holes[K] is vertex i of the polygon the solver runs on for hole K, whatever was sent."""
+    lo, hi = hole.min(axis=0), hole.max(axis=0)
+    m = float((hi - lo).max())
+    outer = [(lo[0] - m, lo[1] - m), (hi[0] + m, lo[1] - m), (hi[0] + m, hi[1] + m), (lo[0] - m, hi[1] + m)]
+    sent = np.roll(hole, start % len(hole), axis=0)
+    canon = canonical_polygon(outer, [sent[::-1] if flip else sent])
+    geometry = {"vertices": canon.vertices.tolist(), "holes": [h.tolist() for h in canon.holes]}
+    poly = planar_polygon(geometry, 0)
+    assert np.array_equal(poly.vertices, canon.holes[0])
+    assert _signed_area(canon.holes[0]) < 0
+    assert canon.id == canonical_polygon(outer[::-1], [hole]).id
+    # The input map sends every vertex the hole kept to the canonical vertex at its place.
+    for i, j in enumerate(canon.hole_index_maps[0]):
+        if j is not None:
+            assert np.allclose(canon.holes[0][j], (sent[::-1] if flip else sent)[i], atol=4 * canon.quantum)
