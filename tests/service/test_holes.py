@@ -327,6 +327,19 @@ async def test_hole_features_in_input_numbering_ask_the_canonical_question(api: 
     assert _problem(r, 422, "bad_hole")["location"]["field"] == "hole"
 
 
+async def test_deleting_the_object_drops_the_trees_of_its_holes(api: Api) -> None:
+    obj = await _register(api, _geojson([(-2, -2), (8, -2), (8, 8), (-2, 8)], [MUSHROOM]))
+    await _job(api, {"kind": "grasps2d", "object_id": obj["id"], "hole": 0})
+    await _job(api, {"kind": "grasps2d", "object_id": obj["id"]})
+    cache = api.services.cache
+    assert cache.get(merge_tree_key(obj["id"], 0)) is not None and cache.get(merge_tree_key(obj["id"])) is not None
+    assert (await api.client.get(f"/v1/objects/{obj['id']}/grasps?hole=0", headers=A)).status_code == 200
+    assert api.services.answers.tree(obj["id"], obj["geometry"], 0) is not None  # held in memory now
+    assert (await api.client.delete(f"/v1/objects/{obj['id']}", headers=A)).status_code == 204
+    assert cache.get(merge_tree_key(obj["id"], 0)) is None and cache.get(merge_tree_key(obj["id"])) is None
+    assert api.services.answers.tree(obj["id"], obj["geometry"], 0) is None
+
+
 # Errors ---------------------------------------------------------------------------
 
 
