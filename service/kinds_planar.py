@@ -195,20 +195,19 @@ def check_cage2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
         # A point on the ring the request names is that ring's; one far from it but in
         # (or at) another hole means the fingers are elsewhere than the request says.
         far = {where: p for (where, p), d in zip(points.items(), dist) if d > margin}
-        others = [h for k, h in enumerate(holes) if k != hole]
         hint = (
             "send hole: K for both fingers inside hole K"
             if hole is None
             else f"the request names hole {hole}; fingers on two different rings are not supported yet"
         )
-        check_fingers_outside_holes(geometry, far, margin, rings=others, hint=hint)
+        check_fingers_outside_holes(geometry, far, margin, skip=hole, hint=hint)
 
 
 def check_fingers_outside_holes(
     geometry: dict[str, Any],
     points: dict[str, Any],
     margin: float,
-    rings: list[Any] | None = None,
+    skip: int | None = None,
     hint: str = "fingers inside a hole are not supported for this kind yet",
 ) -> None:
     """Refuse a finger point inside (or within ``margin`` of) one of the object's holes with ``finger_in_hole``.
@@ -221,8 +220,8 @@ def check_fingers_outside_holes(
         Request field -> (x, y) point.
     margin : float
         How close to a hole's boundary counts as in it.
-    rings : list of (m, 2) float, optional
-        The holes to look in (default: all of the object's).
+    skip : int, optional
+        A hole not to look in (the one the request puts the fingers in).
     hint : str
         What the message tells the caller to do instead.
     """
@@ -230,12 +229,12 @@ def check_fingers_outside_holes(
     from solver.planar.holes import hole_containing
 
     holes = object_holes(geometry)
-    rings = holes if rings is None else rings
+    looked = [k for k in range(len(holes)) if k != skip]
     for where, p in points.items():
-        k = hole_containing(rings, p, margin)
-        if k is None:
+        found = hole_containing([holes[k] for k in looked], p, margin)
+        if found is None:
             continue
-        index = next(j for j, h in enumerate(holes) if h is rings[k])
+        index = looked[found]
         raise GraspError(
             "finger_in_hole",
             f"{where}: {list(p)} is inside hole {index} of the object ({hint})",

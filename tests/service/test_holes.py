@@ -255,6 +255,11 @@ async def test_sync_cage2d_in_a_hole_answers_like_the_job(api: Api) -> None:
     # Without the hole the same points are not on the boundary the request names.
     r = await api.client.post("/v1/cage2d", json={"object_id": obj["id"], "grasp": grasp}, headers=A)
     assert _problem(r, 422, "finger_in_hole")["location"]["hole"] == k
+    # Nor is a point in the other hole on the ring of hole k.
+    split = {"finger1": grasp["finger1"], "finger2": {"point": [3.0, 6.5]}}
+    r = await api.client.post("/v1/cage2d", json={"object_id": obj["id"], "hole": k, "grasp": split}, headers=A)
+    loc = _problem(r, 422, "finger_in_hole")["location"]
+    assert loc["hole"] == 1 - k and loc["field"] == "grasp.finger2.point"
 
 
 async def test_grasps_listing_in_a_hole_is_cached_per_hole(api: Api) -> None:
