@@ -52,14 +52,20 @@ _UPLOAD_SCHEMA = {
 }
 
 
+# The hole of the docs' example (docs/holes.md): a peninsula reaching into it holds a grasp.
+_MUSHROOM_HOLE = [[0, 0], [2.5, 0], [2.5, 2], [1.5, 2], [1.5, 3], [4.5, 3]]  # the stem's left side, the cap
+_MUSHROOM_HOLE += [[4.5, 2], [3.5, 2], [3.5, 0], [6, 0], [6, 6], [0, 6]]  # the stem's right side, the hole's walls
+
+
 @router.post(
     "",
     name="create",
     summary="Register a polygon or mesh",
     description=(
-        "JSON body: a polygon vertex list, a GeoJSON polygon, or an inline mesh. Multipart: an STL, OBJ or PLY mesh "
-        "or a DXF/SVG outline as `file`. The id is the hash of the canonical geometry: the same shape with another "
-        "start vertex, orientation or file format gets the same id. 201 when new for this tenant, 200 when known."
+        "JSON body: a polygon vertex list (optionally with holes), a GeoJSON polygon (its interior rings are holes), "
+        "or an inline mesh. Multipart: an STL, OBJ or PLY mesh or a WKT/DXF/SVG outline as `file` (holes kept). The "
+        "id is the hash of the canonical geometry: the same shape with another start vertex, orientation, order of "
+        "holes or file format gets the same id. 201 when new for this tenant, 200 when known."
     ),
     response_model=ObjectOut,
     status_code=201,
@@ -88,6 +94,14 @@ _UPLOAD_SCHEMA = {
                                     "coordinates": [[[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]]],
                                 },
                             }
+                        },
+                        "polygon_with_hole": {
+                            "summary": "A frame whose hole has a peninsula (hole: 0 puts both fingers in the hole)",
+                            "value": {
+                                "type": "polygon",
+                                "vertices": [[-1, -1], [7, -1], [7, 7], [-1, 7]],
+                                "holes": [_MUSHROOM_HOLE],
+                            },
                         },
                     },
                 },

@@ -152,6 +152,13 @@ async def test_holes_never_collide_with_the_outer_ring_and_old_ids_stay(api: Api
     assert both["id"] == _published_id(both["geometry"]["vertices"], both["geometry"]["holes"], q)
 
 
+async def test_the_published_example_with_a_hole_is_the_mushroom(api: Api) -> None:
+    schema = (await api.client.get("/openapi.json")).json()
+    examples = schema["paths"]["/v1/objects"]["post"]["requestBody"]["content"]["application/json"]["examples"]
+    obj = await _register(api, examples["polygon_with_hole"]["value"])
+    assert obj["id"] == canonical_polygon(FRAME, [MUSHROOM]).id and obj["report"]["holes"] == 1
+
+
 async def test_bad_holes_are_refused_where_they_are(api: Api) -> None:
     crossing = [(5, 5), (9, 5), (9, 6), (5, 6)]
     body = _problem(await api.client.post("/v1/objects", json=_geojson(FRAME, [crossing]), headers=A), 422, "invalid_hole")
