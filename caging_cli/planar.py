@@ -86,6 +86,10 @@ def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from solver.planar.cage import cage2d
 
+    if getattr(args, "ring", None) is not None:
+        from .ring import run_cage
+
+        return run_cage(args)
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
 
@@ -108,6 +112,10 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
     from solver.planar.listing import critical_points, immobilizing_grasps
     from solver.planar.mergetree import build_merge_tree
 
+    if getattr(args, "ring", None) is not None:
+        from .ring import run_grasps
+
+        return run_grasps(args)
     poly, _, _ = read_numbered_polygon(args)
     tree = build_merge_tree(poly)
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
@@ -176,6 +184,14 @@ def _common(p: argparse.ArgumentParser) -> None:
         metavar="K",
         help="both fingers inside hole K of the outline (0 = the first interior ring; a drawing's by "
         "decreasing area): contact space is that hole's boundary",
+    )
+    p.add_argument(
+        "--ring",
+        type=int,
+        default=None,
+        metavar="K",
+        help="finger 1 inside hole K, finger 2 outside the object: caging sets until the object can turn "
+        "round and round (--grasp x1,y1,x2,y2 with the first point on the hole)",
     )
 
 
