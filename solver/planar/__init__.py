@@ -13,6 +13,8 @@ fields      d on the whole contact space, vectorised
 minima      local minima and immobilizing grasps
 mergetree   all grasps in one pass (join tree with tunnel edges)
 classify    minimum / saddle / maximum, feasibility
+holes       both fingers inside a hole (Fig. 2.19a)
+ring        one finger in a hole, the other outside: the rotation opening (Fig. 2.19b)
 listing     whole-polygon listings
 report      JSON-ready grasp and polygon descriptions
 cli         the grasps2d / cage2d / demo subcommands

@@ -194,7 +194,7 @@ class RingTree:
         s1, s2 = self.params(node)
         f1 = ("edge", i) if kind == EV else ("vertex", i)
         f2 = ("edge", j) if kind == VE else ("vertex", j)
-        out = {}
+        out: dict[str, Any] = {}
         for name, p, s, f in (("finger1", self.p1[node], s1, f1), ("finger2", self.p2[node], s2, f2)):
             out[name] = {
                 "point": (float(p[0]), float(p[1])),
@@ -716,10 +716,11 @@ def ring_cage(tree: RingTree, spec: Mapping[str, Any], snap_tolerance: float | N
     s1, f1 = _finger(tree.hole, spec.get("finger1"), "finger1", snap_tolerance)
     s2, f2 = _finger(tree.outer, spec.get("finger2"), "finger2", snap_tolerance)
     p1, p2 = tree.hole.point_at(s1), tree.outer.point_at(s2)
-    start = {
+    opening = float(np.hypot(*(p1 - p2)))
+    start: dict[str, Any] = {
         "finger1": {"point": (float(p1[0]), float(p1[1])), "s": s1, "ring": "hole"},
         "finger2": {"point": (float(p2[0]), float(p2[1])), "s": s2, "ring": "outer"},
-        "opening": float(np.hypot(*(p1 - p2))),
+        "opening": opening,
     }
     node, path = tree.squeeze_from(f1, f2, (p1, p2))
     moved = float(np.hypot(*(tree.p1[node] - p1)) + np.hypot(*(tree.p2[node] - p2)))
@@ -738,7 +739,7 @@ def ring_cage(tree: RingTree, spec: Mapping[str, Any], snap_tolerance: float | N
     walk = tree.walk(node)
     rot = walk["rotation"]
     rot_level = None if rot is None else float(rot[0])
-    caged = rot_level is not None and rot_level > start["opening"] + tree.eps
+    caged = rot_level is not None and rot_level > opening + tree.eps
     if rot_level is not None and not caged:
         notes.append(
             f"the start's opening {start['opening']:.6g} is not below the rotation opening {rot_level:.6g}: "
