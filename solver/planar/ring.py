@@ -366,9 +366,25 @@ class RingTree:
         sub_rot = list(own_rot)
         for j in range(total, len(t_level)):
             sub_rot[j] = min(own_rot[j], sub_rot[t_left[j]], sub_rot[t_right[j]])
+        # Walks only stop where something happens: a turning loop, a join with a lower
+        # basin or with a turning component. next_event jumps over the joins in between
+        # (mostly single nodes joining at their own level); coverage is the first level
+        # at which an ancestor touches every vertex. Parents have larger ids than children.
+        eps = self.eps
+        next_event = list(range(len(t_level)))
+        covered: list[float | None] = [None] * len(t_level)
+        for t in range(len(t_level) - 1, -1, -1):
+            j = t_parent[t]
+            covered[t] = t_level[t] if t_full[t] else (covered[j] if j >= 0 else None)
+            if j < 0 or own_rot[t] < math.inf:
+                continue
+            sib = t_right[j] if t_left[j] == t else t_left[j]
+            if not (sub_min[sib] < t_level[j] - eps or sub_rot[sib] < math.inf):
+                next_event[t] = next_event[j]
+        self._next_event, self._covered = next_event, covered
         self._parent, self._level, self._saddle = t_parent, t_level, t_saddle
         self._left, self._right, self._sub_min = t_left, t_right, sub_min
-        self._own_rot, self._sub_rot, self._rot_edge, self._full = own_rot, sub_rot, rot_edge, t_full
+        self._own_rot, self._sub_rot, self._rot_edge = own_rot, sub_rot, rot_edge
 
     # -- queries -----------------------------------------------------------
     def _sibling(self, cur: int, j: int) -> int:
@@ -391,6 +407,7 @@ class RingTree:
         sets: list[tuple[float, int, int]] = []
         rotation: tuple[float, int, int] | None = None
         while True:
+            cur = self._next_event[cur]
             j = parent[cur]
             nxt = level[j] if j >= 0 else math.inf
             if self._own_rot[cur] <= nxt:
@@ -407,13 +424,7 @@ class RingTree:
                 rotation = (lv, self._saddle[j], self._first_winding(other))
                 break
             cur = j
-        coverage = None
-        cur = int(node)
-        while cur >= 0:
-            if self._full[cur]:
-                coverage = level[cur]
-                break
-            cur = parent[cur]
+        coverage = self._covered[int(node)]
         if rotation is not None:
             sets = [s for s in sets if s[0] < rotation[0] - eps]
         return {"punctures": sets, "rotation": rotation, "coverage": coverage}
