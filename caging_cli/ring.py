@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 from typing import Any
 
 from solver.errors import GraspError
@@ -19,9 +20,11 @@ def _tree(args: argparse.Namespace) -> Any:
 
     if getattr(args, "hole", None) is not None:
         raise GraspError("bad_grasp", "give --hole K (both fingers in hole K) or --ring K (one in, one out), not both")
-    for option in ("at", "radius", "svg"):
+    for option in ("at", "radius"):
         if getattr(args, option, None) is not None:
             raise GraspError("bad_grasp", f"--{option} is not supported with --ring yet")
+    if getattr(args, "svg", None) is not None and not hasattr(args, "grasp"):
+        raise GraspError("bad_grasp", "--svg with --ring draws a cage2d answer; grasps2d --ring has no drawing yet")
     outer, holes = read_rings(args.file, part=args.part)
     return build_ring_tree(outer, holes, args.ring)
 
@@ -46,6 +49,10 @@ def run_cage(args: argparse.Namespace) -> int:
         s1, s2 = parse_floats(args.s, 2, "--s")
         spec = {"finger1": {"s": s1}, "finger2": {"s": s2}}
     res = ring_cage(tree, spec, snap_tolerance=args.snap).to_dict()
+    if args.svg is not None:
+        from solver.drawing.ring2d import render_ring
+
+        Path(args.svg).write_text(render_ring(tree.outer.vertices, tree.hole.vertices, res))
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
