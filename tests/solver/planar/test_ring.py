@@ -15,6 +15,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -170,6 +171,12 @@ def test_cli_ring_option(capsys, tmp_path) -> None:
     assert "bad_grasp" in capsys.readouterr().err
     assert main(["cage2d", str(path), "--ring", "1", "--grasp", "2,1,2.2,0"]) == 2
     assert "bad_hole" in capsys.readouterr().err
+    svg = tmp_path / "ring.svg"
+    assert main(["cage2d", str(path), "--ring", "0", "--grasp", "2,1,2.2,0", "--svg", str(svg)]) == 0
+    titles = [t.text or "" for t in ET.fromstring(svg.read_text()).iter("{http://www.w3.org/2000/svg}title")]
+    assert "the object turns round from opening 1.41421" in titles and "start placement" in titles
+    assert main(["grasps2d", str(path), "--ring", "0", "--svg", str(svg)]) == 2
+    assert "no drawing yet" in capsys.readouterr().err
 
 
 @st.composite
@@ -227,3 +234,20 @@ def test_the_wrenchs_slot_with_one_finger_outside_moves_with_the_part() -> None:
     turned = build_ring_tree(np.asarray(outer) @ m.T, [np.asarray(holes[0]) @ m.T], 0).immobilizing_grasps()
     for key in ("opening", "rotation_opening"):
         assert sorted(g[key] for g in base) == pytest.approx(sorted(g[key] for g in turned), rel=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,outer,holes,k", [CASES[0], CASES[3], CASES[4]], ids=[CASES[i][0] for i in (0, 3, 4)])
+def test_turned_shapes_match_the_grid_off_its_axes(name, outer, holes, k) -> None:
+    """Turned 30 degrees the rings leave the grid, and the general (estimated) bound applies."""
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    m = np.array([[c, -s], [s, c]])
+    outer_t, holes_t = (np.asarray(outer) @ m.T).tolist(), [(np.asarray(x) @ m.T).tolist() for x in holes]
+    for g in build_ring_tree(outer_t, holes_t, k).immobilizing_grasps():
+        grid = ref.free_space_rotation(outer_t, holes_t, k, g["finger1"]["point"], g["finger2"]["point"], H)
+        assert not grid.aligned
+        assert -1e-9 <= grid.value - g["rotation_opening"] <= grid.bound + 1e-9, (
+            name,
+            g["rotation_opening"],
+            grid.value,
+        )
