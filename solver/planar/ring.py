@@ -239,8 +239,9 @@ class RingTree:
         src = ids[valid]
         dst = np.broadcast_to(self.rect_min[..., None], ids.shape)[valid]
         keep = src != dst
-        pairs = np.unique(np.stack([src[keep], dst[keep]], axis=1), axis=0)
-        self._star = pairs
+        # One edge per (node, minimum) pair; a flat key sorts far faster than rows.
+        key = np.unique(src[keep] * (3 * mn) + dst[keep])
+        self._star = np.stack(np.divmod(key, 3 * mn), axis=1)
 
     def _minima_and_tunnels(self) -> None:
         """Local minima, the candidates (no free finger), and tunnel edges at the others."""
