@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 
 from .reference import (
@@ -71,6 +72,10 @@ class RingReference:
         ``value - sigma*`` lies in ``[0, bound]``.
     sizes : tuple of int
         Grid points available to finger 1 (in the hole) and finger 2 (outside).
+    pieces : tuple of int
+        Connected pieces of finger 1's and of finger 2's grid points. More than one means
+        the grid cannot resolve a narrow part of the hole or of the outside (a finger that
+        starts there is stuck), which the error bound excludes.
     """
 
     value: float
@@ -79,6 +84,7 @@ class RingReference:
     aligned: bool
     bound: float
     sizes: tuple[int, int]
+    pieces: tuple[int, int]
 
 
 def _principal(w0: np.ndarray, w1: np.ndarray) -> np.ndarray:
@@ -105,6 +111,7 @@ class _RingGrid:
         self.A = np.argwhere(free & in_hole)  # finger 1's points
         self.B = np.argwhere(free & ~inside_outer)  # finger 2's points
         self.h = h
+        self.pieces = tuple(int(ndimage.label(mask)[1]) for mask in (free & in_hole, free & ~inside_outer))
         self.aligned = aligned and dropped == 0
         self.bound = (ALIGNED_BOUND if self.aligned else GENERAL_BOUND) * h
         self._index = {}
@@ -249,4 +256,5 @@ def free_space_rotation(
         aligned=grid.aligned,
         bound=grid.bound,
         sizes=(grid.n1, grid.n2),
+        pieces=(grid.pieces[0], grid.pieces[1]),
     )

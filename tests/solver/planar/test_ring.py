@@ -81,7 +81,7 @@ def test_rotation_openings_match_the_free_space_grid(name, outer, holes, k) -> N
         rot = g["rotation_opening"]
         assert rot is not None and g["rotation_winding"] != 0
         grid = ref.free_space_rotation(outer, holes, k, p1, p2, H)
-        assert grid.aligned
+        assert grid.aligned and grid.pieces == (1, 1)
         assert -1e-9 <= grid.value - rot <= grid.bound + 1e-9, (name, p1, p2, rot, grid.value, grid.bound)
         res = ring_cage(tree, {"finger1": {"point": p1}, "finger2": {"point": p2}})
         assert res.caged and not res.squeezed  # the grasp itself, below its rotation opening
