@@ -398,7 +398,7 @@ class RingTree:
         -------
         dict
             ``punctures``: ``(level, saddle node, tree node before the join)`` below the
-            rotation; ``rotation``: ``(level, saddle node, winding)`` or None;
+            rotation; ``rotation``: ``(level, saddle node, winding, tree node before it)`` or None;
             ``coverage``: the first level at which the component touches every vertex of
             both rings, or None.
         """
@@ -406,14 +406,14 @@ class RingTree:
         parent, level = self._parent, self._level
         cur = int(node)
         sets: list[tuple[float, int, int]] = []
-        rotation: tuple[float, int, int] | None = None
+        rotation: tuple[float, int, int, int] | None = None
         while True:
             cur = self._next_event[cur]
             j = parent[cur]
             nxt = level[j] if j >= 0 else math.inf
             if self._own_rot[cur] <= nxt:
                 saddle, wind = self._rot_edge[cur]
-                rotation = (self._own_rot[cur], saddle, wind)
+                rotation = (self._own_rot[cur], saddle, wind, cur)
                 break
             if j < 0:
                 break
@@ -422,7 +422,7 @@ class RingTree:
             if self._sub_min[other] < lv - eps and not (sets and lv <= sets[-1][0] + eps):
                 sets.append((lv, self._saddle[j], cur))
             if self._sub_rot[other] < math.inf:
-                rotation = (lv, self._saddle[j], self._first_winding(other))
+                rotation = (lv, self._saddle[j], self._first_winding(other), cur)
                 break
             cur = j
         coverage = self._covered[int(node)]
@@ -469,13 +469,39 @@ class RingTree:
             self._cand = cached
         return cached
 
-    def _in_subtree(self, node: int, t: int) -> bool:
-        cur = node
-        while cur >= 0:
-            if cur == t:
-                return True
-            cur = self._parent[cur]
-        return False
+    def _in_subtree(self, nodes: list[int], t: int) -> list[int]:
+        """The ``nodes`` (graph nodes, tree leaves) in the subtree of tree node ``t``."""
+        order: tuple[list[int], list[int]] | None = getattr(self, "_order", None)
+        if order is None:
+            # Leaves of every subtree are contiguous in this depth-first order of the tree.
+            total = len(self._level)
+            lo, hi = [0] * total, [0] * total
+            position = 0
+            for root in (t for t in range(total) if self._parent[t] < 0):
+                stack = [(root, False)]
+                while stack:
+                    x, done = stack.pop()
+                    if done:
+                        hi[x] = position
+                        continue
+                    lo[x] = position
+                    if self._left[x] < 0:
+                        position += 1
+                        hi[x] = position
+                        continue
+                    stack.extend(((x, True), (self._right[x], False), (self._left[x], False)))
+            order = self._order = (lo, hi)
+        lo, hi = order
+        return [v for v in nodes if lo[t] <= lo[v] < hi[t]]
+
+    def _below(self, node: int, t: int, level: float) -> int:
+        """The subtree holding ``node`` just below ``level``: from ``t`` down past joins at that level (ties)."""
+        self._in_subtree([], t)
+        lo, hi = self._order
+        while self._left[t] >= 0 and self._level[t] >= level - self.eps:
+            left = self._left[t]
+            t = left if lo[left] <= lo[node] < hi[left] else self._right[t]
+        return t
 
     def feasibility(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Opposing contact normals (feasible) and each finger pushing toward the other (squeezing).
@@ -500,21 +526,20 @@ class RingTree:
 
     def caging_sets(self, node: int, walk: Mapping[str, Any]) -> list[dict[str, Any]]:
         """``CagingSet``-shaped dicts: one per puncture, the last bounded by the rotation opening."""
-        limits = [(lv, saddle, t) for lv, saddle, t in walk["punctures"]]
+        limits = list(walk["punctures"])
         rot = walk["rotation"]
         if rot is not None:
-            limits.append((rot[0], rot[1], -1))
-        heads = [g for g in self._immobilizing_heads()]
+            limits.append((rot[0], rot[1], rot[3]))
+        heads = self._immobilizing_heads()
         out = []
         for k, (lv, saddle, t) in enumerate(limits):
             kind = "maximal" if k == len(limits) - 1 else ("initial" if k == 0 else "intermediate")
-            inside = [g for g in heads if t < 0 or self._in_subtree(g, t)] if t >= 0 else []
             out.append(
                 {
                     "kind": kind,
                     "max_opening": float(lv),
                     "puncture": self.grasp(saddle),
-                    "grasps": [self.grasp(g) for g in inside] if t >= 0 else [],
+                    "grasps": [self.grasp(g) for g in self._in_subtree(heads, self._below(node, t, lv))],
                     "extent": None,
                 }
             )

@@ -97,6 +97,10 @@ def test_the_square_ring_turns_at_sqrt2() -> None:
     assert len(grasps) == 4  # one plateau per wall
     assert {round(g["rotation_opening"], 12) for g in grasps} == {round(math.sqrt(2), 12)}
     assert all(g["opening"] == pytest.approx(1.0) and g["punctures"] == [] for g in grasps)
+    res = ring_cage(tree, {"finger1": {"point": (2, 1)}, "finger2": {"point": (2, 0)}})
+    (only,) = res.caging_sets
+    # Below sqrt 2 the fingers stay on the bottom wall: its plateau's two end grasps, no other wall's.
+    assert sorted(g["finger1"]["point"] for g in only["grasps"]) == [(1.0, 1.0), (3.0, 1.0)]
 
 
 def test_covering_both_boundaries_is_not_yet_turning() -> None:
@@ -222,6 +226,9 @@ def test_random_holed_polygons_never_crash_and_their_openings_are_ordered(rings)
         assert res.rotation_opening == pytest.approx(rot, abs=tree.eps)
         limits = [c["max_opening"] for c in res.caging_sets]
         assert limits == sorted(limits) and limits[-1] == pytest.approx(rot, abs=tree.eps)
+        held = [{(h["finger1"]["s"], h["finger2"]["s"]) for h in c["grasps"]} for c in res.caging_sets]
+        assert all(a <= b for a, b in itertools.pairwise(held))  # caging sets are nested
+        assert (g["finger1"]["s"], g["finger2"]["s"]) in held[0]
 
 
 def test_the_wrenchs_slot_with_one_finger_outside_moves_with_the_part() -> None:
