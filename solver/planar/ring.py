@@ -140,6 +140,10 @@ class RingTree:
         self.mn = m * n
         self.eps = max(hole.eps, outer.eps)
         self.reports: dict[str, NormalizationReport] = {}
+        # Built on first use by the queries: leaf order, immobilizing nodes, adjacency.
+        self._order: tuple[list[int], list[int]] | None = None
+        self._heads: list[int] | None = None
+        self._adj: dict[int, list[int]] = {}
         self._nodes()
         self._rectangles()
         self._minima_and_tunnels()
@@ -170,10 +174,6 @@ class RingTree:
         self.p1 = np.concatenate([hv, hv, foot_ev.reshape(-1, 2)])
         self.p2 = np.concatenate([ov, foot_ve.reshape(-1, 2), ov])
         self.t_ve, self.t_ev = t_ve, t_ev
-
-    def node(self, kind: int, i: int, j: int) -> int:
-        """Encode a node: ``kind * m * n + i * n + j``."""
-        return kind * self.mn + i * self.n + j
 
     def decode(self, node: int) -> tuple[int, int, int]:
         """``(kind, hole index, outer index)`` of a node."""
@@ -257,6 +257,7 @@ class RingTree:
         free2 = direction_free(self.outer, kind != VE, j, -u)
         self.minima = minima
         self.candidates = minima[~(free1 | free2)]
+        self._candidate_set = frozenset(self.candidates.tolist())
         srcs, dsts = [], []
         # Finger 1 crosses the hole toward finger 2 and stops where it meets the hole's boundary.
         sel = np.flatnonzero(free1)
@@ -461,19 +462,9 @@ class RingTree:
             return False
         return self._plateau_top(node)[1]
 
-    @property
-    def _candidate_set(self) -> frozenset[int]:
-        cached = getattr(self, "_cand", None)
-        if cached is None:
-            cached = frozenset(self.candidates.tolist())
-            self._cand = cached
-        return cached
-
-    def _in_subtree(self, nodes: list[int], t: int) -> list[int]:
-        """The ``nodes`` (graph nodes, tree leaves) in the subtree of tree node ``t``."""
-        order: tuple[list[int], list[int]] | None = getattr(self, "_order", None)
-        if order is None:
-            # Leaves of every subtree are contiguous in this depth-first order of the tree.
+    def _leaf_order(self) -> tuple[list[int], list[int]]:
+        """``(lo, hi)``: the leaves of tree node ``t``'s subtree are those at positions ``lo[t] .. hi[t] - 1``."""
+        if self._order is None:
             total = len(self._level)
             lo, hi = [0] * total, [0] * total
             position = 0
@@ -490,14 +481,17 @@ class RingTree:
                         hi[x] = position
                         continue
                     stack.extend(((x, True), (self._right[x], False), (self._left[x], False)))
-            order = self._order = (lo, hi)
-        lo, hi = order
+            self._order = (lo, hi)
+        return self._order
+
+    def _in_subtree(self, nodes: list[int], t: int) -> list[int]:
+        """The ``nodes`` (graph nodes, tree leaves) in the subtree of tree node ``t``."""
+        lo, hi = self._leaf_order()
         return [v for v in nodes if lo[t] <= lo[v] < hi[t]]
 
     def _below(self, node: int, t: int, level: float) -> int:
         """The subtree holding ``node`` just below ``level``: from ``t`` down past joins at that level (ties)."""
-        self._in_subtree([], t)
-        lo, hi = self._order
+        lo, hi = self._leaf_order()
         while self._left[t] >= 0 and self._level[t] >= level - self.eps:
             left = self._left[t]
             t = left if lo[left] <= lo[node] < hi[left] else self._right[t]
@@ -546,11 +540,9 @@ class RingTree:
         return out
 
     def _immobilizing_heads(self) -> list[int]:
-        cached = getattr(self, "_heads", None)
-        if cached is None:
-            cached = [v for v in self.candidates.tolist() if self.is_immobilizing(v)]
-            self._heads = cached
-        return cached
+        if self._heads is None:
+            self._heads = [v for v in self.candidates.tolist() if self.is_immobilizing(v)]
+        return self._heads
 
     def immobilizing_grasps(self) -> list[dict[str, Any]]:
         """Every immobilizing grasp with finger 1 in the hole, once, with its rotation opening.
@@ -652,7 +644,7 @@ class RingTree:
         """Nodes below ``node`` reachable along edges no higher than it (a flood over its plateau)."""
         eps = self.eps
         d0 = float(self.value[node])
-        adj: dict[int, list[int]] = getattr(self, "_adj", {})
+        adj = self._adj
         if not adj:
             for s, d in np.concatenate([self._star, np.stack([self.tunnel_src, self.tunnel_dst], axis=1)]).tolist():
                 adj.setdefault(s, []).append(d)
