@@ -11,6 +11,7 @@ placement   fingers anywhere in free space: one cast, then contact space
 extent      caging sets as intervals of s
 fields      d on the whole contact space, vectorised
 minima      local minima and immobilizing grasps
+stretch     stretching cages: local maxima, the superlevel graph, its search
 mergetree   all grasps in one pass (join tree with tunnel edges)
 classify    minimum / saddle / maximum, feasibility
 listing     whole-polygon listings
@@ -34,6 +35,8 @@ _EXPORTS = {
     "build_merge_tree": "mergetree",
     "PlacementResult": "placement",
     "cage_placement": "placement",
+    "cage2d_stretch": "stretch",
+    "stretching_grasps": "stretch",
 }
 
 __all__ = sorted(_EXPORTS)
