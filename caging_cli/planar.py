@@ -76,6 +76,39 @@ def _print_cage(res: dict[str, Any]) -> None:
     print(f"nodes explored: {st['nodes_explored']}, tunnel edges: {st['tunnel_edges']}, {st['elapsed_s'] * 1e3:.2f} ms")
 
 
+def _print_stretch(res: dict[str, Any]) -> None:
+    for note in res["notes"]:
+        print(f"note: {note}")
+    s = res["start"]
+    print(
+        f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
+        f"opening {s['opening']:.6g}"
+    )
+    g = res["immobilizing_grasp"]
+    if not res["grasp_caged"] or g is None:
+        print("not caged: opening the fingers from this placement lets them carry the object off")
+        return
+    print(
+        f"stretching grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
+        f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}"
+    )
+    for c in res["caging_sets"]:
+        p = c["puncture"]
+        print(
+            f"{c['kind']:>12} caging set: opening > {c['min_opening']:.6g}, puncture at "
+            f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
+            f"{len(c['grasps'])} stretching grasp(s)"
+        )
+    print(f"escape opening: {res['escape_opening']:.6g}")
+    verdict = "caged" if res["caged"] else "NOT caged at its own opening"
+    print(f"start {verdict} (stretching: caged while the opening stays above {res['caged_below']:.6g})")
+
+
+def _refuse_stretch(args: argparse.Namespace) -> None:
+    if getattr(args, "svg", None) or getattr(args, "hole", None) is not None or cli_fingers.wants_fingers(args):
+        raise GraspError("stretch_unsupported", "--stretch takes a boundary grasp only (no --svg, --hole, --at)")
+
+
 def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
     if getattr(args, "hole", None) is not None:
         from solver.planar.holes import HOLE_NOTE
@@ -86,6 +119,8 @@ def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
 def _cmd_cage2d(args: argparse.Namespace) -> int:
     from solver.planar.cage import cage2d
 
+    if args.stretch:
+        _refuse_stretch(args)
     if cli_fingers.wants_fingers(args):
         return cli_fingers.run_fingers(args)
 
@@ -94,6 +129,15 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
     if numbering is not None:
         for k, finger in enumerate(("finger1", "finger2"), start=1):
             spec[finger] = numbering.finger(spec[finger], f"finger {k}")
+    if args.stretch:
+        from solver.planar.stretch import cage2d_stretch
+
+        res = cage2d_stretch(poly, spec, report=report, trace=True).to_dict()
+        if args.json:
+            print(json.dumps(res, indent=2))
+        else:
+            _print_stretch(res)
+        return 0
     res = cage2d(poly, spec, report=report, trace=True).to_dict()
     _note_hole(args, res)
     write_planar(args, poly, res)
@@ -108,6 +152,8 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
     from solver.planar.listing import critical_points, immobilizing_grasps
     from solver.planar.mergetree import build_merge_tree
 
+    if args.stretch:
+        return _stretch_grasps(args)
     poly, _, _ = read_numbered_polygon(args)
     tree = build_merge_tree(poly)
     grasps = critical_points(poly, tree) if args.all_critical else immobilizing_grasps(poly, tree)
@@ -139,6 +185,29 @@ def _cmd_grasps2d(args: argparse.Namespace) -> int:
         print(
             f"{g['critical']:>8} {g['node_type']}  {_fmt_point(g['finger1']['point'])} "
             f"{_fmt_point(g['finger2']['point'])}  opening {g['opening']:.6g}{extra}"
+        )
+    return 0
+
+
+def _stretch_grasps(args: argparse.Namespace) -> int:
+    import time
+
+    from solver.planar.stretch import stretching_grasps
+
+    _refuse_stretch(args)
+    poly, _, _ = read_numbered_polygon(args)
+    t0 = time.perf_counter()
+    grasps = stretching_grasps(poly)
+    elapsed = time.perf_counter() - t0
+    if args.json:
+        stats = {"nodes_explored": 0, "tunnel_edges": 0, "elapsed_s": elapsed, "method": "search"}
+        print(json.dumps({"grasps": grasps, "stats": stats}, indent=2))
+        return 0
+    print(f"{len(grasps)} stretching immobilizing grasps ({elapsed:.3f} s)")
+    for g in grasps:
+        print(
+            f" maximum VV  {_fmt_point(g['finger1']['point'])} {_fmt_point(g['finger2']['point'])}  "
+            f"opening {g['opening']:.6g}  escape {g['escape_opening']:.6g}"
         )
     return 0
 
@@ -192,11 +261,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_drawing_options(p)
     cli_fingers.add_options(p)
+    p.add_argument("--stretch", action="store_true", help="stretching cage: the fingers push apart (thesis 2.11)")
     p.set_defaults(handler=_cmd_cage2d)
 
     p = sub.add_parser("grasps2d", help="all immobilizing grasps of a polygon, with escape openings")
     _common(p)
     p.add_argument("--all-critical", action="store_true", help="list every critical point (minima, saddles, maxima)")
+    p.add_argument("--stretch", action="store_true", help="list the stretching immobilizing grasps instead")
     add_drawing_options(p)
     p.set_defaults(handler=_cmd_grasps2d)
 

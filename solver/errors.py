@@ -98,6 +98,7 @@ CODES: dict[str, str] = {
     "discs_overlap": "disc centres closer than 2 r",
     "ambiguous_contact": "a disc given by a contact point at a vertex (give the centre)",
     "bad_hole": "a hole index the outline does not have",
+    "stretch_unsupported": "an option that stretching cages do not support (fingers anywhere, holes, drawings)",
     "invalid_hole": "holes that cross the outer ring or each other",
     "finger_in_hole": "a disc in a cavity closed off by the grown object (fingers in holes are not supported yet)",
     "no_escape": "an internal check: the search around the grown object found no escape (a bug if seen)",

@@ -1,0 +1,51 @@
+"""``caging cage2d --stretch`` and ``caging grasps2d --stretch``."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from caging_cli.main import main
+
+CUP = "[[0,0],[6,0],[6,2],[4,2],[5,1],[1,1],[2,2],[0,2]]"
+"""cup45 of tests/solver/planar/shapes_stretch.py: fingers in the bottom corners, escape sqrt 10."""
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_cage2d_stretch_json_gives_the_escape_opening(capsys):
+    code, out, _ = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--stretch", "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert res["grasp_caged"] and res["caged"]
+    assert math.isclose(res["escape_opening"], math.sqrt(10.0))
+    assert [c["kind"] for c in res["caging_sets"]] == ["maximal"]
+    assert math.isclose(res["caging_sets"][0]["min_opening"], math.sqrt(10.0))
+
+
+def test_cage2d_stretch_text_says_opening_above(capsys):
+    code, out, _ = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--stretch")
+    assert code == 0
+    assert "opening > 3.16228" in out and "escape opening: 3.16228" in out
+
+
+def test_squeezing_the_same_grasp_is_not_a_cage(capsys):
+    code, out, _ = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--json")
+    assert code == 0 and not json.loads(out)["grasp_caged"]
+
+
+def test_grasps2d_stretch_lists_the_grasp_once(capsys):
+    code, out, _ = run(capsys, "grasps2d", CUP, "--stretch", "--json")
+    assert code == 0
+    grasps = json.loads(out)["grasps"]
+    assert len(grasps) == 1 and grasps[0]["critical"] == "maximum"
+    assert math.isclose(grasps[0]["escape_opening"], math.sqrt(10.0))
+
+
+def test_stretch_refuses_a_drawing(capsys, tmp_path):
+    code, _, err = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--stretch", "--svg", str(tmp_path / "x.svg"))
+    assert code == 2 and "stretch_unsupported" in err
