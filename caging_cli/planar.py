@@ -101,7 +101,7 @@ def _print_stretch(res: dict[str, Any]) -> None:
         )
     print(f"escape opening: {res['escape_opening']:.6g}")
     verdict = "caged" if res["caged"] else "NOT caged at its own opening"
-    print(f"start {verdict} (stretching: caged while the opening stays above {res['caged_below']:.6g})")
+    print(f"start {verdict} (stretching: caged while the opening stays above {res['caged_above']:.6g})")
 
 
 def _refuse_stretch(args: argparse.Namespace) -> None:

@@ -83,6 +83,7 @@ KIND_MODULES: tuple[str, ...] = (
     "service.kinds_spatial",
     "service.kinds_fingers",
     "service.kinds_plan",
+    "service.kinds_stretch",
 )
 """Modules that register job kinds when imported. Add yours here."""
 

@@ -45,14 +45,13 @@ import math
 import time
 import weakref
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
 from ..polygon import NormalizationReport, Polygon
 from ..search import Interpretation, best_first, interpret
-from .cage import CageResult
 from .contact import EV, VE, VV, ContactSpace
 from .extent import _union
 from .grasp import Placement, place_grasp
@@ -61,6 +60,7 @@ from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = [
     "ESCAPE",
+    "StretchResult",
     "StretchTable",
     "StretchGraph",
     "build_stretch_table",
@@ -77,6 +77,42 @@ ESCAPE = -1
 Edges = Literal["skeleton", "thesis"]
 
 _BLOCK_PAIRS = 2_000_000
+
+
+@dataclass
+class StretchResult:
+    """Answer of a stretching query; :meth:`to_dict` has the ``schemas.stretch2d.Stretch2DResult`` shape.
+
+    Attributes
+    ----------
+    caged : bool
+        The start is caged at its own opening (above the escape opening).
+    grasp_caged : bool
+        The grasp the start opens onto has a stretching cage.
+    caged_above : float or None
+        That grasp's escape opening, when it is caged.
+    opened : bool
+        The start was not a stretching grasp and was opened onto one.
+    caging_sets : list of dict
+        ``StretchCagingSet`` dicts, initial to maximal, ``min_opening`` decreasing.
+    """
+
+    caged: bool
+    grasp_caged: bool
+    caged_above: float | None
+    start: dict[str, Any]
+    opened: bool
+    immobilizing_grasp: dict[str, Any] | None
+    escape_opening: float | None
+    caging_sets: list[dict[str, Any]]
+    trace: list[dict[str, Any]]
+    stats: dict[str, Any]
+    polygon: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready result (a deep copy)."""
+        return asdict(self)
 
 
 @dataclass
@@ -125,6 +161,27 @@ class StretchTable:
     def is_candidate(self, node: int) -> bool:
         """A strict local maximum at which no finger can move away from the other."""
         return node in self._candidate_set
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Plain arrays for an npz cache entry."""
+        return {
+            "maxima": self.maxima,
+            "candidates": self.candidates,
+            "tunnel_src": self.tunnel_src,
+            "tunnel_dst": self.tunnel_dst,
+            "nodes_total": np.array(self.nodes_total),
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> StretchTable:
+        """Rebuild from :meth:`to_arrays` output."""
+        return cls(
+            np.asarray(arrays["maxima"], dtype=np.int64),
+            np.asarray(arrays["candidates"], dtype=np.int64),
+            np.asarray(arrays["tunnel_src"], dtype=np.int64),
+            np.asarray(arrays["tunnel_dst"], dtype=np.int64),
+            int(arrays["nodes_total"]),
+        )
 
 
 def _block_maxima(poly: Polygon, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -561,7 +618,7 @@ def cage2d_stretch(
     report: NormalizationReport | None = None,
     space: ContactSpace | None = None,
     table: StretchTable | None = None,
-) -> CageResult:
+) -> StretchResult:
     """Stretching caging sets of a polygon around a target grasp, by lazy best-first search on ``-d``.
 
     Parameters
@@ -582,12 +639,11 @@ def cage2d_stretch(
 
     Returns
     -------
-    CageResult
+    StretchResult
         ``caging_sets`` ordered from initial to maximal with decreasing
         ``min_opening`` (each set holds for openings strictly above it);
         ``escape_opening`` is the largest opening at which the fingers can
-        close and carry the object off, ``caged_below`` is replaced by the
-        same value read as "caged above".
+        close and carry the object off.
 
     Examples
     --------
@@ -623,13 +679,14 @@ def cage2d_stretch(
     if node == ESCAPE or not graph.is_immobilizing(node):
         notes.append("opening the fingers from this placement carries them off: the object is not caged there")
         stats["elapsed_s"] = time.perf_counter() - t0
-        return CageResult(
+        return StretchResult(
             caged=False,
+            grasp_caged=False,
+            caged_above=None,
             start=start,
-            squeezed=moved,
+            opened=moved,
             immobilizing_grasp=None,
             escape_opening=None,
-            escape_point=None,
             caging_sets=[],
             trace=[],
             stats=stats,
@@ -651,15 +708,14 @@ def cage2d_stretch(
     if note:
         notes.append(note)
     stats.update(nodes_explored=len(closed.nodes), tunnel_edges=graph.tunnel_edges, elapsed_s=time.perf_counter() - t0)
-    return CageResult(
+    return StretchResult(
         caged=caged,
         grasp_caged=grasp_caged,
-        caged_below=caged_above,
+        caged_above=caged_above,
         start=start,
-        squeezed=moved,
+        opened=moved,
         immobilizing_grasp=node_grasp(space, node),
         escape_opening=esc,
-        escape_point=None,
         caging_sets=sets,
         trace=_trace(space, closed, interp) if trace else [],
         stats=stats,
@@ -669,7 +725,11 @@ def cage2d_stretch(
 
 
 def stretching_grasps(
-    poly: Polygon, *, edges: Edges = "skeleton", space: ContactSpace | None = None
+    poly: Polygon,
+    *,
+    edges: Edges = "skeleton",
+    space: ContactSpace | None = None,
+    table: StretchTable | None = None,
 ) -> list[dict[str, Any]]:
     """Every stretching immobilizing grasp, once, with its punctures and escape opening.
 
@@ -678,6 +738,8 @@ def stretching_grasps(
     poly : Polygon
     edges : {"skeleton", "thesis"}
     space : ContactSpace, optional
+    table : StretchTable, optional
+        The polygon's table (e.g. from a cache); built when not given.
 
     Returns
     -------
@@ -686,7 +748,7 @@ def stretching_grasps(
         decreasing opening; ``punctures`` decrease.
     """
     space = space or ContactSpace(poly)
-    table = stretch_table_for(space)
+    table = table if table is not None else stretch_table_for(space)
     out = []
     for v in table.candidates.tolist():
         if space.swapped(v) < v and table.is_candidate(space.swapped(v)):

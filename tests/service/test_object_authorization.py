@@ -48,6 +48,8 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "placement2d": ("waist", {"fingers": {"finger1": [0.5, 1.5], "finger2": [3.5, 1.5]}}),
     "discs2d": ("waist", {"finger_radius": 0.1, "centres": {"finger1": [0.8, 1.5], "finger2": [3.2, 1.5]}}),
     "plan2d": ("waist", {"eps": 0.01, "top": 1}),
+    "stretch2d": ("waist", {"grasp": WAIST_GRASP}),
+    "stretchgrasps2d": ("waist", {}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).

@@ -172,7 +172,7 @@ def test_swapping_the_fingers_changes_nothing():
 def test_a_start_off_the_grasp_opens_onto_it():
     shape = CUP45
     res = _solve(shape.vertices, (2, 1), (4.5, 1.5))
-    assert res.squeezed and res.grasp_caged
+    assert res.opened and res.grasp_caged
     assert res.immobilizing_grasp["opening"] == pytest.approx(4.0)
     assert res.escape_opening == pytest.approx(math.sqrt(10.0))
 
