@@ -54,6 +54,7 @@ nav:
       - Two fingers, 2D: planar.md
       - Fingers anywhere, discs: fingers.md
       - Fingers inside a hole: holes.md
+      - Stretching cages: stretch.md
       - Two fingers, 3D: spatial.md
       - One numbering: numbering.md
       - From a scan to a grasp plan: scan.md

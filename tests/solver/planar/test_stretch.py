@@ -224,3 +224,81 @@ def test_random_c_shapes_match_the_reference(seed):
         res = _solve(v, a, b)
         ref = stretch_escape(v, a, b, H)
         assert ref.lower - SLACK <= res.escape_opening <= ref.upper + ref.bound + SLACK
+
+
+def _rectangle_edge_failures(rng: np.random.Generator, grid: int = 121) -> tuple[set, set]:
+    """Thesis edges of one random rectangle that are not superlevel paths inside it, and the skeleton's.
+
+    Two random non-crossing segments a (finger 1) and b (finger 2); d sampled on the rectangle;
+    an edge (u, v) is a superlevel path at level min(d(u), d(v)) when u and v are in one component
+    of the sampled ``{d >= level - 0.02}`` (the slack covers the sampling). Corners A (a0, b0),
+    B (a1, b0), C (a1, b1), D (a0, b1); feet F1 on AB, F2 on BC, F3 on CD, F4 on DA.
+    """
+    from scipy import ndimage
+
+    def cross(p, q):
+        return float(p[0] * q[1] - p[1] * q[0])
+
+    while True:
+        a0, a1, b0, b1 = rng.uniform(-3, 3, (4, 2))
+        den = cross(a1 - a0, b1 - b0)
+        if abs(den) < 1e-12:
+            continue
+        t = cross(b0 - a0, b1 - b0) / den
+        u = cross(b0 - a0, a1 - a0) / den
+        if not (0 < t < 1 and 0 < u < 1):
+            break
+    s = np.linspace(0, 1, grid)
+    pa, pb = a0 + s[:, None] * (a1 - a0), b0 + s[:, None] * (b1 - b0)
+    d = np.hypot(pa[:, None, 0] - pb[None, :, 0], pa[:, None, 1] - pb[None, :, 1])
+    last = grid - 1
+    nodes = {"A": (0, 0), "B": (last, 0), "C": (last, last), "D": (0, last)}
+    side_of = {}
+    for name, q, p0, p1, side, at in (
+        ("F1", b0, a0, a1, "AB", lambda k: (k, 0)),
+        ("F2", a1, b0, b1, "BC", lambda k: (last, k)),
+        ("F3", b1, a0, a1, "CD", lambda k: (k, last)),
+        ("F4", a0, b0, b1, "DA", lambda k: (0, k)),
+    ):
+        f = float(np.dot(q - p0, p1 - p0) / np.dot(p1 - p0, p1 - p0))
+        if 0.05 < f < 0.95:
+            nodes[name] = at(round(f * last))
+            side_of[name] = side
+    sides = {"AB", "BC", "CD", "DA"}
+    thesis, skeleton = set(), set()
+    names = sorted(nodes)
+    for i, u in enumerate(names):
+        for v in names[i + 1 :]:
+            pair = "".join(sorted(u + v))
+            level = min(d[nodes[u]], d[nodes[v]])
+            labels, _ = ndimage.label(d >= level - 0.02)
+            bad = labels[nodes[u]] != labels[nodes[v]]
+            corners = u in "ABCD" and v in "ABCD"
+            side = {"AB": "AB", "BC": "BC", "CD": "CD", "AD": "DA"}.get(pair) if corners else None
+            if corners and (pair in ("AC", "BD") or side in side_of.values()):
+                continue  # removed by the thesis
+            if bad:
+                thesis.add((u, v))
+            # Skeleton edges: consecutive nodes along one side.
+            on_side = {side} if side else set()
+            for x, y in ((u, v), (v, u)):
+                if x in "ABCD" and y in side_of and x in side_of[y]:
+                    on_side.add(side_of[y])
+            if on_side & sides and bad:
+                skeleton.add((u, v))
+    return thesis, skeleton
+
+
+def test_thesis_edges_that_fail_in_a_rectangle_are_corner_to_foot_off_the_corners_sides():
+    rng = np.random.default_rng(1)
+    failures = set()
+    for _ in range(150):
+        thesis, skeleton = _rectangle_edge_failures(rng)
+        assert not skeleton
+        failures |= thesis
+    assert failures, "no failing thesis edge in 150 rectangles"
+    for u, v in failures:
+        corner, foot = (u, v) if u in "ABCD" else (v, u)
+        assert corner in "ABCD" and foot.startswith("F")
+        side = {"F1": "AB", "F2": "BC", "F3": "CD", "F4": "DA"}[foot]
+        assert corner not in side
