@@ -105,8 +105,8 @@ def _print_stretch(res: dict[str, Any]) -> None:
 
 
 def _refuse_stretch(args: argparse.Namespace) -> None:
-    if getattr(args, "svg", None) or getattr(args, "hole", None) is not None or cli_fingers.wants_fingers(args):
-        raise GraspError("stretch_unsupported", "--stretch takes a boundary grasp only (no --svg, --hole, --at)")
+    if getattr(args, "hole", None) is not None or cli_fingers.wants_fingers(args):
+        raise GraspError("stretch_unsupported", "--stretch takes a boundary grasp only (no --hole, --at, --radius)")
 
 
 def _note_hole(args: argparse.Namespace, res: dict[str, Any]) -> None:
@@ -133,6 +133,10 @@ def _cmd_cage2d(args: argparse.Namespace) -> int:
         from solver.planar.stretch import cage2d_stretch
 
         res = cage2d_stretch(poly, spec, report=report, trace=True).to_dict()
+        if args.svg:
+            from solver.drawing.stretch2d import render_stretch2d
+
+            Path(args.svg).write_text(render_stretch2d(poly.vertices, res))
         if args.json:
             print(json.dumps(res, indent=2))
         else:

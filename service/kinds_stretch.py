@@ -103,6 +103,12 @@ def run_stretchgrasps2d(ctx: RunContext, geometry: dict[str, Any], request: dict
     }
 
 
+def _render_stretch2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from solver.drawing.stretch2d import render_stretch2d
+
+    return render_stretch2d(_polygon(geometry).vertices, result)
+
+
 register(
     JobKind(
         name="stretch2d",
@@ -112,6 +118,7 @@ register(
         run=run_stretch2d,
         summary="Stretching caging sets (fingers pushing apart), punctures and escape opening around a grasp.",
         check=check_cage2d,
+        render=_render_stretch2d,
     )
 )
 register(

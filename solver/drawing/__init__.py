@@ -7,6 +7,8 @@ One module per picture:
 * :mod:`.contact2d` — contact space, the torus ``(s1, s2)`` of the thesis's
   Figs. 2.10 and 2.17: contours of ``d``, caging sets shaded by level, the
   closed list by role, tunnel edges, grasp and punctures (SVG).
+* :mod:`.stretch2d` — a stretching answer: the polygon with the grasp, the
+  punctures and the boundary stretches each finger may occupy (SVG).
 * :mod:`.mesh3d` — a mesh with both fingers, grasp, punctures and escape
   point, as binary glTF (trimesh) and as an SVG projection.
 * :mod:`.robust3` — three fingers: the polygon with its bounding lines,

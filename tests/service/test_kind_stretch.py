@@ -60,3 +60,6 @@ async def test_stretch_job_over_the_api_differs_from_squeezing(api) -> None:
     assert [c["kind"] for c in res["caging_sets"]] == ["maximal"]
     squeeze = (await api.client.get(f"{s.headers['location']}?wait=30", headers=A)).json()
     assert squeeze["status"] == "succeeded" and not squeeze["result"]["grasp_caged"]
+    drawing = await api.client.get(f"/v1/jobs/{job['id']}/render.svg", headers=A)
+    assert drawing.status_code == 200 and drawing.headers["content-type"].startswith("image/svg+xml")
+    assert "stretching grasp, opening 4" in drawing.text and "polyline" in drawing.text

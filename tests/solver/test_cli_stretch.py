@@ -46,6 +46,12 @@ def test_grasps2d_stretch_lists_the_grasp_once(capsys):
     assert math.isclose(grasps[0]["escape_opening"], math.sqrt(10.0))
 
 
-def test_stretch_refuses_a_drawing(capsys, tmp_path):
-    code, _, err = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--stretch", "--svg", str(tmp_path / "x.svg"))
+def test_stretch_writes_its_drawing(capsys, tmp_path):
+    svg = tmp_path / "x.svg"
+    code, _, _ = run(capsys, "cage2d", CUP, "--grasp", "1,1,5,1", "--stretch", "--svg", str(svg))
+    assert code == 0 and "stretching grasp, opening 4" in svg.read_text()
+
+
+def test_stretch_refuses_fingers_anywhere(capsys):
+    code, _, err = run(capsys, "cage2d", CUP, "--at", "1,1.5,5,1.5", "--stretch")
     assert code == 2 and "stretch_unsupported" in err
