@@ -18,6 +18,7 @@ import math
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from solver.planar.contact import ContactSpace
 from solver.planar.stretch import cage2d_stretch, stretch_table_for, stretching_grasps
@@ -25,7 +26,7 @@ from solver.polygon import normalize_polygon
 
 from .reference import memoised
 from .reference_stretch import contact_superlevel_joined, stretch_escape, stretch_punctures, stretching_by_definition
-from .shapes_stretch import C131, C138, CUP45, STRETCH_SHAPES, stretch_by_name
+from .shapes_stretch import C131, C138, CUP45, STRETCH_SHAPES, random_c_shape, stretch_by_name
 from .strategies import orthogonal_polygons, star_polygons
 
 H = 0.25
@@ -202,6 +203,41 @@ def _check_ordered(vertices) -> None:
                 assert all(lo <= hi for lo, hi in iv) and all(a[1] < b[0] for a, b in itertools.pairwise(iv))
 
 
+@st.composite
+def c_shapes(draw) -> np.ndarray:
+    """C shapes (a thick ring with a mouth and a jagged inner wall): cavities hold stretching grasps."""
+    gap = draw(st.floats(0.3, 0.9))
+    # Six or more outer vertices keep every outer chord outside the inner wall (radius 4.8).
+    n_out, n_in = draw(st.integers(6, 10)), draw(st.integers(3, 14))
+    t_out = np.linspace(gap, 2 * math.pi - gap, n_out)
+    t_in = np.linspace(2 * math.pi - gap, gap, n_in + 2)
+    r_out = np.array(draw(st.lists(st.floats(6.0, 7.0), min_size=n_out, max_size=n_out)))
+    r_in = np.array(draw(st.lists(st.floats(2.5, 4.8), min_size=n_in + 2, max_size=n_in + 2)))
+    outer = np.column_stack([r_out * np.cos(t_out), r_out * np.sin(t_out)])
+    inner = np.column_stack([r_in * np.cos(t_in), r_in * np.sin(t_in)])
+    scale = 10.0 ** draw(st.integers(-2, 2))
+    return scale * np.concatenate([outer, inner])
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(c_shapes())
+def test_random_c_shapes_never_crash_and_grasps_are_those_of_the_definition(vertices):
+    _check_ordered(vertices)
+    poly, _ = normalize_polygon(vertices)
+    found = stretching_grasps(poly)
+    solver = _pairs((np.array(g["finger1"]["point"]), np.array(g["finger2"]["point"])) for g in found)
+    assert solver == _pairs(stretching_by_definition(poly.vertices))
+
+
+def test_c_shape_strategy_produces_stretching_grasps():
+    """The strategy above is not vacuous: its simplest examples already hold stretching grasps."""
+    example = 0
+    for seed in range(5):
+        poly, _ = normalize_polygon(random_c_shape(seed))
+        example += len(stretching_grasps(poly))
+    assert example > 0
+
+
 @PROPERTY
 @given(star_polygons())
 def test_random_star_polygons_never_crash_and_openings_are_ordered(vertices):
@@ -217,8 +253,6 @@ def test_random_orthogonal_polygons_never_crash_and_openings_are_ordered(vertice
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_random_c_shapes_match_the_reference(seed):
-    from .shapes_stretch import random_c_shape
-
     v = random_c_shape(seed)
     for a, b in stretching_by_definition(v)[:2]:
         res = _solve(v, a, b)
