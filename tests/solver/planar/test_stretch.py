@@ -81,6 +81,21 @@ def test_caging_set_limits_match_the_reference_level_by_level():
     assert levels[-1][0] - SLACK <= res.escape_opening <= levels[-1][1] + bound + SLACK
 
 
+@pytest.mark.parametrize(
+    "vertices, p1, p2",
+    [
+        ([(0, 0), (4, 0), (4, 4), (0, 4)], (2, 0), (2, 4)),
+        ([(0, 0), (5, -1), (8, 2), (7, 6), (3, 8), (-1, 4)], (0, 0), (7, 6)),
+    ],
+    ids=["square", "hexagon"],
+)
+def test_reference_convex_escapes_at_its_own_opening(vertices, p1, p2):
+    """Round a convex polygon each finger can move straight away from the other to infinity."""
+    ref = stretch_escape(vertices, p1, p2, H)
+    opening = math.dist(p1, p2)
+    assert ref.lower - SLACK <= opening <= ref.upper + ref.bound
+
+
 @pytest.mark.parametrize("name", ["cup45", "vase45"])
 def test_reference_is_within_two_grid_diagonals_of_the_closed_forms(name):
     shape = stretch_by_name(name)
