@@ -84,6 +84,7 @@ KIND_MODULES: tuple[str, ...] = (
     "service.kinds_fingers",
     "service.kinds_plan",
     "service.kinds_stretch",
+    "service.kinds_ring",
 )
 """Modules that register job kinds when imported. Add yours here."""
 

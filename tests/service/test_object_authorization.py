@@ -27,6 +27,7 @@ from .shapes import WAIST, WAIST_GRASP
 pytestmark = pytest.mark.anyio
 
 TRIANGLE = [[0.0, 0.0], [4.0, 0.0], [2.0, 3.0]]
+RING = ([[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]], [[[2.0, 2.0], [4.0, 2.0], [4.0, 4.0], [2.0, 4.0]]])
 MESH = crater_bipyramid(7, 9, 1.0, 2.0, 1.0, 2.0, (0.0, 0.13, 0.37))
 GRASP3D = {"finger1": {"point": [0.05, 0.02, 1.1]}, "finger2": {"point": [0.0, -0.03, -1.1]}, "snap_tolerance": 0.2}
 
@@ -34,6 +35,7 @@ GRASP3D = {"finger1": {"point": [0.05, 0.02, 1.1]}, "finger2": {"point": [0.0, -
 OBJECTS = {
     "waist": ({"type": "polygon", "vertices": WAIST}, lambda: canonical_polygon(WAIST).id),
     "triangle": ({"type": "polygon", "vertices": TRIANGLE}, lambda: canonical_polygon(TRIANGLE).id),
+    "ring": ({"type": "polygon", "vertices": RING[0], "holes": RING[1]}, lambda: canonical_polygon(*RING).id),
     "mesh": ({"type": "mesh", "vertices": MESH.vertices.tolist(), "faces": MESH.faces.tolist()},
              lambda: canonical_mesh(MESH.vertices.tolist(), MESH.faces.tolist()).id),
 }
@@ -50,6 +52,8 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "plan2d": ("waist", {"eps": 0.01, "top": 1}),
     "stretch2d": ("waist", {"grasp": WAIST_GRASP}),
     "stretchgrasps2d": ("waist", {}),
+    "ring2d": ("ring", {"hole": 0, "grasp": {"finger1": {"point": [2, 4]}, "finger2": {"point": [2, 6]}}}),
+    "ringgrasps2d": ("ring", {"hole": 0}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).
