@@ -32,6 +32,9 @@ def _outline(args: argparse.Namespace) -> tuple[Any, dict[str, Any] | None]:
             plane=_plane(args.plane or "best_fit"),
             noise=args.noise,
             tolerance=args.tolerance,
+            holes=not args.no_holes,
+            density=args.density,
+            feature=args.feature,
         )
     elif args.section is not None or args.silhouette:
         from solver.scan.outline import mesh_frame, mesh_section, mesh_silhouette
@@ -157,7 +160,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="mesh: plan on the cross-section at this height above its lowest point",
     )
     p.add_argument("--silhouette", action="store_true", help="mesh: plan on its silhouette along the plane normal")
-    p.add_argument("--noise", type=float, default=0.0, help="cloud: the scanner's point error, added to eps")
+    p.add_argument("--noise", type=float, default=0.0, help="cloud: the scanner's point error delta")
+    p.add_argument(
+        "--density",
+        type=positive_float,
+        default=None,
+        help="cloud: stated sampling density r (every point of the true outline within r of a sample)",
+    )
+    p.add_argument(
+        "--feature",
+        type=positive_float,
+        default=None,
+        help="cloud: stated feature size rho (no slot narrower than 2 rho); with --density eps is conditional",
+    )
+    p.add_argument("--no-holes", action="store_true", help="cloud: outline without holes")
     p.add_argument(
         "--tolerance",
         type=positive_float,

@@ -169,6 +169,9 @@ class JobService:
         mapped to canonical numbering, and has passed the kind's submit check.
         """
         canon = None
+        kind = get_kind(request.kind)
+        if kind.derive is not None:
+            request = await to_thread.run_sync(kind.derive, request)
         if request.object is not None:
             canon = await to_thread.run_sync(self.objects.canonical_from_json, request.object)
             out, _ = await to_thread.run_sync(self.objects.save, tenant, canon)
@@ -176,8 +179,7 @@ class JobService:
         else:
             object_id = request.object_id
         obj = await to_thread.run_sync(self.objects.get, tenant, object_id)
-        kind = get_kind(request.kind)
-        if obj["kind"] != kind.object_kind:
+        if not kind.accepts(obj["kind"]):
             raise ServiceError(
                 "wrong_object_kind",
                 f"job kind {kind.name!r} needs a {kind.object_kind}, object {object_id} is a {obj['kind']}",

@@ -145,6 +145,14 @@ class JobKind:
         :class:`solver.errors.CagingError` what the object alone already
         rules out (feature indices out of range), so that it costs a 422, not
         a job.
+    other_object_kinds : tuple of str
+        Further object kinds the kind accepts besides ``object_kind`` (``plan2d`` plans on a
+        mesh's section or silhouette).
+    derive : callable, optional
+        ``derive(request) -> request``, run at submit (in a thread of the API process) before the
+        object is resolved: makes the object from data the request carries instead of one (a point
+        cloud's outline, registered as a polygon), returning the request with ``object`` set and
+        that data reduced to what the stored request keeps (a digest, not the points).
     """
 
     name: str
@@ -155,6 +163,12 @@ class JobKind:
     summary: str
     render: Callable[[dict[str, Any], dict[str, Any], dict[str, Any]], str] | None = None
     check: Callable[[dict[str, Any], dict[str, Any]], None] | None = None
+    other_object_kinds: tuple[str, ...] = ()
+    derive: Callable[[Any], Any] | None = None
+
+    def accepts(self, object_kind: str) -> bool:
+        """Whether objects of ``object_kind`` (``polygon``, ``mesh``) can be given to this kind."""
+        return object_kind == self.object_kind or object_kind in self.other_object_kinds
 
 
 _REGISTRY: dict[str, JobKind] = {}

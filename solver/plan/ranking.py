@@ -65,6 +65,7 @@ def plan2d(
             "margin": margin,
             "opening_window": [float(g["opening"]), float(g["escape_opening"])],
             "eps_survived": 0.0,
+            "eps_survived_monotone": None,
             "capture_area": 0.0,
             "caging_sets": [],
             "band": None,
@@ -85,7 +86,9 @@ def plan2d(
             if entry["caging_sets"]:
                 first = entry["caging_sets"][0]["capture_regions"]
                 entry["capture_area"] = float(min(first["finger1"]["area"], first["finger2"]["area"]))
-            entry["eps_survived"] = largest_eps_survived(poly, g, hi=max(margin, 1e-12 * diameter))
+            survived, monotone = largest_eps_survived(poly, g, hi=max(margin, 1e-12 * diameter))
+            entry["eps_survived"] = survived
+            entry["eps_survived_monotone"] = monotone
             if eps > 0:
                 entry["band"] = band_for_grasp(poly, g, eps).to_dict()
         planned.append(entry)

@@ -1,28 +1,41 @@
 """Outlines with a reported error bound: clouds (concave hull), mesh sections and silhouettes.
 
-Every outline carries ``eps`` and where it comes from:
+Every outline carries ``eps``, ``eps_kind`` and where eps comes from (``eps_parts``):
 
 * ``simplify``: the outline is simplified with Douglas-Peucker at tolerance ``t``
   (shapely ``simplify``, topology preserved). Each kept chord replaces a sub-chain
   whose vertices are within ``t`` of it, so the sub-chain is within ``t`` of the
   chord (distance to a segment is convex), and every chord point is within ``t``
   of the sub-chain (the sub-chain projects onto the whole chord). The Hausdorff
-  distance between the boundaries before and after is therefore at most ``t``:
-  a proven bound.
+  distance between the boundaries before and after is therefore at most ``t``,
+  and the region between a chord and its sub-chain lies within ``t`` of the chord
+  (the ``t``-neighbourhood of a segment is convex), so ``H <= grow(H', t)`` and
+  ``erode(H', t) <= H``: a proven bound.
 * ``section`` / ``silhouette``: exact polygons of the mesh (the mesh's own
-  triangles cut or projected), so ``eps = t`` is a bound on the distance to the
-  true section or silhouette of the mesh.
-* ``hull`` (clouds): the concave hull's distance to the data, measured both ways
-  (points outside the hull to the hull; hull boundary to the nearest point, with
-  the boundary sampled at spacing ``h`` and ``h / 2`` added, since the distance to
-  the data is 1-Lipschitz along the boundary), plus the caller's ``noise``. It is
-  a bound on the distance to the true outline only if the boundary is sampled
-  densely enough that no feature falls between points, which no program can know
-  from the points alone: clouds report ``eps_kind = "estimate"``.
+  triangles cut or projected), so ``eps = t`` is a proven bound (``eps_kind =
+  "proven"``) on the distance to the true section or silhouette of the mesh.
+* clouds (``concave_hull``): the hull H of the projected samples P, measured
+  against every sample: ``a`` (the farthest sample outside H, holes included),
+  ``b`` (the farthest point of H's boundary, holes included, from the samples)
+  and ``c`` (the farthest point of the region H from the samples; ``b <= c``).
+  Under three stated assumptions about the true region S (docs/scan.md, section 1):
+  (N) every sample is within ``delta`` (``noise``) of S, (D) every point of S is
+  within ``r`` (``density``) of a sample, (R) every point outside S is within
+  ``rho`` (``feature``) of a point at least ``rho / 2`` from S (gaps and notches at
+  least ``rho`` wide, the complement's corners at least 60 degrees), with
+  ``rho / 2 > c + delta``:
+  ``erode(H, rho) <= S <= grow(H, a + r)``, so the outline H' satisfies the
+  containment model of `solver.plan.band` with ``eps = t + max(rho, a + r)``;
+  its boundary is within eps of S's, holes included, except where H's boundary
+  runs inside S (no sample can tell a hull that cuts into S from an empty slot).
+  Stated (``density`` and ``feature`` given): ``eps_kind = "conditional"``.
+  Otherwise the cloud's own ``c`` stands in for r and ``2 (c + delta)`` for rho:
+  ``eps = t + max(2 (c + delta), a + c)``, ``eps_kind = "estimate"``.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -53,9 +66,10 @@ class Outline:
     eps : float
         Bound on the Hausdorff distance between this outline's boundary and the source's
         (``eps_kind`` says whether it is proven).
-    eps_kind : {"bound", "estimate"}
+    eps_kind : {"proven", "conditional", "estimate"}
     eps_parts : dict
-        ``simplify`` (the Douglas-Peucker tolerance), and for clouds ``hull`` and ``noise``.
+        ``simplify`` (the Douglas-Peucker tolerance), and for clouds ``hull`` (a), ``boundary``
+        (b), ``region`` (c), ``noise`` (delta), ``density`` (r used) and ``feature`` (rho used).
     method : str
         ``concave_hull``, ``section`` or ``silhouette``.
     parameters : dict
@@ -75,6 +89,7 @@ class Outline:
     frame: Frame
     parts: int = 1
     notes: list[str] = field(default_factory=list)
+    assumptions: list[str] = field(default_factory=list)
 
     @property
     def vertices(self) -> np.ndarray:
@@ -91,7 +106,8 @@ class Outline:
         return {
             "vertices": self.vertices.tolist(),
             "holes": [h.tolist() for h in self.holes],
-            "geojson": shapely.geometry.mapping(self.shape),
+            # mapping() gives tuples; JSON readers (and the object service) expect lists.
+            "geojson": json.loads(json.dumps(shapely.geometry.mapping(self.shape))),
             "area": float(self.shape.area),
             "eps": float(self.eps),
             "eps_kind": self.eps_kind,
@@ -101,6 +117,7 @@ class Outline:
             "frame": self.frame.to_dict(),
             "parts": self.parts,
             "notes": list(self.notes),
+            "assumptions": list(self.assumptions),
         }
 
 
@@ -109,7 +126,12 @@ def _largest(geom: Any, what: str) -> tuple[Any, int]:
     if not polys:
         raise GeometryError("zero_area", f"{what} encloses no area")
     polys.sort(key=lambda p: -p.area)
-    return shapely.geometry.polygon.orient(polys[0], 1.0), len(polys)
+    best = polys[0]
+    # A union of thousands of triangles leaves pinholes of no area where slivers meet: not holes.
+    kept = [r for r in best.interiors if shapely.Polygon(r).area > 1e-12 * best.area]
+    if len(kept) < len(best.interiors):
+        best = shapely.Polygon(best.exterior, kept)
+    return shapely.geometry.polygon.orient(best, 1.0), len(polys)
 
 
 def simplify_bounded(shape: Any, tolerance: float) -> Any:
@@ -142,14 +164,65 @@ def _boundary_cells(xy: np.ndarray, cell: float) -> np.ndarray:
     return ~full[ij[:, 0], ij[:, 1]]
 
 
-def _hull_gap(shape: Any, xy: np.ndarray, tree: Any, spacing: float) -> float:
-    """Both-way distance between a hull and the data (module docstring)."""
+def _gaps(shape: Any, xy: np.ndarray, tree: Any, spacing: float) -> tuple[float, float, float]:
+    """``(a, b, c)`` of the module docstring, each an upper bound of the quantity it names.
+
+    The boundary (every ring) is sampled at ``spacing``. ``a``: a sample point outside H is
+    no farther from H than from the nearest boundary sample (which lies on H). ``b``: the
+    distance to the data is 1-Lipschitz along the boundary, so the largest sample's plus
+    ``spacing / 2`` bounds it. ``c``: grid nodes at ``2 spacing`` inside H and the boundary
+    samples; a point of H is within ``h = spacing sqrt 2`` of a grid node, and if that node is
+    outside H the segment to it crosses the boundary within ``h``, so ``c`` is the largest of
+    those distances plus ``h + spacing / 2``.
+    """
+    from scipy.spatial import cKDTree
+
+    samples = shapely.get_coordinates(shapely.segmentize(shape.boundary, spacing))
     outside = ~shapely.contains_xy(shape, xy[:, 0], xy[:, 1])
-    to_hull = float(shapely.distance(shape, shapely.points(xy[outside])).max()) if outside.any() else 0.0
-    ring = shapely.segmentize(shape.boundary, spacing)
-    samples = shapely.get_coordinates(ring)
-    to_data = float(tree.query(samples)[0].max()) + spacing / 2
-    return max(to_hull, to_data)
+    a = float(cKDTree(samples).query(xy[outside])[0].max()) if outside.any() else 0.0
+    on_ring = float(tree.query(samples)[0].max())
+    b = on_ring + spacing / 2
+    minx, miny, maxx, maxy = shape.bounds
+    step = 2 * spacing
+    gx, gy = np.meshgrid(np.arange(minx, maxx + step, step), np.arange(miny, maxy + step, step))
+    nodes = np.column_stack([gx.ravel(), gy.ravel()])
+    nodes = nodes[shapely.contains_xy(shape, nodes[:, 0], nodes[:, 1])]
+    inner = float(tree.query(nodes)[0].max()) if len(nodes) else 0.0
+    c = max(inner, on_ring) + step / np.sqrt(2) + spacing / 2
+    return a, b, c
+
+
+def _grid_holes(xy: np.ndarray, origin: np.ndarray, cell: float) -> list[Any]:
+    """Holes of the cloud: empty regions of the thinning grid enclosed by occupied cells.
+
+    A cell of a sparse but solid region can be empty by chance, so only empty cells whose whole
+    3 x 3 neighbourhood is empty seed a hole (a morphological opening: seeds, then grown back by
+    one cell within the empty cells); a seeded empty component that does not reach the grid's
+    border is a hole, returned as the union of its cells (a polygon each).
+    """
+    from scipy import ndimage
+
+    ij = np.floor((xy - origin) / cell).astype(np.int64) + 2
+    shape = ij.max(axis=0) + 3
+    occupied = np.zeros(shape, dtype=bool)
+    occupied[ij[:, 0], ij[:, 1]] = True
+    empty = ~occupied
+    opened = ndimage.binary_dilation(ndimage.binary_erosion(empty, np.ones((3, 3))), np.ones((3, 3))) & empty
+    labels, count = ndimage.label(opened)
+    if count == 0:
+        return []
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    # Cell edges computed once, so that neighbouring boxes share exactly equal coordinates and merge.
+    xs = origin[0] + (np.arange(shape[0] + 1) - 2) * cell
+    ys = origin[1] + (np.arange(shape[1] + 1) - 2) * cell
+    holes = []
+    for k in range(1, count + 1):
+        if k in border:
+            continue
+        ci, cj = np.nonzero(labels == k)
+        boxes = shapely.box(xs[ci], ys[cj], xs[ci + 1], ys[cj + 1])
+        holes.extend(p for p in shapely.get_parts(shapely.union_all(boxes)) if p.geom_type == "Polygon")
+    return holes
 
 
 def outline_from_points(
@@ -159,9 +232,11 @@ def outline_from_points(
     ratio: float = DEFAULT_RATIO,
     tolerance: float | None = None,
     noise: float = 0.0,
-    holes: bool = False,
+    holes: bool = True,
     cells: int = DEFAULT_CELLS,
     pose: int = 0,
+    density: float | None = None,
+    feature: float | None = None,
 ) -> Outline:
     """A cloud's outline: projection, concave hull, bounded simplification.
 
@@ -176,11 +251,14 @@ def outline_from_points(
     tolerance : float, optional
         Simplification tolerance; default 0.1 % of the hull's diameter.
     noise : float
-        The scanner's stated point error, added to eps.
+        delta: the scanner's stated point error (assumption N).
     holes : bool
-        Let the hull have holes (shapely's ``allow_holes``).
+        Cut the cloud's holes (:func:`_grid_holes`) out of the hull; eps accounts for them either way.
     cells : int
         Grid cells along the longer side for thinning the cloud before the hull.
+    density, feature : float, optional
+        r and rho of assumptions D and R (module docstring). Both given and ``rho / 2 > c + delta``:
+        eps is ``conditional`` (proven under N, D, R); otherwise an ``estimate``.
 
     Returns
     -------
@@ -192,8 +270,9 @@ def outline_from_points(
         raise GeometryError(
             "bad_request", f"ratio must be within [0, 1] and cells within [8, 4096], got {ratio}, {cells}"
         )
-    if not (np.isfinite(noise) and noise >= 0):
-        raise GeometryError("bad_request", f"noise must be a finite number >= 0, got {noise}")
+    for name, value in (("noise", noise), ("density", density), ("feature", feature)):
+        if value is not None and not (np.isfinite(value) and value >= 0):
+            raise GeometryError("bad_request", f"{name} must be a finite number >= 0, got {value}")
     frame = choose_frame(points, plane, pose)
     xy = frame.project(points)
     span = float((xy.max(axis=0) - xy.min(axis=0)).max())
@@ -201,8 +280,8 @@ def outline_from_points(
         raise GeometryError("zero_area", "the projected points coincide")
     cell = span / cells
     # One point per grid cell, and only cells on the occupied region's border: the hull of
-    # these is what shapely triangulates (the full cloud costs seconds); the gap below is still
-    # measured against every point.
+    # these is what shapely triangulates (the full cloud costs seconds); the gaps below are
+    # still measured against every point.
     ij = np.floor((xy - xy.min(axis=0)) / cell).astype(np.int64)
     _, first = np.unique(ij[:, 0] * (cells + 3) + ij[:, 1], return_index=True)
     rep = xy[np.sort(first)]
@@ -211,22 +290,55 @@ def outline_from_points(
         raise GeometryError("zero_area", "the projected points span no area")
     tree = cKDTree(xy)
     try:
-        hull_geom = shapely.concave_hull(shapely.multipoints(rep), ratio=ratio, allow_holes=holes)
+        hull_geom = shapely.concave_hull(shapely.multipoints(rep), ratio=ratio)
     except shapely.errors.GEOSException as exc:  # GEOS refuses point sets its predicates cannot order
         raise GeometryError("bad_coordinates", f"the points cannot be outlined: {exc}") from None
     hull, parts = _largest(hull_geom, "the points' concave hull")
-    gap = _hull_gap(hull, xy, tree, cell / 4)
+    if holes:
+        found = _grid_holes(xy, xy.min(axis=0), cell)
+        if found:
+            cut = shapely.make_valid(hull.difference(shapely.union_all(found)))
+            hull, _ = _largest(cut, "the points' outline")
+    a, b, c = _gaps(hull, xy, tree, cell / 4)
     tol = _tolerance(hull, tolerance)
     shape = simplify_bounded(hull, tol)
+    stated = density is not None and feature is not None and feature / 2 > c + noise
+    r = float(density) if density is not None else c
+    rho = float(feature) if feature is not None else 2 * (c + noise)
+    notes = []
+    if density is not None and feature is not None and not stated:
+        notes.append(
+            f"half the stated feature size {feature:g} is not above c + noise = {c + noise:.4g}: the hull holds a "
+            "point that far from every sample, so assumption R cannot be used; eps is an estimate"
+        )
+        rho = max(rho, 2 * (c + noise))
+    if not stated:
+        notes.append(
+            "eps for a cloud is an estimate unless density and feature are stated: it is the conditional bound "
+            "with the cloud's own largest gap c standing in for the density r and 2 (c + noise) for the feature size"
+        )
+    assumptions = [
+        f"N: every sample is within noise = {noise:g} of the true region",
+        f"D: every point of the true region is within density r = {r:.6g} of a sample",
+        f"R: every point outside the true region is within feature = {rho:.6g} of a point {rho / 2:.6g} from it",
+    ]
     return Outline(
         shape=shape,
-        eps=tol + gap + noise,
-        eps_kind="estimate",
-        eps_parts={"simplify": tol, "hull": gap, "noise": float(noise)},
+        eps=tol + max(rho, a + r),
+        eps_kind="conditional" if stated else "estimate",
+        eps_parts={
+            "simplify": tol,
+            "hull": a,
+            "boundary": b,
+            "region": c,
+            "noise": float(noise),
+            "density": r,
+            "feature": rho,
+        },
         method="concave_hull",
         parameters={
             "ratio": ratio,
-            "allow_holes": holes,
+            "holes": holes,
             "tolerance": tol,
             "cells": cells,
             "grid_cell": cell,
@@ -235,10 +347,8 @@ def outline_from_points(
         },
         frame=frame,
         parts=parts,
-        notes=[
-            "eps for a cloud is an estimate: it bounds the outline's distance to the data, which bounds "
-            "the distance to the true outline only if the boundary is densely sampled"
-        ],
+        notes=notes,
+        assumptions=assumptions,
     )
 
 
@@ -300,7 +410,7 @@ def mesh_section(mesh: Any, frame: Frame, height: float, tolerance: float | None
     return Outline(
         simplify_bounded(exact, tol),
         tol,
-        "bound",
+        "proven",
         {"simplify": tol},
         "section",
         {"height": float(height), "tolerance": tol},
@@ -323,5 +433,5 @@ def mesh_silhouette(mesh: Any, frame: Frame, tolerance: float | None = None) -> 
     exact, parts = _largest(union, "the silhouette")
     tol = _tolerance(exact, tolerance)
     return Outline(
-        simplify_bounded(exact, tol), tol, "bound", {"simplify": tol}, "silhouette", {"tolerance": tol}, frame, parts
+        simplify_bounded(exact, tol), tol, "proven", {"simplify": tol}, "silhouette", {"tolerance": tol}, frame, parts
     )

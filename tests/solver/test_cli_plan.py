@@ -42,14 +42,14 @@ def test_plan_of_a_cloud_reports_the_outline_eps(capsys, tmp_path):
     code, out, _ = run(capsys, "plan", str(path), "--plane", "xy", "--noise", "0.01", "--json")
     assert code == 0
     res = Plan2DResult.model_validate(json.loads(out))
-    assert res.outline["eps_kind"] == "estimate" and res.outline["eps"] >= 0.01
-    assert res.eps == res.outline["eps"]
+    assert res.outline is not None and res.outline.eps_kind == "estimate" and res.outline.eps >= 0.01
+    assert res.eps == res.outline.eps
     assert any(abs(g.opening_window[0] - 1.0) < 0.05 for g in res.grasps)
 
 
 def test_plan_of_a_mesh_section(capsys):
     code, out, _ = run(capsys, "plan", str(DATA_3D / "angle_block.STL"), "--section", "0.3")
-    assert code == 0 and "by section" in out and "(bound)" in out
+    assert code == 0 and "by section" in out and "(proven)" in out
 
 
 def test_plan_errors_are_one_line(capsys, tmp_path):
@@ -66,3 +66,30 @@ def test_plan_of_a_mesh_lists_its_caging_3d_grasps(capsys):
     assert code == 0
     res = json.loads(out)
     assert all(g["caged"] and g["escape_opening"] > g["opening"] for g in res["grasps"])
+
+
+def test_plan_of_a_mesh_with_caging_3d_grasps_agrees_with_the_3d_solver(capsys, tmp_path):
+    """A slab with a conical dimple in each face: the apex grasp (opening 0.4) cages up to 1.0.
+
+    The closed form (apexes 2 x 0.2 apart; the fingers escape over the dimples' rims, which sit
+    at thickness 1.0) and the 3D solver's own cage query at each listed grasp are the references.
+    """
+    from solver.spatial.api import solve
+    from solver.spatial.synthetic import dimpled_slab
+
+    path = tmp_path / "slab.stl"
+    dimpled_slab(6.0, 1.0, 0.3, 1.0).export(path)
+    code, out, _ = run(capsys, "plan", str(path), "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert res["grasps"], "the dimpled slab has a caging grasp"
+    margins = [g["escape_opening"] - g["opening"] for g in res["grasps"]]
+    assert margins == sorted(margins, reverse=True)
+    apex = res["grasps"][0]
+    assert abs(apex["opening"] - 0.4) < 1e-6 and abs(apex["escape_opening"] - 1.0) < 1e-6
+    for g in res["grasps"]:
+        alone = solve({"mesh": str(path), "grasp": {"finger1": {"point": g["finger1"]["point"]},
+                                                    "finger2": {"point": g["finger2"]["point"]}}})
+        assert alone["caged"] and abs(alone["escape_opening"] - g["escape_opening"]) < 1e-6
+    code, text, _ = run(capsys, "plan", str(path))
+    assert code == 0 and f"{len(res['grasps'])} caging 3D grasps" in text

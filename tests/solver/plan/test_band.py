@@ -68,3 +68,43 @@ def test_perturbed_outlines_stay_in_the_band(name):
 def test_perturbed_outlines_stay_in_the_band_thousand(name):
     kept, tried = _check(name, 1000)
     assert kept == 1000
+
+
+def _grasps(poly, count: int):
+    tree = build_merge_tree(poly)
+    caging = [g for g in tree.immobilizing_grasps() if g["escape_opening"] is not None]
+    caging.sort(key=lambda g: -(g["escape_opening"] - g["opening"]))
+    return caging[:count]
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES) + ["wrench"])
+def test_the_guarantee_is_monotone_in_eps_and_the_bisection_finds_its_end(name):
+    """The lemma of `solver.plan.band` checked against a dense scan of eps, not assumed.
+
+    For each of the widest-margin grasps whose lemma conditions hold (`monotone_for`), the band is
+    computed at 32 evenly spaced eps in (0, margin]: the eps where it is guaranteed must form a
+    prefix (a down-set), and the bisection's answer must sit at the prefix's end to within its step.
+    """
+    from solver.plan.band import largest_eps_survived, monotone_up_to
+    from solver.readers2d import read_polygon
+    from tests.datafiles import WRENCH
+
+    poly = read_polygon(str(WRENCH))[0] if name == "wrench" else from_vertices(SHAPES[name])[0]
+    checked = 0
+    for grasp in _grasps(poly, 3):
+        hi = grasp["escape_opening"] - grasp["opening"]
+        top = monotone_up_to(poly, grasp, hi)
+        if top == 0:
+            continue
+        checked += 1
+        grid = top * np.arange(1, 33) / 32
+        held = [band_for_grasp(poly, grasp, e, upper=False).guaranteed for e in grid]
+        ends = held.index(False) if False in held else len(held)
+        assert held == [True] * ends + [False] * (len(held) - ends), (name, held)
+        eps, monotone = largest_eps_survived(poly, grasp, hi)
+        assert eps == 0 or band_for_grasp(poly, grasp, eps, upper=False).guaranteed
+        if monotone:
+            # Every scanned eps below the answer holds, every one a step above it fails.
+            assert all(h for e, h in zip(grid, held) if e <= eps)
+            assert not any(h for e, h in zip(grid, held) if e >= eps + hi / 64)
+    assert checked >= 1, f"no grasp of {name} met the lemma's conditions"

@@ -77,7 +77,7 @@ def test_section_eps_bounds_the_distance_to_the_exact_section(name):
     ref = _reference_section(mesh, out.frame, height)
     size = float(np.ptp(mesh.vertices, axis=0).max())
     measured = _hausdorff(out.shape, ref, size)
-    assert out.eps_kind == "bound"
+    assert out.eps_kind == "proven"
     assert measured <= out.eps + 1e-4 * size, (measured, out.eps)  # the bound's own slack
     assert abs(out.shape.area - ref.area) <= out.eps * ref.length + 1e-9 * size
 
