@@ -126,7 +126,7 @@ class PlanStats(FiniteModel):
     method: Literal["merge_tree"] = "merge_tree"
 
 
-class Frame(FiniteModel):
+class OutlineFrame(FiniteModel):
     """Plane coordinates of an outline: x = (p - origin) . u, y = (p - origin) . v."""
 
     origin: tuple[float, float, float]
@@ -155,7 +155,7 @@ class ScanOutline(FiniteModel):
     eps_parts: dict[str, float] = Field(description="simplify, and for clouds hull, noise, density, feature.")
     method: Literal["concave_hull", "section", "silhouette"] = Field(description="The stage that made the outline.")
     parameters: dict[str, Any]
-    frame: Frame
+    frame: OutlineFrame
     parts: int = Field(ge=1, description="Closed outlines found; the largest is kept.")
     notes: list[str]
     assumptions: list[str] = Field(default_factory=list, description="What eps is conditional on (clouds).")
@@ -173,7 +173,7 @@ class CloudInput(FiniteModel):
     )
     plane: Plane = Field(default="best_fit", description="Projection: best_fit, xy, stable_pose or a normal [x, y, z].")
     pose: int = Field(default=0, ge=0, le=64, description="With stable_pose: which pose, most probable first.")
-    noise: float = Field(default=0.0, ge=0, le=MAX_COORD, description="The scanner's point error delta, added to eps.")
+    noise: float = Field(default=0.0, ge=0, le=MAX_COORD, description="The scanner's point error delta (assumption N).")
     ratio: float = Field(default=0.1, ge=0, le=1, description="shapely concave_hull ratio (0 concave, 1 convex).")
     tolerance: float | None = Field(
         default=None, ge=0, le=MAX_COORD, description="Simplification tolerance (default 0.1 % of the diameter)."

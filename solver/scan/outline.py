@@ -195,7 +195,8 @@ def _gaps(shape: Any, xy: np.ndarray, tree: Any, spacing: float) -> tuple[float,
 def _grid_holes(xy: np.ndarray, origin: np.ndarray, cell: float) -> list[Any]:
     """Holes of the cloud: empty regions of the thinning grid enclosed by occupied cells.
 
-    A cell of a sparse but solid region can be empty by chance, so only empty cells whose whole
+    ``cell`` is at least twice the cloud's spacing. A cell of a sparse but solid region can still
+    be empty by chance, so only empty cells whose whole
     3 x 3 neighbourhood is empty seed a hole (a morphological opening: seeds, then grown back by
     one cell within the empty cells); a seeded empty component that does not reach the grid's
     border is a hole, returned as the union of its cells (a polygon each).
@@ -295,10 +296,19 @@ def outline_from_points(
         raise GeometryError("bad_coordinates", f"the points cannot be outlined: {exc}") from None
     hull, parts = _largest(hull_geom, "the points' concave hull")
     if holes:
-        found = _grid_holes(xy, xy.min(axis=0), cell)
+        # The hole grid follows the cloud's own spacing (a high quantile of the nearest-neighbour
+        # distances), so that a sparse but solid region leaves no empty 3 x 3 block of cells.
+        spacing = float(np.quantile(tree.query(xy, k=2)[0][:, 1], 0.99))
+        found = _grid_holes(xy, xy.min(axis=0), max(cell, 1.25 * spacing))
+        # Only holes clear of the hull's boundary, and only if cutting them keeps one piece:
+        # a hole the outline cannot take is left in (the region gap c accounts for it).
+        inner = hull.buffer(-cell)
+        found = [h for h in found if inner.contains(h)]
         if found:
             cut = shapely.make_valid(hull.difference(shapely.union_all(found)))
-            hull, _ = _largest(cut, "the points' outline")
+            pieces = [p for p in shapely.get_parts(cut) if p.geom_type == "Polygon" and p.area > 0]
+            if len(pieces) == 1:
+                hull = shapely.geometry.polygon.orient(pieces[0], 1.0)
     a, b, c = _gaps(hull, xy, tree, cell / 4)
     tol = _tolerance(hull, tolerance)
     shape = simplify_bounded(hull, tol)

@@ -122,15 +122,106 @@ def test_section_above_the_mesh_is_refused():
     assert err.value.code == "empty_section"
 
 
-@pytest.mark.parametrize("name", ["fandisk.obj", "torus.STL", "octagonal_pocket.stl"])
-def test_cloud_outline_is_close_to_the_silhouette(name):
-    """A cloud's eps is an estimate (it cannot see what the points miss); on these meshes it holds."""
+def _front_silhouette(mesh, frame):
+    """The reference silhouette: the union of the front-facing triangles, sliver holes (below 1e-6 of the area) dropped."""
+    front = np.asarray(mesh.face_normals) @ frame.normal > TOL.mesh_angle
+    tri = frame.project(mesh.vertices)[np.asarray(mesh.faces)[front]]
+    ref = max(shapely.get_parts(shapely.union_all([shapely.Polygon(t).buffer(0) for t in tri])), key=lambda p: p.area)
+    return shapely.Polygon(ref.exterior, [r for r in ref.interiors if shapely.Polygon(r).area > 1e-6 * ref.area])
+
+
+@pytest.mark.parametrize("name", MESHES)
+def test_cloud_eps_bounds_the_distance_to_the_exact_silhouette_holes_included(name):
+    """100,000 surface samples of every test mesh, seen from above: the cloud's eps (an estimate)
+    is at least the measured Hausdorff distance to the silhouette, every ring included, and the
+    outline has the silhouette's holes (the torus, the octagonal pocket, the idler riser and
+    featuretype's eight bores)."""
+    import trimesh
+
     mesh = _mesh(name)
-    points, _ = __import__("trimesh").sample.sample_surface(mesh, 30_000, seed=7)
+    points, _ = trimesh.sample.sample_surface(mesh, 100_000, seed=7)
     out = outline_from_points(points, plane="xy")
-    sil = mesh_silhouette(mesh, out.frame, tolerance=0)
+    ref = _front_silhouette(mesh, out.frame)
     size = float(np.ptp(mesh.vertices, axis=0).max())
-    measured = float(shapely.hausdorff_distance(out.shape.exterior, sil.shape.exterior, densify=0.001))
+    measured = _hausdorff(out.shape, ref, size)
     assert out.eps_kind == "estimate"
     assert measured <= out.eps, (measured, out.eps)
-    assert out.eps < 0.05 * size
+    assert len(out.holes) == len(ref.interiors)
+
+
+def _annulus_lattice(h: float, r_in: float, r_out: float) -> tuple[np.ndarray, float]:
+    """Lattice points of the annulus and points on both circles; the density r it guarantees.
+
+    A point of the annulus is within h / sqrt 2 of a lattice node; if that node is outside, the
+    segment to it crosses a circle within that distance, and a circle point is within half the
+    arc spacing (at most h / 2) of a circle sample: r = h / sqrt 2 + h / 2.
+    """
+    g = np.arange(-r_out - h, r_out + 2 * h, h)
+    gx, gy = np.meshgrid(g, g)
+    nodes = np.column_stack([gx.ravel(), gy.ravel()])
+    rad = np.hypot(*nodes.T)
+    nodes = nodes[(rad >= r_in) & (rad <= r_out)]
+    rings = []
+    for r in (r_in, r_out):
+        k = int(np.ceil(2 * np.pi * r / h))
+        a = 2 * np.pi * np.arange(k) / k
+        rings.append(r * np.column_stack([np.cos(a), np.sin(a)]))
+    return np.vstack([nodes, *rings]), h / np.sqrt(2) + h / 2
+
+
+def _disc(r: float):
+    return shapely.Point(0, 0).buffer(r, quad_segs=1024)
+
+
+def test_a_ring_cloud_keeps_its_hole_with_eps_on_both_rings():
+    rng = np.random.default_rng(4)
+    n = 40_000
+    rad = np.sqrt(rng.uniform(0.5**2, 1.5**2, n))  # uniform over the annulus's area
+    a = rng.uniform(0, 2 * np.pi, n)
+    pts = np.column_stack([rad * np.cos(a), rad * np.sin(a), np.zeros(n)])
+    out = outline_from_points(pts, plane="xy")
+    assert len(out.holes) == 1
+    # Exact distances to the circles, both ways: outline rings to the circles analytically, the
+    # circles (sampled at 1e-4) to the outline rings.
+    ring_pts = shapely.get_coordinates(shapely.segmentize(out.shape.boundary, 1e-4))
+    radius = np.hypot(*ring_pts.T)
+    to_circles = np.minimum(np.abs(radius - 0.5), np.abs(radius - 1.5)).max()
+    step = 1e-4
+    circles = _disc(1.5).exterior.union(_disc(0.5).exterior)
+    back = float(shapely.distance(shapely.points(shapely.get_coordinates(shapely.segmentize(circles, step))),
+                                  out.shape.boundary).max()) + step
+    assert max(to_circles, back) <= out.eps, (to_circles, back, out.eps)
+    inner_ring = shapely.LinearRing(out.holes[0])
+    assert abs(np.hypot(*np.asarray(inner_ring.coords).T).mean() - 0.5) <= out.eps
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_conditional_eps_is_proven_under_its_assumptions(noise):
+    """A lattice sample of the annulus with known density r, moved by at most delta = noise, and the
+    annulus's feature size rho = 1 (every point of the hole is within 1 of its centre, 0.5 from the
+    annulus): the outline satisfies the containment model erode(H, eps) <= S <= grow(H, eps), checked
+    with shapely on the exact annulus, and its boundary is within eps of the annulus's."""
+    pts, r = _annulus_lattice(0.02, 0.5, 1.5)
+    rng = np.random.default_rng(9)
+    a = rng.uniform(0, 2 * np.pi, len(pts))
+    moved = pts + noise * np.sqrt(rng.uniform(size=len(pts)))[:, None] * np.column_stack([np.cos(a), np.sin(a)])
+    out = outline_from_points(np.column_stack([moved, np.zeros(len(pts))]), plane="xy", noise=noise,
+                              density=r + noise, feature=1.0)
+    assert out.eps_kind == "conditional", out.notes
+    exact = _disc(1.5).difference(_disc(0.5))
+    chord = 1.5 * (1 - np.cos(np.pi / 4096))  # the 4096-gon lies inside the true circle by this much
+    grown = out.shape.buffer(out.eps, quad_segs=256)
+    eroded = out.shape.buffer(-out.eps, quad_segs=256)
+    assert exact.difference(grown).area <= 1e-9
+    assert eroded.difference(exact.buffer(chord)).area <= 1e-9
+    assert _hausdorff(out.shape, exact, 3.0) <= out.eps + chord
+    # The same cloud without the stated feature size is an estimate, never labelled proven.
+    assert outline_from_points(np.column_stack([moved, np.zeros(len(pts))]), plane="xy", noise=noise).eps_kind == (
+        "estimate"
+    )
+
+
+def test_a_stated_feature_below_the_clouds_gaps_is_refused_as_conditional():
+    pts, r = _annulus_lattice(0.05, 0.5, 1.5)
+    out = outline_from_points(np.column_stack([pts, np.zeros(len(pts))]), plane="xy", density=r, feature=0.01)
+    assert out.eps_kind == "estimate" and any("feature" in note for note in out.notes)
