@@ -3,7 +3,7 @@
 The cloud is sampled from the surface of a repository mesh (``tests/data/3d``, the
 octagonal pocket by default) with Gaussian noise of 0.1 % of its size, written as XYZ text,
 and then, stage by stage as ``caging plan`` runs them: read the text, project onto the best-fit
-plane (``--plane`` to change), concave hull and bounded simplification (the outline and its
+plane (``--plane`` to change), concave hull, holes, the measured gaps and bounded simplification (the outline and its
 eps), normalisation, the merge tree, the plan (capture regions and the eps bisection of the
 top 5 grasps, the eps band) and the SVG drawing. Target: at most 2 s for all stages.
 
@@ -56,7 +56,7 @@ def main() -> None:
     plane = args.plane if args.plane in ("best_fit", "xy", "stable_pose") else [float(v) for v in args.plane.split(",")]
     t = time.perf_counter()
     outline = outline_from_points(cloud, plane=plane, noise=3 * args.noise * size)
-    rows.append(("project + concave hull + simplify", time.perf_counter() - t,
+    rows.append(("outline: project, hull, holes, gaps, simplify", time.perf_counter() - t,
                  f"{len(outline.vertices)} vertices, eps {outline.eps:.4g} ({outline.eps_kind})"))
     t = time.perf_counter()
     poly, _ = normalize_polygon(outline.vertices, holes=len(outline.holes))
@@ -75,10 +75,10 @@ def main() -> None:
 
     print(f"scan to plan: {args.mesh}, {args.points} points, noise {args.noise:g} x size ({size:.4g})")
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
-    print(f"{'stage':<38} {'seconds':>8}  detail")
+    print(f"{'stage':<46} {'seconds':>8}  detail")
     for name, dt, detail in rows:
-        print(f"{name:<38} {dt:>8.3f}  {detail}")
-    print(f"{'total':<38} {sum(r[1] for r in rows):>8.3f}  (target <= 2 s)")
+        print(f"{name:<46} {dt:>8.3f}  {detail}")
+    print(f"{'total':<46} {sum(r[1] for r in rows):>8.3f}  (target <= 2 s)")
 
 
 if __name__ == "__main__":

@@ -140,7 +140,9 @@ class ScanOutline(FiniteModel):
     """The outline a cloud or a mesh gave, in its plane's coordinates, and how far it may be off."""
 
     vertices: list[tuple[float, float]] = Field(description="Outer ring, counter-clockwise.")
-    holes: list[list[tuple[float, float]]] = Field(description="Hole rings (the two-finger solver uses the outer ring).")
+    holes: list[list[tuple[float, float]]] = Field(
+        description="Hole rings (the two-finger solver uses the outer ring)."
+    )
     geojson: dict[str, Any] = Field(description="GeoJSON Polygon of the outline with its holes.")
     area: float = Field(ge=0)
     eps: float = Field(
@@ -283,7 +285,9 @@ class Plan2DJobRequest(JobRequestBase):
     def _one_object(self) -> Plan2DJobRequest:
         # Replaces the base's check: a cloud stands in for the object until the service registers its outline.
         cloud = self.cloud
-        given = (self.object_id is not None) + (self.object is not None) + (cloud is not None and cloud.points is not None)
+        given = (
+            (self.object_id is not None) + (self.object is not None) + (cloud is not None and cloud.points is not None)
+        )
         if given != 1:
             raise ValueError("give exactly one of object_id, object or cloud (with its points)")
         if self.numbering == "input" and self.object is None:

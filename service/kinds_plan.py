@@ -45,9 +45,7 @@ def derive_plan2d(request: Plan2DJobRequest) -> Plan2DJobRequest:
     if cloud is None:
         return request
     if cloud.points is None:
-        raise GeometryError(
-            "too_few_points", "cloud.points: a cloud needs its points", {"field": "cloud.points"}
-        )
+        raise GeometryError("too_few_points", "cloud.points: a cloud needs its points", {"field": "cloud.points"})
     for name in ("sha256", "count", "outline"):
         if getattr(cloud, name) is not None:
             raise GeometryError(
@@ -100,8 +98,8 @@ def _mesh_outline(ctx: RunContext, geometry: dict[str, Any], options: dict[str, 
 
 def run_plan2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """The ranked plan (see :class:`schemas.plan2d.Plan2DJobRequest`)."""
-    from solver.planar import build_merge_tree
     from solver.plan.ranking import plan2d
+    from solver.planar import build_merge_tree
     from solver.polygon import normalize_polygon
 
     is_mesh = geometry.get("faces") is not None

@@ -212,13 +212,11 @@ def band_for_grasp(poly: Polygon, grasp: dict[str, Any], eps: float, upper: bool
 
 
 def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances ``(m, k)`` of points ``(m, 2)`` to segments ``a[j] b[j]`` ``(k, 2)``."""
+    """Distances ``(k,)`` of points ``(k, 2)`` to segments ``a[j] b[j]`` ``(k, 2)``, pairwise."""
     ab = b - a
     length2 = np.maximum((ab * ab).sum(axis=1), 1e-300)
-    rel = points[:, None, :] - a[None, :, :]
-    t = np.clip((rel * ab[None]).sum(axis=2) / length2[None], 0.0, 1.0)
-    foot = a[None] + t[..., None] * ab[None]
-    return np.hypot(*(points[:, None, :] - foot).transpose(2, 0, 1))
+    t = np.clip(((points - a) * ab).sum(axis=1) / length2, 0.0, 1.0)
+    return np.hypot(*(points - a - t[:, None] * ab).T)
 
 
 def _cone_clear(poly: Polygon, finger: dict[str, Any], d: np.ndarray, s: float, top: float) -> bool:
@@ -234,13 +232,13 @@ def _cone_clear(poly: Polygon, finger: dict[str, Any], d: np.ndarray, s: float, 
     ratio = (np.sqrt(5) - 1) / 2
     for _ in range(60):
         m1, m2 = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-        g1 = np.diagonal(_segment_distance(p + m1[:, None] * d, a, b)) - m1 * s
-        g2 = np.diagonal(_segment_distance(p + m2[:, None] * d, a, b)) - m2 * s
+        g1 = _segment_distance(p + m1[:, None] * d, a, b) - m1 * s
+        g2 = _segment_distance(p + m2[:, None] * d, a, b) - m2 * s
         left = g1 < g2
         hi = np.where(left, m2, hi)
         lo = np.where(left, lo, m1)
     t = 0.5 * (lo + hi)
-    g = np.diagonal(_segment_distance(p + t[:, None] * d, a, b)) - t * s
+    g = _segment_distance(p + t[:, None] * d, a, b) - t * s
     return bool((g >= -1e-9 * max(top, poly.eps) - poly.eps).all())
 
 
@@ -261,7 +259,9 @@ def monotone_for(poly: Polygon, grasp: dict[str, Any], hi: float) -> bool:
         if not _cone_clear(poly, grasp[name], d, s, clearance / s):
             return False
         steps.append(d / s)
-    w = np.asarray(grasp["finger1"]["point"], dtype=np.float64) - np.asarray(grasp["finger2"]["point"], dtype=np.float64)
+    w = np.asarray(grasp["finger1"]["point"], dtype=np.float64) - np.asarray(
+        grasp["finger2"]["point"], dtype=np.float64
+    )
     return bool(w @ (steps[0] - steps[1]) >= 0)
 
 

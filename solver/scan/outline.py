@@ -216,7 +216,7 @@ def _grid_holes(xy: np.ndarray, origin: np.ndarray, cell: float) -> list[Any]:
     # Cell edges computed once, so that neighbouring boxes share exactly equal coordinates and merge.
     xs = origin[0] + (np.arange(shape[0] + 1) - 2) * cell
     ys = origin[1] + (np.arange(shape[1] + 1) - 2) * cell
-    holes = []
+    holes: list[Any] = []
     for k in range(1, count + 1):
         if k in border:
             continue
