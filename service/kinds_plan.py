@@ -49,7 +49,7 @@ def derive_plan2d(request: Plan2DJobRequest) -> Plan2DJobRequest:
     for name in ("sha256", "count", "outline"):
         if getattr(cloud, name) is not None:
             raise GeometryError(
-                "bad_request", f"cloud.{name} is set by the service, not sent", {"field": f"cloud.{name}"}
+                "invalid_request", f"cloud.{name} is set by the service, not sent", {"field": f"cloud.{name}"}
             )
     try:
         points = points_from_array(cloud.points, "cloud.points")

@@ -146,7 +146,7 @@ async def test_a_registered_mesh_silhouette_by_object_id(api) -> None:
         ({"points": [[0, 0], [1, 0], [0, 1, 2]]}, "bad_coordinates"),
         ({"points": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "plane": [0, 0, 0]}, "bad_plane"),
         ({"points": [[0, 0], [1, 0], [2, 0], [3, 0]], "plane": "xy"}, "zero_area"),
-        ({"points": [[0, 0], [1, 0], [0, 1]], "sha256": "0" * 64}, "bad_request"),
+        ({"points": [[0, 0], [1, 0], [0, 1]], "sha256": "0" * 64}, "invalid_request"),
     ],
 )
 async def test_bad_clouds_are_4xx_problems_naming_the_field(api, cloud, code) -> None:

@@ -93,3 +93,20 @@ def test_plan_of_a_mesh_with_caging_3d_grasps_agrees_with_the_3d_solver(capsys, 
         assert alone["caged"] and abs(alone["escape_opening"] - g["escape_opening"]) < 1e-6
     code, text, _ = run(capsys, "plan", str(path))
     assert code == 0 and f"{len(res['grasps'])} caging 3D grasps" in text
+
+
+def test_plan_of_a_ring_cloud_keeps_its_hole_unless_told(capsys, tmp_path):
+    rng = np.random.default_rng(5)
+    rad = np.sqrt(rng.uniform(0.25, 2.25, 20_000))
+    a = rng.uniform(0, 2 * np.pi, 20_000)
+    path = tmp_path / "ring.xyz"
+    np.savetxt(path, np.column_stack([rad * np.cos(a), rad * np.sin(a)]))
+    code, out, _ = run(capsys, "plan", str(path), "--plane", "xy", "--json", "--top", "0")
+    assert code == 0 and len(json.loads(out)["outline"]["holes"]) == 1
+    code, out, _ = run(capsys, "plan", str(path), "--plane", "xy", "--json", "--top", "0", "--no-holes")
+    assert code == 0 and json.loads(out)["outline"]["holes"] == []
+    code, out, _ = run(capsys, "plan", str(path), "--plane", "xy", "--json", "--top", "0",
+                       "--density", "0.05", "--feature", "1.0")
+    outline = json.loads(out)["outline"]
+    # The density and feature size are the caller's statement; the label says eps rests on them.
+    assert outline["eps_kind"] == "conditional" and len(outline["assumptions"]) == 3
