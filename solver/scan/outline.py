@@ -298,7 +298,9 @@ def outline_from_points(
     if holes:
         # The hole grid follows the cloud's own spacing (a high quantile of the nearest-neighbour
         # distances), so that a sparse but solid region leaves no empty 3 x 3 block of cells.
-        spacing = float(np.quantile(tree.query(xy, k=2)[0][:, 1], 0.99))
+        # Measured on about 10,000 of the points: a quantile, not a bound, so a sample serves.
+        probe = xy[:: max(1, len(xy) // 10_000)]
+        spacing = float(np.quantile(tree.query(probe, k=2)[0][:, 1], 0.99))
         found = _grid_holes(xy, xy.min(axis=0), max(cell, 1.25 * spacing))
         # Only holes clear of the hull's boundary, and only if cutting them keeps one piece:
         # a hole the outline cannot take is left in (the region gap c accounts for it).
