@@ -237,7 +237,7 @@ def job_model(kind: JobKind) -> type[BaseModel]:
         _JOB_MODELS[kind.name] = create_model(
             name,
             __base__=JobBase,
-            __doc__=f"A {kind.name} job: {kind.summary}.",
+            __doc__=f"A {kind.name} job: {kind.summary.rstrip('.')}.",
             # The model is built at run time from the registry: a Literal of a variable and a union of classes are
             # real types to pydantic, not to a static checker.
             kind=(Literal[kind.name], Field(description="The job kind (the discriminator).")),  # type: ignore[arg-type]
