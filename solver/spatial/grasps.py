@@ -190,7 +190,7 @@ def count_nodes(space: ContactSpace3D) -> int:
 _PARTNERS = {0: ("V", "E", "F"), 1: ("V", "E"), 2: ("V",)}
 
 
-def surface_minima(space: ContactSpace3D, first: ArrayLike | None = None) -> list[int]:
+def surface_minima(space: ContactSpace3D, first: ArrayLike | None = None, prune: bool = True) -> list[int]:
     """Keys of nodes where neither finger's surface approaches the other (both ``M'`` empty).
 
     These are the nodes that can be local minima of the opening in contact
@@ -203,11 +203,14 @@ def surface_minima(space: ContactSpace3D, first: ArrayLike | None = None) -> lis
         Global feature ids allowed for finger 1 (all pairs with finger 1 on
         one of them). Without it every unordered pair is scanned once
         (vertex-vertex, vertex-edge, vertex-face, edge-edge).
+    prune : bool, optional
+        Skip the pairs spatial pruning rules out (:class:`~solver.spatial.receding.Receding`);
+        the same keys in the same order either way.
     """
     feat = space.feat
     V, E = feat.n_vertices, feat.n_edges
     S = surface_directions(feat)
-    scan = Receding(feat, S)
+    scan = Receding(feat, S, prune=prune)
     cands: list[int] = []
     if first is None:
         verts = np.arange(V)

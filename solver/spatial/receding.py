@@ -22,11 +22,14 @@ expanded products lose no precision to a far-away origin.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..tolerance import TOL
 from .features import Features
 from .nodes import edge_edge_params
+from .pruning import FeatureGroups, pruned_pairs
 
 __all__ = ["Receding", "receding_keys", "confirm", "pair_points", "link_sizes"]
 
@@ -53,15 +56,24 @@ class Receding:
       perpendicular (the test depends on the positions only through the
       perpendicular's sign).
 
+    With ``prune`` (the default) each kind's scan first skips, group by
+    group, the pairs that :mod:`solver.spatial.pruning` proves
+    :func:`confirm` rejects; the candidates that reach :func:`confirm` are
+    fewer, the pairs it accepts the same, in the same order.
+
     Parameters
     ----------
     feat : Features
     S : (n_features, k, 3) float
         Link directions, zero-padded (``surface_directions``).
+    prune : bool, optional
+        Spatial pruning (off: every pair of the two kinds is tested, the
+        reference the pruned scan is tested against).
     """
 
-    def __init__(self, feat: Features, S: np.ndarray):
+    def __init__(self, feat: Features, S: np.ndarray, prune: bool = True):
         self.feat = feat
+        self.prune = prune
         V, E = feat.n_vertices, feat.n_edges
         centre = 0.5 * (feat.vertices.max(axis=0) + feat.vertices.min(axis=0))
         X = feat.vertices - centre
@@ -90,10 +102,79 @@ class Receding:
         self.eps = feat.eps
         self.slack = 1e-2 * feat.eps  # rounding of the expanded products, far below the length tolerance
         self.slack_dir = 1e-9  # the same for dot products of unit vectors
+        # Pruning's margin: the slack, plus the rounding of a few dozen operations on coordinates
+        # as large as the mesh's (confirm works uncentred).
+        self.margin = self.slack + 64 * np.finfo(float).eps * float(np.abs(feat.vertices).max())
+        self._groups: tuple[FeatureGroups, FeatureGroups, FeatureGroups] | None = None
 
-    def vertex_vertex(self, rows: np.ndarray, after: bool) -> tuple[np.ndarray, np.ndarray]:
-        """Candidate pairs (vertex row, vertex column); ``after``: column id > row id."""
-        X, V = self.X, len(self.X)
+    @property
+    def groups(self) -> tuple[FeatureGroups, FeatureGroups, FeatureGroups]:
+        """Vertices, edges and faces grouped for pruning (built on first use)."""
+        if self._groups is None:
+            feat, X = self.feat, self.X
+            common = (self.tol, self.eps, self.margin)
+            # A vertex's sum of link directions first, then the directions (zero-padded).
+            HV = np.concatenate([self.SV.sum(axis=1, keepdims=True), self.SV], axis=1)
+            wV = np.concatenate([self.deg[:, None].astype(float), np.ones(self.SV.shape[:2])], axis=1)
+            cV = np.einsum("vjk,vk->vj", HV, X)
+            vertices = FeatureGroups(X[:, None, :], HV, cV, wV, 1 + self.deg, False, *common)
+            HE = np.concatenate([self.SE.sum(axis=1, keepdims=True), self.SE], axis=1)
+            E = len(self.b0)
+            edges = FeatureGroups(
+                np.stack([self.b0, X[feat.edges[:, 1]]], axis=1),
+                HE,
+                np.einsum("ejk,ek->ej", HE, self.b0),
+                np.tile([2.0, 1.0, 1.0], (E, 1)),
+                np.full(E, 3),
+                False,
+                *common,
+            )
+            F = len(self.n)
+            faces = FeatureGroups(X[feat.faces], -self.inward, -self.inward_c, np.ones((F, 3)), np.full(F, 3), True, *common)
+            self._groups = (vertices, edges, faces)
+        return self._groups
+
+    def _pruned(self, rows: np.ndarray, cols: np.ndarray | None) -> bool:
+        """Whether to prune this call: asked for, and rows without repeats (the order is restored by position)."""
+        return self.prune and len(rows) > 0 and len(np.unique(rows)) == len(rows) and (
+            cols is None or len(np.unique(cols)) == len(cols)
+        )
+
+    def _by_groups(
+        self,
+        rows: np.ndarray,
+        cols: np.ndarray | None,
+        kinds: tuple[int, int],
+        scan: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+        first_key: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``scan(rows, cols)`` over the pairs pruning keeps, in the unpruned scan's order.
+
+        The unpruned scans emit pairs by row position, then column position
+        (vertex-vertex first by the row's link size ``first_key``).
+        """
+        n_cols = (len(self.X), len(self.b0), len(self.n))[kinds[1]]
+        cols = np.arange(n_cols) if cols is None else cols
+        a, b = pruned_pairs(self.groups[kinds[0]], rows, self.groups[kinds[1]], cols, scan)
+        row_pos = np.empty((len(self.X), len(self.b0), len(self.n))[kinds[0]], dtype=np.int64)
+        row_pos[rows] = np.arange(len(rows))
+        col_pos = np.empty(n_cols, dtype=np.int64)
+        col_pos[cols] = np.arange(len(cols))
+        keys = (col_pos[b], row_pos[a]) if first_key is None else (col_pos[b], row_pos[a], first_key[a])
+        order = np.lexsort(keys)
+        return a[order], b[order]
+
+    def vertex_vertex(
+        self, rows: np.ndarray, after: bool, cols: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate pairs (vertex row, vertex column); ``after``: column id > row id; ``cols``: only these."""
+        if self._pruned(rows, cols):
+            return self._by_groups(rows, cols, (0, 0), lambda r, c: self._vertex_vertex(r, after, c), self.deg)
+        return self._vertex_vertex(rows, after, cols)
+
+    def _vertex_vertex(self, rows: np.ndarray, after: bool, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        cols = np.arange(len(self.X)) if cols is None else cols
+        X, V, sq = self.X[cols], len(cols), self.sq[cols]
         out_a, out_b = [], []
         deg = self.deg[rows]
         for k in np.unique(deg).tolist():
@@ -102,19 +183,24 @@ class Receding:
             step = max(1, _BLOCK // (V * k))
             for i in range(0, len(group), step):
                 block = group[i : i + step]
-                Sa, Xa = self.SV[block, :k], X[block]
+                Sa, Xa = self.SV[block, :k], self.X[block]
                 lift = (Sa.reshape(-1, 3) @ X.T).reshape(len(block), k, V) - np.einsum("pjk,pk->pj", Sa, Xa)[:, :, None]
-                d = np.sqrt(np.maximum(self.sq[block][:, None] + self.sq[None] - 2 * Xa @ X.T, 0.0))
+                d = np.sqrt(np.maximum(self.sq[block][:, None] + sq[None] - 2 * Xa @ X.T, 0.0))
                 ok = (d > 0.5 * self.eps) & (lift.max(axis=1) <= self.tol * d + self.slack)
                 if after:
-                    ok &= np.arange(V)[None] > block[:, None]
+                    ok &= cols[None] > block[:, None]
                 r, c = np.nonzero(ok)
                 out_a.append(block[r])
-                out_b.append(c)
+                out_b.append(cols[c])
         return _cat(out_a), _cat(out_b)
 
     def vertex_edge(self, rows: np.ndarray, cols: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Candidate pairs (vertex row, local edge column); ``cols``: only these edges."""
+        if self._pruned(rows, cols):
+            return self._by_groups(rows, cols, (0, 1), self._vertex_edge)
+        return self._vertex_edge(rows, cols)
+
+    def _vertex_edge(self, rows: np.ndarray, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         cols = np.arange(len(self.b0)) if cols is None else cols
         X, b0, u, length = self.X, self.b0[cols], self.u[cols], self.length[cols]
         b0u, SE, SEb0 = self.b0u[cols], self.SE[cols].reshape(-1, 3), self.SEb0[cols]
@@ -138,6 +224,11 @@ class Receding:
 
     def vertex_face(self, rows: np.ndarray, cols: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Candidate pairs (vertex row, local face column); ``cols``: only these faces."""
+        if self._pruned(rows, cols):
+            return self._by_groups(rows, cols, (0, 2), self._vertex_face)
+        return self._vertex_face(rows, cols)
+
+    def _vertex_face(self, rows: np.ndarray, cols: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         cols = np.arange(len(self.n)) if cols is None else cols
         X, inward, inward_c = self.X, self.inward[cols], self.inward_c[cols]
         out_a, out_b = [], []
@@ -154,21 +245,29 @@ class Receding:
             out_b.append(cols[c])
         return _cat(out_a), _cat(out_b)
 
-    def edge_edge(self, rows: np.ndarray, after: bool) -> tuple[np.ndarray, np.ndarray]:
-        """Candidate pairs (local edge row, local edge column); ``after``: column > row.
+    def edge_edge(self, rows: np.ndarray, after: bool, cols: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate pairs (local edge row, local edge column); ``after``: column > row; ``cols``: only these.
 
         At the closest pair of two lines ``r = p_b - p_a = -sign(T) |r| c``,
         with ``c`` the unit common perpendicular ``u x v / |u x v|`` and
         ``T = (a0 - b0) . (u x v)``; so ``S_a . w <= tol`` reads
         ``-sign(T) S_a . (u x v) <= tol |u x v|``, a matrix of products.
         """
-        u, E = self.u, len(self.u)
+        if self._pruned(rows, cols):
+            return self._by_groups(rows, cols, (1, 1), lambda r, c: self._edge_edge(r, after, c))
+        return self._edge_edge(rows, after, cols)
+
+    def _edge_edge(self, rows: np.ndarray, after: bool, given: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        u, E = self.u, len(self.u) if given is None else len(given)
         ub0 = np.cross(u, self.b0)
         out_a, out_b = [], []
         step = max(1, _BLOCK // (8 * E))
         for i in range(0, len(rows), step):
             block = rows[i : i + step]
-            cols = np.arange(int(block.min()) + 1, E) if after else np.arange(E)
+            if given is None:
+                cols = np.arange(int(block.min()) + 1, E) if after else np.arange(E)
+            else:
+                cols = given[given > int(block.min())] if after else given
             v = u[cols]
             ua = u[block]
             cos = ua @ v.T

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
+from trimesh.ray import ray_triangle
 
 from ..tolerance import TOL
 from .contact import ContactSpace3D
@@ -38,13 +39,21 @@ class RayCaster:
         self.skip = TOL.ray_length(scale)
         self.cast = 0
 
-    def first_hits(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def first_hits(
+        self, origins: np.ndarray, directions: np.ndarray, reach: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Distance and face of the first hit beyond each ray's origin.
 
         Parameters
         ----------
         origins, directions : (k, 3) float
             Directions unit length.
+        reach : (k,) float, optional
+            Hits farther than ``reach`` along a ray may be missed (then the
+            ray reports the first hit within reach or none): the ray only
+            looks for triangles near its first ``reach``, which is what
+            makes long rays through a large mesh cheap. Hits within reach
+            are exactly those of the whole ray.
 
         Returns
         -------
@@ -59,7 +68,12 @@ class RayCaster:
         self.cast += k
         if k == 0:
             return t, face
-        locations, ray_idx, tri_idx = self.intersector.intersects_location(origins, directions, multiple_hits=True)
+        if reach is None:
+            locations, ray_idx, tri_idx = self.intersector.intersects_location(
+                origins, directions, multiple_hits=True
+            )
+        else:
+            locations, ray_idx, tri_idx = self._hits_within(origins, directions, np.asarray(reach, dtype=float))
         if len(ray_idx):
             dist = np.einsum("ij,ij->i", locations - origins[ray_idx], directions[ray_idx])
             keep = dist > self.skip
@@ -70,6 +84,60 @@ class RayCaster:
             t[ray_idx[first]] = dist[first]
             face[ray_idx[first]] = tri_idx[first]
         return t, face
+
+
+    def _hits_within(
+        self, origins: np.ndarray, directions: np.ndarray, reach: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``intersects_location``'s hits (locations, rays, triangles) of the rays' first ``reach``, same order.
+
+        The steps of trimesh's ``ray_triangle_id`` and ``intersects_id`` with one change: each
+        ray's r-tree query box is trimesh's box cut down to the box of the ray's first
+        ``reach`` (padded like trimesh's). An r-tree query with a smaller box visits a subset of
+        the same nodes in the same order, so the candidates are a subsequence of trimesh's, the
+        per-candidate arithmetic is row by row, and which of two coincident hits (a ray through an
+        edge) is kept is decided the same way.
+        """
+        mesh = self.intersector.mesh
+        tree = mesh.triangles_tree
+        pad = _RAY_BOX_PAD + self.skip
+        boxes = ray_triangle.ray_bounds(origins, directions, bounds=tree.bounds)
+        ends = origins + reach[:, None] * directions
+        boxes[:, :3] = np.maximum(boxes[:, :3], np.minimum(origins, ends) - pad)
+        boxes[:, 3:] = np.minimum(boxes[:, 3:], np.maximum(origins, ends) + pad)
+        cand_tri: list[int] = []
+        cand_ray: list[int] = []
+        for i, box in enumerate(boxes):
+            if np.all(box[:3] <= box[3:]):
+                hit = list(tree.intersection(box))
+                cand_tri.extend(hit)
+                cand_ray.extend([i] * len(hit))
+        if not cand_tri:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        tri_c, ray_c = np.array(cand_tri, dtype=np.int64), np.array(cand_ray, dtype=np.int64)
+        triangles = mesh.triangles[tri_c]
+        location, valid = trimesh.intersections.planes_lines(
+            plane_origins=triangles[:, 0, :],
+            plane_normals=mesh.face_normals[tri_c],
+            line_origins=origins[ray_c],
+            line_directions=directions[ray_c],
+        )
+        if not valid.any():
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        bary = trimesh.triangles.points_to_barycentric(triangles[valid], location)
+        zero = trimesh.constants.tol.zero
+        inside = np.logical_and((bary > -zero).all(axis=1), (bary < (1 + zero)).all(axis=1))
+        tri_c, ray_c, location = tri_c[valid][inside], ray_c[valid][inside], location[inside]
+        forward = trimesh.util.diagonal_dot(location - origins[ray_c], directions[ray_c]) > -1e-6
+        tri_c, ray_c, location = tri_c[forward], ray_c[forward], location[forward]
+        if len(tri_c) == 0:
+            return location, ray_c, tri_c
+        unique = trimesh.grouping.unique_rows(np.column_stack((location, ray_c)))[0]
+        return location[unique], ray_c[unique], tri_c[unique]
+
+
+_RAY_BOX_PAD = 1e-5
+"""trimesh's own padding of a ray's query box (``ray_bounds``' ``buffer_dist``)."""
 
 
 def _free(space: ContactSpace3D, features: np.ndarray, W: np.ndarray) -> np.ndarray:
@@ -86,7 +154,9 @@ def _free(space: ContactSpace3D, features: np.ndarray, W: np.ndarray) -> np.ndar
     return out
 
 
-def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray) -> list[list[int]]:
+def retraction_targets(
+    space: ContactSpace3D, rays: RayCaster, keys: np.ndarray, whole_rays: bool = False
+) -> list[list[int]]:
     """End nodes of the retraction edges leaving each node.
 
     Parameters
@@ -95,6 +165,9 @@ def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray)
     rays : RayCaster
     keys : (k,) int
         Nodes; escape nodes (``d <= eps``) have no retraction edges.
+    whole_rays : bool, optional
+        Cast each ray through the whole mesh (the reference) instead of
+        only up to the other finger; the edges are the same.
 
     Returns
     -------
@@ -121,8 +194,9 @@ def retraction_targets(space: ContactSpace3D, rays: RayCaster, keys: np.ndarray)
     free[free] = _free(space, moving[free], direction[free])
     order = np.lexsort((finger[free], node[free]))
     node, finger, origin, direction = (x[free][order] for x in (node, finger, origin, direction))
-    t, face = rays.first_hits(origin, direction)
     still = np.where(finger == 0, fb[node], fa[node])
+    # A hit at or beyond the other finger is an escape whatever it is: look no farther.
+    t, face = rays.first_hits(origin, direction, None if whole_rays else d[node] + space.eps)
     escapes = (face < 0) | (t >= d[node] - space.eps)
     pieces_i, pieces_j, owner = [], [], []
     for m in np.flatnonzero(~escapes).tolist():

@@ -62,17 +62,25 @@ class TunnelTable:
         return cls(np.asarray(arrays["sources"], dtype=np.int64), np.asarray(arrays["targets"], dtype=np.int64))
 
 
-def build_tunnel_table(space: ContactSpace3D) -> TunnelTable:
+def build_tunnel_table(space: ContactSpace3D, reference: bool = False) -> TunnelTable:
     """Every tunnel edge of the mesh (both finger orders of every candidate).
 
-    Cost: the pair scan of :func:`surface_minima` (all pairs, as blocks of
-    matrix products), then one batched ray cast for the candidates' free
-    fingers and one vectorised evaluation of the polychora they land in.
+    Cost: the pair scan of :func:`surface_minima` (blocks of matrix
+    products over the pairs spatial pruning leaves), then one batched ray
+    cast for the candidates' free fingers (each ray only as far as the other
+    finger) and one vectorised evaluation of the polychora they land in.
+
+    Parameters
+    ----------
+    space : ContactSpace3D
+    reference : bool, optional
+        Scan every pair and cast whole rays (the code before pruning, kept
+        to test and benchmark against): the same table.
     """
     nf = space.nf
-    keys = np.asarray(surface_minima(space), dtype=np.int64)
+    keys = np.asarray(surface_minima(space, prune=not reference), dtype=np.int64)
     ordered = np.unique(np.r_[keys, (keys % nf) * nf + keys // nf])
-    targets = retraction_targets(space, RayCaster(space.mesh, space.feat.scale), ordered)
+    targets = retraction_targets(space, RayCaster(space.mesh, space.feat.scale), ordered, whole_rays=reference)
     src = np.repeat(ordered, [len(t) for t in targets])
     dst = np.fromiter((x for t in targets for x in t), dtype=np.int64, count=len(src))
     return TunnelTable(src.astype(np.int64), dst)
