@@ -130,14 +130,19 @@ class Receding:
                 *common,
             )
             F = len(self.n)
-            faces = FeatureGroups(X[feat.faces], -self.inward, -self.inward_c, np.ones((F, 3)), np.full(F, 3), True, *common)
+            faces = FeatureGroups(
+                X[feat.faces], -self.inward, -self.inward_c, np.ones((F, 3)), np.full(F, 3), True, *common
+            )
             self._groups = (vertices, edges, faces)
         return self._groups
 
     def _pruned(self, rows: np.ndarray, cols: np.ndarray | None) -> bool:
         """Whether to prune this call: asked for, and rows without repeats (the order is restored by position)."""
-        return self.prune and len(rows) > 0 and len(np.unique(rows)) == len(rows) and (
-            cols is None or len(np.unique(cols)) == len(cols)
+        return (
+            self.prune
+            and len(rows) > 0
+            and len(np.unique(rows)) == len(rows)
+            and (cols is None or len(np.unique(cols)) == len(cols))
         )
 
     def _by_groups(

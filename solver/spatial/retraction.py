@@ -69,9 +69,7 @@ class RayCaster:
         if k == 0:
             return t, face
         if reach is None:
-            locations, ray_idx, tri_idx = self.intersector.intersects_location(
-                origins, directions, multiple_hits=True
-            )
+            locations, ray_idx, tri_idx = self.intersector.intersects_location(origins, directions, multiple_hits=True)
         else:
             locations, ray_idx, tri_idx = self._hits_within(origins, directions, np.asarray(reach, dtype=float))
         if len(ray_idx):
@@ -84,7 +82,6 @@ class RayCaster:
             t[ray_idx[first]] = dist[first]
             face[ray_idx[first]] = tri_idx[first]
         return t, face
-
 
     def _hits_within(
         self, origins: np.ndarray, directions: np.ndarray, reach: np.ndarray

@@ -95,7 +95,9 @@ def test_every_ruled_out_pair_fails_the_exact_test(space):
         out = rows_g.rules_out(rows, 0.5 * (lo + hi), 0.5 * (hi - lo))
         # The partner's own constraints against the row feature's box.
         rlo, rhi = rows_g.boxes([np.array([r]) for r in rows])
-        back = np.stack([cols_g.rules_out(cols, 0.5 * (a + b)[None], 0.5 * (b - a)[None])[:, 0] for a, b in zip(rlo, rhi)])
+        back = np.stack(
+            [cols_g.rules_out(cols, 0.5 * (a + b)[None], 0.5 * (b - a)[None])[:, 0] for a, b in zip(rlo, rhi)]
+        )
         r, c = np.nonzero(out | back)
         fa, fb = rows[r] + offsets[0], cols[c] + offsets[1]
         keep = fa != fb
@@ -104,9 +106,7 @@ def test_every_ruled_out_pair_fails_the_exact_test(space):
     assert ruled > 0
 
 
-@pytest.mark.parametrize(
-    "name", ["angle_block", "angle_block_far", "dimpled_slab", "c_spool", "c_clamp", "sphere"]
-)
+@pytest.mark.parametrize("name", ["angle_block", "angle_block_far", "dimpled_slab", "c_spool", "c_clamp", "sphere"])
 def test_tunnel_table_is_the_reference_table(name):
     mesh, _ = load_mesh(MESHES[name]())
     new = build_tunnel_table(ContactSpace3D(mesh))
@@ -143,8 +143,10 @@ def test_rays_within_reach_are_the_whole_rays(name):
     rng = np.random.default_rng(3)
     n = 400
     # Rays from vertices and from face centres (a ray through an edge or a vertex is common there).
-    starts = np.r_[mesh.vertices[rng.integers(len(mesh.vertices), size=n // 2)], mesh.triangles_center[
-        rng.integers(len(mesh.faces), size=n // 2)]]
+    starts = np.r_[
+        mesh.vertices[rng.integers(len(mesh.vertices), size=n // 2)],
+        mesh.triangles_center[rng.integers(len(mesh.faces), size=n // 2)],
+    ]
     directions = np.r_[rng.normal(size=(n // 2, 3)), -mesh.face_normals[rng.integers(len(mesh.faces), size=n // 2)]]
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     reach = rng.uniform(0.05, 1.0, size=n) * sp.feat.scale
