@@ -23,14 +23,15 @@ holding the partner ``b`` (inflated by the rounding margin ``margin``):
   - c`` for the node's contact points. ``confirm`` accepts a pair only if
   both contact points lie in their features (so ``p_b`` lies in ``B``) and
   ``s . (p_b - p_a) <= tol |p_b - p_a|``. If the minimum of ``s . x - c``
-  over ``B`` exceeds ``tol * D + margin``, with ``D`` an upper bound of
-  the distance between feature ``a`` and ``B``, no pair of ``a`` with a
-  feature inside ``B`` can pass.
-  A sum of such constraints is one too, at the summed threshold: the sum
-  of an edge's two perpendiculars (or of a vertex's link directions) points
-  into the body, and says the partner lies in front of the surface's
-  tangent plane there, which rules out most of a smooth convex surface,
-  where each single constraint is nearly tangent and rules out little.
+  over ``B`` exceeds ``tol * D + margin``, with ``D`` the diagonal of the
+  mesh's bounding box plus the margin (no two contact points are farther
+  apart), no pair of ``a`` with a feature inside ``B`` can pass.
+  A sum of such constraints is one too, at the summed threshold. At a
+  convex edge the sum of its two perpendiculars (at a convex vertex, of
+  its link directions) points into the body, and says that the partner
+  lies in front of the tangent plane there: on a smooth convex surface,
+  where each single constraint is nearly tangent and rules out little, the
+  sum rules out most of the surface.
 * *Prism.* ``confirm`` accepts a vertex-face pair only if the foot of the
   vertex lies inside the triangle: ``inward_s . (x - t_s) > eps`` for each
   side ``s`` (``inward_s`` lies in the face's plane, so the foot and the
@@ -106,7 +107,8 @@ class FeatureGroups:
         which never rules anything out).
     prism : bool
         Thresholds ``margin - eps`` (the prism test of a face) instead of
-        ``tol * D + margin`` (the receding test of a vertex or an edge).
+        ``weight * (tol * D + margin)`` (the receding test of a vertex or
+        an edge, ``D`` the bounding box's diagonal plus the margin).
     tol, eps, margin : float
         ``TOL.mesh_angle``, the length tolerance and the rounding margin.
     """

@@ -91,9 +91,10 @@ class RayCaster:
         The steps of trimesh's ``ray_triangle_id`` and ``intersects_id`` with one change: each
         ray's r-tree query box is trimesh's box cut down to the box of the ray's first
         ``reach`` (padded like trimesh's). An r-tree query with a smaller box visits a subset of
-        the same nodes in the same order, so the candidates are a subsequence of trimesh's, the
-        per-candidate arithmetic is row by row, and which of two coincident hits (a ray through an
-        edge) is kept is decided the same way.
+        the same nodes in the same order (the query is a depth-first walk; relied on, and checked
+        by ``tests/solver/spatial/test_pruning.py``, not proven), so the candidates are a
+        subsequence of trimesh's, the per-candidate arithmetic is row by row, and which of two
+        coincident hits (a ray through an edge) is kept is decided the same way.
         """
         mesh = self.intersector.mesh
         tree = mesh.triangles_tree

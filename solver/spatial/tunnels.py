@@ -27,9 +27,10 @@ __all__ = ["TunnelTable", "build_tunnel_table", "table_for", "wants_table", "AUT
 AUTO_TABLE_MAX_FACES = 10000
 """Largest mesh (faces) for which a query builds the tunnel table unless told not to.
 
-The table's pair scan grows with the square of the mesh (about 2 s at
-5,750 faces, 11 s at 11,264 on this project's 2-core machine); above this
-size a query generates tunnels forward unless ``complete_tunnels=True``.
+The table's cost grows faster than the mesh even with the pair scan's
+spatial pruning (70 CPU seconds at 45,056 faces on this project's 2-core
+machine, docs/performance.md); above this size a query generates tunnels
+forward unless ``complete_tunnels=True``.
 """
 
 
