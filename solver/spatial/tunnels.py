@@ -28,7 +28,7 @@ AUTO_TABLE_MAX_FACES = 10000
 """Largest mesh (faces) for which a query builds the tunnel table unless told not to.
 
 The table's cost grows faster than the mesh even with the pair scan's
-spatial pruning (70 CPU seconds at 45,056 faces on this project's 2-core
+spatial pruning (about 100 s at 45,056 faces on this project's 2-core
 machine, docs/performance.md); above this size a query generates tunnels
 forward unless ``complete_tunnels=True``.
 """
