@@ -5,7 +5,9 @@ listing in milliseconds, so the synchronous endpoints use it directly instead
 of a job round trip. Trees are kept in a small in-process LRU on top of the
 shared cache; each lookup counts as a cache hit or miss (``where="api"``).
 Answers themselves are deterministic functions of the object id and the
-canonical request, so the last few thousand are kept too (``what="cage2d"``).
+canonical request, so the last few thousand are kept too (``what="cage2d"``),
+as the response bodies they are sent as, so that a repeated query is not encoded
+again.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import time
 from collections import OrderedDict
 from typing import Any
 
-from .cache import Cache
+from .cache import Cache, dumps_response
 from .kinds import grasp_spec
 from .kinds_planar import grasps_result, merge_tree_key, tree_from_bytes
 from .metrics import Metrics
@@ -41,15 +43,15 @@ class TreeAnswers:
         self.capacity = max(1, capacity)
         self.results_capacity = max(1, results)
         self._trees: OrderedDict[str, Any] = OrderedDict()
-        self._results: OrderedDict[str, dict[str, Any]] = OrderedDict()
+        self._results: OrderedDict[str, bytes] = OrderedDict()
         self._lock = threading.Lock()
 
     @staticmethod
     def _result_key(object_id: str, request: dict[str, Any]) -> str:
         return object_id + "\n" + json.dumps(request, sort_keys=True, separators=(",", ":"))
 
-    def cached_cage2d(self, object_id: str, request: dict[str, Any]) -> dict[str, Any] | None:
-        """A cage2d answer computed before in this process (no I/O), or None."""
+    def cached_cage2d(self, object_id: str, request: dict[str, Any]) -> bytes | None:
+        """The response body of a cage2d answer computed before in this process (no I/O), or None."""
         key = self._result_key(object_id, request)
         with self._lock:
             result = self._results.get(key)
@@ -89,21 +91,22 @@ class TreeAnswers:
         self.metrics.cache.labels(what="merge_tree", result="hit", where="api").inc()
         return tree
 
-    def cage2d(self, object_id: str, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any] | None:
-        """The cage2d result from the cached tree, or None when it is not cached or not applicable."""
+    def cage2d(self, object_id: str, geometry: dict[str, Any], request: dict[str, Any]) -> bytes | None:
+        """The response body of the cage2d result from the cached tree, or None when it is not cached or not
+        applicable."""
         options = request.get("options") or {}
         if options.get("method") == "search" or not options.get("tunnels", True):
             return None
         tree = self.tree(object_id, geometry)
         if tree is None:
             return None
-        result = tree.query(grasp_spec(request["grasp"])).to_dict()
+        body = dumps_response(tree.query(grasp_spec(request["grasp"])).to_dict())
         key = self._result_key(object_id, request)
         with self._lock:
-            self._results[key] = result
+            self._results[key] = body
             while len(self._results) > self.results_capacity:
                 self._results.popitem(last=False)
-        return result
+        return body
 
     def grasps(self, object_id: str, geometry: dict[str, Any]) -> dict[str, Any] | None:
         """The grasp listing from the cached tree, or None."""

@@ -14,7 +14,7 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
-from fastapi import FastAPI
+from fastapi import APIRouter, FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.routing import APIRoute
 from fastapi.staticfiles import StaticFiles
@@ -24,6 +24,8 @@ from schemas.objects import ObjectCreate
 from schemas.problem import Problem
 from solver import SOLVER_VERSION
 
+from .fastpath import PATH as FAST_PATH
+from .fastpath import Cage2DFastPath
 from .kinds import load_kinds
 from .logs import configure_logging
 from .middleware import BodyLimitMiddleware, RequestContextMiddleware
@@ -32,7 +34,7 @@ from .routers import cage2d, jobs, objects, ops
 from .services import Services, build_services
 from .settings import Settings, get_settings
 
-__all__ = ["create_app", "operation_id"]
+__all__ = ["create_app", "create_app_from_env", "operation_id"]
 
 log = logging.getLogger("caging.api")
 
@@ -100,6 +102,8 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
     app.include_router(cage2d.router)
     app.include_router(ops.router)
     app.mount("/viewer", StaticFiles(directory=VIEWER_DIR, html=True), name="viewer")
+    # Innermost, so that the answers it gives pass the same CORS, body limit, request id, log and metrics.
+    app.add_middleware(Cage2DFastPath, services=services, route=_route(cage2d.router, "POST", FAST_PATH))
     origins = settings.cors_list()
     if origins:
         app.add_middleware(
@@ -113,6 +117,23 @@ def create_app(settings: Settings | None = None, services: Services | None = Non
     app.add_middleware(RequestContextMiddleware, metrics=services.metrics)
     _extend_openapi(app)
     return app
+
+
+def _route(router: APIRouter, method: str, path: str) -> APIRoute:
+    """The router's route of ``method path``."""
+    for route in router.routes:
+        if isinstance(route, APIRoute) and route.path == path and method in (route.methods or ()):
+            return route
+    raise LookupError(f"no route {method} {path}")
+
+
+def create_app_from_env() -> FastAPI:
+    """The app of one process of ``caging serve --api-workers N`` (a uvicorn factory).
+
+    uvicorn starts each worker process from this import string, so only the environment reaches
+    it: :func:`caging_cli.serve.serve` puts its command-line flags there before starting them.
+    """
+    return create_app(Settings())
 
 
 def _extend_openapi(app: FastAPI) -> None:

@@ -42,6 +42,7 @@ __all__ = [
     "loads_arrays",
     "dumps_json",
     "loads_json",
+    "dumps_response",
 ]
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.-]{1,128}$")
@@ -264,3 +265,8 @@ def dumps_json(value: Any) -> bytes:
 
 def loads_json(data: bytes) -> Any:
     return json.loads(data.decode())
+
+
+def dumps_response(value: Any) -> bytes:
+    """Compact UTF-8 JSON as the API sends it (keys in their order; NaN and infinities refused)."""
+    return json.dumps(value, separators=(",", ":"), allow_nan=False).encode()

@@ -16,7 +16,9 @@ api_key_header = APIKeyHeader(
 )
 
 
-def _services(request: Request) -> Services:
+async def _services(request: Request) -> Services:
+    # async although it awaits nothing: FastAPI runs a plain function dependency in its thread
+    # pool, a thread hop on every request for one attribute lookup.
     return request.app.state.services
 
 

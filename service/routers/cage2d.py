@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from anyio import to_thread
 from fastapi import APIRouter, Request, Response
 from pydantic import TypeAdapter
@@ -13,14 +15,33 @@ from ..deps import ServicesDep, Tenant
 from ..jobs import canonical_request
 from ..kinds import get_kind, job_model
 from ..problems import OBJECT_NOT_FOUND, PROBLEM_RESPONSES
+from ..services import Services
 from .objects import finished_or_accepted
-from .responses import json_response
+from .responses import encoded_response
 from .strict import strict_body
 
-__all__ = ["router"]
+__all__ = ["router", "memory_answer", "ADAPTER"]
 
 router = APIRouter(prefix="/v1", tags=["cage2d"], responses=PROBLEM_RESPONSES)
 _adapter: TypeAdapter[Cage2DJobRequest] = TypeAdapter(Cage2DJobRequest)
+ADAPTER = _adapter
+"""The strict validator of the body (:mod:`service.fastpath` validates with the same one)."""
+
+
+def _query(canonical: dict[str, Any]) -> dict[str, Any]:
+    """What an answer depends on besides the object: the canonical request without its object id."""
+    return {key: value for key, value in canonical.items() if key != "object_id"}
+
+
+def memory_answer(services: Services, tenant: str, body: Cage2DJobRequest) -> bytes | None:
+    """The answer's response body when this process has the tenant's object and the answer in memory, else None.
+
+    No I/O and no side effect but the cache-hit count: the route's hot path without the route.
+    """
+    known = services.objects.peek(tenant, body.object_id) if body.object_id is not None else None
+    if known is None or known["kind"] != "polygon":
+        return None
+    return services.answers.cached_cage2d(known["id"], _query(canonical_request(body, known["id"])))
 
 
 @router.post(
@@ -49,12 +70,12 @@ async def solve_cage2d(request: Request, body: Cage2DJobRequest, services: Servi
         obj, canonical = await services.jobs.resolve(tenant, body)
     else:
         obj, canonical = known, canonical_request(body, known["id"])
-    query = {key: value for key, value in canonical.items() if key != "object_id"}
-    result = services.answers.cached_cage2d(obj["id"], query)
-    if result is None:
-        result = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], query)
-    if result is not None:
-        return json_response(result)
+    query = _query(canonical)
+    answer = services.answers.cached_cage2d(obj["id"], query)
+    if answer is None:
+        answer = await to_thread.run_sync(services.answers.cage2d, obj["id"], obj["geometry"], query)
+    if answer is not None:
+        return encoded_response(answer)
     if not checked:
         await services.jobs.check(body.kind, obj, canonical)
     row, _ = await services.jobs.create_canonical(tenant, body.kind, obj["id"], canonical)

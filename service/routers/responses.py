@@ -2,19 +2,24 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from fastapi import Response
 
 from schemas.jobs import Job
 
-__all__ = ["json_response", "accepted", "job_location"]
+from ..cache import dumps_response
+
+__all__ = ["json_response", "encoded_response", "accepted", "job_location"]
 
 
 def json_response(content: Any, status: int = 200, headers: dict[str, str] | None = None) -> Response:
     """A JSON response without re-validating ``content`` (it was built from validated models)."""
-    body = json.dumps(content, separators=(",", ":"), allow_nan=False).encode()
+    return encoded_response(dumps_response(content), status, headers)
+
+
+def encoded_response(body: bytes, status: int = 200, headers: dict[str, str] | None = None) -> Response:
+    """A JSON response of a body :func:`service.cache.dumps_response` encoded before."""
     return Response(body, status_code=status, media_type="application/json", headers=headers)
 
 
