@@ -24,6 +24,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import os
 import time
 from functools import partial
 from typing import Any
@@ -40,10 +41,28 @@ from .settings import Settings
 from .store import Store
 from .tasks import TOPIC, cancel_key, run_job
 
-__all__ = ["JobEngine", "HEARTBEAT_S"]
+__all__ = ["JobEngine", "HEARTBEAT_S", "SHARED_CLUSTER_ENV", "embedded_cluster_options"]
 
 HEARTBEAT_S = 2.0
+SHARED_CLUSTER_ENV = "CAGING_EMBEDDED_SCHEDULER"
+"""Where ``caging serve --api-workers N`` tells its API processes the address of the one embedded
+LocalCluster it started for all of them (an internal variable, not a setting: with it, an
+embedded-mode process connects to that cluster instead of starting its own)."""
 log = logging.getLogger("caging.engine")
+
+
+def embedded_cluster_options(settings: Settings) -> dict[str, Any]:
+    """The ``LocalCluster`` keyword arguments of the embedded mode (run them under
+    ``distributed.scheduler.allowed-failures: 0`` so that every crash is counted by the engine)."""
+    return {
+        "n_workers": settings.workers,
+        "threads_per_worker": 1,
+        "processes": True,
+        "memory_limit": settings.worker_memory_limit,
+        "dashboard_address": ":0",
+        "silence_logs": logging.WARNING,
+        "preload": ["service.preload"],
+    }
 
 
 class JobEngine:
@@ -78,20 +97,12 @@ class JobEngine:
         import dask
         from distributed import Client, LocalCluster
 
-        if self.settings.scheduler_address:
-            self.client = await Client(self.settings.scheduler_address, asynchronous=True, timeout="10s")
+        address = self.settings.scheduler_address or os.environ.get(SHARED_CLUSTER_ENV)
+        if address:
+            self.client = await Client(address, asynchronous=True, timeout="10s")
         else:
             with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-                self.cluster = await LocalCluster(
-                    n_workers=self.settings.workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    memory_limit=self.settings.worker_memory_limit,
-                    dashboard_address=":0",
-                    asynchronous=True,
-                    silence_logs=logging.WARNING,
-                    preload=["service.preload"],
-                )
+                self.cluster = await LocalCluster(**embedded_cluster_options(self.settings), asynchronous=True)
             self.client = await Client(self.cluster, asynchronous=True)
         self.client.subscribe_topic(TOPIC, self._on_event)
         await self.recover()

@@ -1,12 +1,19 @@
-"""Prometheus metrics of one app instance (its own registry, so apps never clash)."""
+"""Prometheus metrics of one app instance (its own registry, so apps never clash).
+
+Under ``caging serve --api-workers N`` every process counts into the Prometheus multiprocess
+directory (``PROMETHEUS_MULTIPROC_DIR``, made by the command), and a scrape, whichever process
+answers it, reports the sums over all of them.
+"""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from prometheus_client import CollectorRegistry, Counter, Histogram
+from prometheus_client import CollectorRegistry, Counter, Histogram, generate_latest
 from prometheus_client.core import GaugeMetricFamily
+from prometheus_client.multiprocess import MultiProcessCollector
 
 __all__ = ["Metrics"]
 
@@ -48,6 +55,7 @@ class Metrics:
 
     def __init__(self) -> None:
         self.registry = CollectorRegistry()
+        self._job_states: _JobStates | None = None
         self.requests = Histogram(
             "caging_http_request_duration_seconds",
             "HTTP request duration.",
@@ -77,4 +85,16 @@ class Metrics:
 
     def watch_store(self, counts: Callable[[], list[tuple[str, str, int]]]) -> None:
         """Export job counts by state and kind from ``counts()``."""
-        self.registry.register(_JobStates(counts))
+        self._job_states = _JobStates(counts)
+        self.registry.register(self._job_states)
+
+    def exposition(self) -> bytes:
+        """The text exposition of a scrape: this registry, or the sums over every API process."""
+        directory = os.environ.get("PROMETHEUS_MULTIPROC_DIR")
+        if not directory:
+            return generate_latest(self.registry)
+        registry = CollectorRegistry()
+        MultiProcessCollector(registry, path=directory)
+        if self._job_states is not None:  # read from the shared store: reported once, not summed
+            registry.register(self._job_states)
+        return generate_latest(registry)

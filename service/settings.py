@@ -35,6 +35,12 @@ class Settings(BaseSettings):
         default=None, description="Dask scheduler (tcp://host:8786). Unset: start an embedded LocalCluster."
     )
     workers: int = Field(default=2, ge=1, description="Embedded LocalCluster worker processes.")
+    api_workers: int = Field(
+        default=1,
+        ge=1,
+        description="API processes `caging serve` runs behind its one port (uvicorn workers); the embedded "
+        "LocalCluster is started once and shared by all of them.",
+    )
     worker_memory_limit: str = Field(
         default="2GiB", description="Embedded worker memory limit (Dask restarts a worker above it)."
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from anyio import to_thread
 from fastapi import APIRouter, Response
-from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
+from prometheus_client import CONTENT_TYPE_LATEST
 
 from ..deps import ServicesDep
 from ..problems import PROBLEM_RESPONSES
@@ -43,5 +43,5 @@ async def readyz(services: ServicesDep) -> Response:
     responses={200: {"content": {CONTENT_TYPE_LATEST: {}}, "description": "Text exposition format."}},
 )
 async def metrics(services: ServicesDep) -> Response:
-    data = await to_thread.run_sync(generate_latest, services.metrics.registry)
+    data = await to_thread.run_sync(services.metrics.exposition)
     return Response(data, media_type=CONTENT_TYPE_LATEST)
