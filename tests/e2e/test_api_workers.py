@@ -9,8 +9,8 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import httpx
 import psutil
@@ -37,7 +37,11 @@ def _processes(server: Api) -> tuple[set[int], list[psutil.Process]]:
     """The pids holding the listening socket (less the command's own) and the command's other children."""
     assert server.proc is not None
     children = psutil.Process(server.proc.pid).children()
-    api = {p.pid for p in children if any(c.status == psutil.CONN_LISTEN and c.laddr.port == server.port for c in p.net_connections("tcp"))}
+    api = {
+        p.pid
+        for p in children
+        if any(c.status == psutil.CONN_LISTEN and c.laddr.port == server.port for c in p.net_connections("tcp"))
+    }
     return api, [p for p in children if p.pid not in api]
 
 
@@ -75,7 +79,9 @@ def test_jobs_finish_and_answers_match_the_library(server: Api) -> None:
         direct = cage2d(polygon, grasp).to_dict()
         # New connections each time, so that both processes answer some of them.
         for _ in range(6):
-            r = httpx.post(server.url + "/v1/cage2d", json={"object_id": obj["id"], "grasp": grasp}, headers=A, timeout=60)
+            r = httpx.post(
+                server.url + "/v1/cage2d", json={"object_id": obj["id"], "grasp": grasp}, headers=A, timeout=60
+            )
             assert r.status_code == 200, r.text
             assert r.json()["escape_opening"] == pytest.approx(direct["escape_opening"], rel=1e-12)
 

@@ -18,7 +18,7 @@ import pytest
 from service.auth import RateLimiter
 from service.fastpath import Cage2DFastPath
 
-from .conftest import A, B, Api
+from .conftest import A, Api, B
 from .shapes import unique_waist
 
 pytestmark = pytest.mark.anyio
@@ -95,14 +95,20 @@ async def test_a_cached_answer_is_the_routes_answer_without_the_route(api: Api) 
         assert fast.headers[name] == route.headers[name]
     assert fast.headers["x-request-id"] and fast.headers["x-request-id"] != route.headers["x-request-id"]
     # Counted as the route's requests and as cache hits, like the route's own answers.
-    assert api.metric("caging_http_request_duration_seconds_count", method="POST", route="/v1/cage2d", status="200") == count0 + 2
+    assert (
+        api.metric("caging_http_request_duration_seconds_count", method="POST", route="/v1/cage2d", status="200")
+        == count0 + 2
+    )
     assert api.metric("caging_cache_requests_total", what="cage2d", result="hit", where="api") == hits0 + 2
 
 
 async def test_everything_but_a_cached_answer_goes_to_the_route_with_its_body(api: Api) -> None:
     body = await cached_query(api, 1.37)
     raw = json.dumps(body).encode()
-    other_grasp = {**body, "grasp": {"finger1": {"point": [1.37, 1.4 * 1.37]}, "finger2": {"point": [3 * 1.37, 1.5 * 1.37]}}}
+    other_grasp = {
+        **body,
+        "grasp": {"finger1": {"point": [1.37, 1.4 * 1.37]}, "finger2": {"point": [3 * 1.37, 1.5 * 1.37]}},
+    }
     strings = {**body, "grasp": {"finger1": {"point": ["1.37", "2"]}, "finger2": body["grasp"]["finger2"]}}
     cases: list[tuple[str, bytes, dict[str, str]]] = [
         ("no key", raw, {"content-type": "application/json"}),
@@ -115,8 +121,16 @@ async def test_everything_but_a_cached_answer_goes_to_the_route_with_its_body(ap
         ("not JSON", raw[:-1], {**A, "content-type": "application/json"}),
         ("not UTF-8", raw.replace(b'"grasp"', b'"gr\xffasp"'), {**A, "content-type": "application/json"}),
         ("answer not computed", json.dumps(other_grasp).encode(), {**A, "content-type": "application/json"}),
-        ("unknown object", raw.replace(body["object_id"].encode(), b"ob_" + b"0" * 40), {**A, "content-type": "application/json"}),
-        ("search method", json.dumps({**body, "options": {"method": "search"}}).encode(), {**A, "content-type": "application/json"}),
+        (
+            "unknown object",
+            raw.replace(body["object_id"].encode(), b"ob_" + b"0" * 40),
+            {**A, "content-type": "application/json"},
+        ),
+        (
+            "search method",
+            json.dumps({**body, "options": {"method": "search"}}).encode(),
+            {**A, "content-type": "application/json"},
+        ),
     ]
     for name, content, headers in cases:
         with recording_route(api) as seen:
@@ -155,7 +169,9 @@ async def test_a_body_in_several_messages_is_read_whole_and_replayed_whole(api: 
     fp = fast_path(api)
 
     async def call(content: list[bytes], headers: list[tuple[bytes, bytes]]) -> tuple[list[dict[str, Any]], list[Any]]:
-        messages = [{"type": "http.request", "body": p, "more_body": i < len(content) - 1} for i, p in enumerate(content)]
+        messages = [
+            {"type": "http.request", "body": p, "more_body": i < len(content) - 1} for i, p in enumerate(content)
+        ]
         sent: list[dict[str, Any]] = []
         scope = {
             "type": "http",
