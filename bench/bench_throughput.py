@@ -21,7 +21,7 @@ Usage::
 
     python bench/bench_throughput.py                          # 1, 2, 4 processes, 10 s per run
     python bench/bench_throughput.py --processes 2 --duration 3 --connections 4,64
-    python bench/bench_throughput.py --code /tmp/old-checkout --processes 1 --httpx
+    python bench/bench_throughput.py --code ../caging-previous --processes 1 --httpx
 """
 
 from __future__ import annotations

@@ -11,7 +11,9 @@ outcomes but with no side effect until the end:
    route's own validator;
 2. the key resolves to a tenant (:meth:`service.auth.Authenticator.tenant`);
 3. this process holds the tenant's object and the answer in memory
-   (:func:`service.routers.cage2d.memory_answer`, the route's hot path);
+   (:func:`service.routers.cage2d.memory_answer`, the route's hot path; the object's record
+   is trusted for ``MEMORY_TTL_S``, so once a second a query goes to the route, which reads
+   the record from the store again);
 4. only then is the tenant's rate-limit token spent, and the answer sent, with the bytes and
    headers the route sends.
 

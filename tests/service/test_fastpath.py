@@ -28,6 +28,14 @@ ROUTE_ONLY = {"content-type": "application/vnd.caging+json"}
 RECORDED = 299
 
 
+@pytest.fixture(autouse=True)
+def object_records_stay_fresh(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The API trusts its in-memory object record for MEMORY_TTL_S (1 s), then reads the store
+    again through the route. A slow test machine would let that second pass between two
+    requests and send a cacheable one to the route; these tests are about the fast path."""
+    monkeypatch.setattr("service.objects.MEMORY_TTL_S", 600.0)
+
+
 def fast_path(api: Api) -> Cage2DFastPath:
     node = api.app.middleware_stack
     while not isinstance(node, Cage2DFastPath):
@@ -65,10 +73,14 @@ async def cached_query(api: Api, k: float) -> dict[str, Any]:
     oid = r.json()["id"]
     body = {"object_id": oid, "grasp": {"finger1": {"point": [k, 1.5 * k]}, "finger2": {"point": [3 * k, 1.5 * k]}}}
     r = await api.client.post("/v1/cage2d", json=body, headers=A)
-    if r.status_code == 202:  # the tree was built by a job; the next query answers from it
+    if r.status_code == 202:
         job = await api.client.get(f"{r.headers['location']}?wait=30", headers=A)
         assert job.json()["status"] == "succeeded", job.text
-        r = await api.client.post("/v1/cage2d", json=body, headers=A)
+    else:
+        assert r.status_code == 200, r.text
+    # The first answer came from a job (which built the tree); the route answers the next one
+    # from the cached tree and keeps it.
+    r = await api.client.post("/v1/cage2d", content=json.dumps(body), headers={**A, **ROUTE_ONLY})
     assert r.status_code == 200, r.text
     assert r.json()["stats"]["method"] == "merge_tree"
     return body
