@@ -3,8 +3,10 @@
 Dask is not a durable queue, so the store owns job state and the engine only
 moves jobs along: :meth:`JobEngine.submit` hands a queued job to Dask,
 worker events mark it running and report progress, and the future's outcome
-is written back. Embedded mode starts a ``LocalCluster`` of worker processes;
-scaled out, the same code connects to ``CAGING_SCHEDULER_ADDRESS``.
+is written back. Embedded mode starts a ``LocalCluster`` of worker processes
+(under ``caging serve --api-workers N`` the command starts it once and every API process
+connects to it, :data:`SHARED_CLUSTER_ENV`); scaled out, the same code connects to
+``CAGING_SCHEDULER_ADDRESS``.
 
 Durability rules
 ----------------
