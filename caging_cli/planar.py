@@ -47,7 +47,8 @@ def _fmt_point(p: Any) -> str:
     return f"({p[0]:.6g}, {p[1]:.6g})"
 
 
-def _print_cage(res: dict[str, Any]) -> None:
+def print_answer_head(res: dict[str, Any], grasp_name: str, not_caged: str) -> dict[str, Any] | None:
+    """Print the notes, the start and the grasp a squeeze (or stretch) ends at; the grasp, or None when uncaged."""
     for note in res["notes"]:
         print(f"note: {note}")
     s = res["start"]
@@ -56,20 +57,31 @@ def _print_cage(res: dict[str, Any]) -> None:
         f"opening {s['opening']:.6g}"
     )
     g = res["immobilizing_grasp"]
-    if not res["grasp_caged"] or g is None:
-        print("not caged: squeezing from this placement lets the fingers meet")
-        return
+    if not res.get("grasp_caged", True) or g is None:
+        print(f"not caged: {not_caged}")
+        return None
     print(
-        f"immobilizing grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
+        f"{grasp_name}: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
         f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}"
     )
+    return g
+
+
+def print_caging_set(c: dict[str, Any], limit: str, grasps: str | None) -> None:
+    """One caging set's line: its kind, ``limit`` (the opening inequality), puncture and grasp count."""
+    p = c["puncture"]
+    count = f", {len(c['grasps'])} {grasps}(s)" if grasps is not None else ""
+    print(
+        f"{c['kind']:>12} caging set: opening {limit}, puncture at "
+        f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}{count}"
+    )
+
+
+def _print_cage(res: dict[str, Any]) -> None:
+    if print_answer_head(res, "immobilizing grasp", "squeezing from this placement lets the fingers meet") is None:
+        return
     for c in res["caging_sets"]:
-        p = c["puncture"]
-        print(
-            f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
-            f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
-            f"{len(c['grasps'])} immobilizing grasp(s)"
-        )
+        print_caging_set(c, f"< {c['max_opening']:.6g}", "immobilizing grasp")
     print(f"escape opening: {res['escape_opening']:.6g}")
     print(start_verdict(res))
     st = res["stats"]
@@ -77,28 +89,11 @@ def _print_cage(res: dict[str, Any]) -> None:
 
 
 def _print_stretch(res: dict[str, Any]) -> None:
-    for note in res["notes"]:
-        print(f"note: {note}")
-    s = res["start"]
-    print(
-        f"start: finger 1 {_fmt_point(s['finger1']['point'])}, finger 2 {_fmt_point(s['finger2']['point'])}, "
-        f"opening {s['opening']:.6g}"
-    )
-    g = res["immobilizing_grasp"]
-    if not res["grasp_caged"] or g is None:
-        print("not caged: opening the fingers from this placement lets them carry the object off")
+    not_caged = "opening the fingers from this placement lets them carry the object off"
+    if print_answer_head(res, "stretching grasp", not_caged) is None:
         return
-    print(
-        f"stretching grasp: finger 1 {_fmt_point(g['finger1']['point'])}, finger 2 "
-        f"{_fmt_point(g['finger2']['point'])}, opening {g['opening']:.6g}"
-    )
     for c in res["caging_sets"]:
-        p = c["puncture"]
-        print(
-            f"{c['kind']:>12} caging set: opening > {c['min_opening']:.6g}, puncture at "
-            f"{_fmt_point(p['finger1']['point'])} / {_fmt_point(p['finger2']['point'])}, "
-            f"{len(c['grasps'])} stretching grasp(s)"
-        )
+        print_caging_set(c, f"> {c['min_opening']:.6g}", "stretching grasp")
     print(f"escape opening: {res['escape_opening']:.6g}")
     verdict = "caged" if res["caged"] else "NOT caged at its own opening"
     print(f"start {verdict} (stretching: caged while the opening stays above {res['caged_above']:.6g})")

@@ -10,6 +10,7 @@ from typing import Any
 from solver.errors import GraspError
 
 from .main import parse_floats
+from .planar import print_answer_head, print_caging_set
 
 __all__ = ["run_cage", "run_grasps"]
 
@@ -56,25 +57,10 @@ def run_cage(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
-    for note in res["notes"]:
-        print(f"note: {note}")
-    s = res["start"]
-    print(
-        f"start: finger 1 {_fmt(s['finger1']['point'])}, finger 2 {_fmt(s['finger2']['point'])}, opening {s['opening']:.6g}"
-    )
-    g = res["immobilizing_grasp"]
-    if g is None:
-        print("not caged: closing reaches no immobilizing grasp")
+    if print_answer_head(res, "immobilizing grasp", "closing reaches no immobilizing grasp") is None:
         return 0
-    print(
-        f"immobilizing grasp: finger 1 {_fmt(g['finger1']['point'])}, finger 2 {_fmt(g['finger2']['point'])}, opening {g['opening']:.6g}"
-    )
     for c in res["caging_sets"]:
-        p = c["puncture"]
-        print(
-            f"{c['kind']:>12} caging set: opening < {c['max_opening']:.6g}, puncture at "
-            f"{_fmt(p['finger1']['point'])} / {_fmt(p['finger2']['point'])}"
-        )
+        print_caging_set(c, f"< {c['max_opening']:.6g}", None)
     print(f"rotation opening: {res['rotation_opening']:.6g} (the object can turn round and round from there)")
     print(f"start: {'caged' if res['caged'] else 'not caged'} at its own opening")
     return 0

@@ -9,7 +9,7 @@ answer has no escape opening, so a ``cage2d`` client cannot misread one.
 from __future__ import annotations
 
 from itertools import pairwise
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 from pydantic_core import PydanticCustomError
@@ -163,27 +163,35 @@ class RingGrasps2DResult(FiniteModel):
     stats: RingStats
 
 
-def _canonical_only(numbering: str) -> None:
-    # The generic translation maps both fingers on one ring; here they are on two.
-    if numbering == "input":
-        raise PydanticCustomError(
-            "numbering_unsupported",
-            "numbering=input is not supported for fingers on two rings: give points, or s and hole in canonical "
-            "numbering (GET /v1/objects/{id})",
-        )
+_RING_EXAMPLE: dict[str, Any] = {
+    "type": "polygon",
+    "vertices": [[0, 0], [6, 0], [6, 6], [0, 6]],
+    "holes": [[[2, 2], [4, 2], [4, 4], [2, 4]]],
+}
 
 
-class Ring2DJobRequest(JobRequestBase):
+class _RingRequest(JobRequestBase):
+    """What both ring kinds ask: the hole holding finger 1, in canonical numbering."""
+
+    hole: int = Field(ge=0, le=MAX_INDEX, description=RING_HOLE_DESCRIPTION)
+
+    @model_validator(mode="after")
+    def _canonical_only(self) -> _RingRequest:
+        # The generic translation maps both fingers on one ring; here they are on two.
+        if self.numbering == "input":
+            raise PydanticCustomError(
+                "numbering_unsupported",
+                "numbering=input is not supported for fingers on two rings: give points, or s and hole in "
+                "canonical numbering (GET /v1/objects/{id})",
+            )
+        return self
+
+
+class Ring2DJobRequest(_RingRequest):
     """Caging sets until the object can turn round, finger 1 inside a hole and finger 2 outside."""
 
     kind: Literal["ring2d"] = "ring2d"
-    hole: int = Field(ge=0, le=MAX_INDEX, description=RING_HOLE_DESCRIPTION)
     grasp: RingGraspSpec
-
-    @model_validator(mode="after")
-    def _numbering(self) -> Ring2DJobRequest:
-        _canonical_only(self.numbering)
-        return self
 
     model_config = ConfigDict(
         extra="forbid",
@@ -191,11 +199,7 @@ class Ring2DJobRequest(JobRequestBase):
             "examples": [
                 {
                     "kind": "ring2d",
-                    "object": {
-                        "type": "polygon",
-                        "vertices": [[0, 0], [6, 0], [6, 6], [0, 6]],
-                        "holes": [[[2, 2], [4, 2], [4, 4], [2, 4]]],
-                    },
+                    "object": _RING_EXAMPLE,
                     "hole": 0,
                     "grasp": {"finger1": {"point": [2, 4]}, "finger2": {"point": [2, 6]}},
                 }
@@ -204,30 +208,11 @@ class Ring2DJobRequest(JobRequestBase):
     )
 
 
-class RingGrasps2DJobRequest(JobRequestBase):
+class RingGrasps2DJobRequest(_RingRequest):
     """Every immobilizing grasp with finger 1 inside a hole and finger 2 outside, with its rotation opening."""
 
     kind: Literal["ringgrasps2d"] = "ringgrasps2d"
-    hole: int = Field(ge=0, le=MAX_INDEX, description=RING_HOLE_DESCRIPTION)
-
-    @model_validator(mode="after")
-    def _numbering(self) -> RingGrasps2DJobRequest:
-        _canonical_only(self.numbering)
-        return self
 
     model_config = ConfigDict(
-        extra="forbid",
-        json_schema_extra={
-            "examples": [
-                {
-                    "kind": "ringgrasps2d",
-                    "object": {
-                        "type": "polygon",
-                        "vertices": [[0, 0], [6, 0], [6, 6], [0, 6]],
-                        "holes": [[[2, 2], [4, 2], [4, 4], [2, 4]]],
-                    },
-                    "hole": 0,
-                }
-            ]
-        },
+        extra="forbid", json_schema_extra={"examples": [{"kind": "ringgrasps2d", "object": _RING_EXAMPLE, "hole": 0}]}
     )
