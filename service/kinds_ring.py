@@ -13,6 +13,7 @@ from typing import Any
 
 import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
 from schemas.ring2d import Ring2DJobRequest, Ring2DResult, RingGrasps2DJobRequest, RingGrasps2DResult
+from solver.progress import report
 
 from .kinds import JobKind, RunContext, register
 from .numbering import check_hole
@@ -21,12 +22,13 @@ from .objects import object_holes
 __all__ = ["run_ring2d", "run_ringgrasps2d", "check_ring"]
 
 
-def _tree(ctx: RunContext, geometry: dict[str, Any], hole: int) -> Any:
+def _tree(geometry: dict[str, Any], hole: int) -> Any:
     from solver.planar.ring import build_ring_tree
 
     holes = object_holes(geometry)
     check_hole(hole, len(holes))
-    ctx.miss("ring_tree")
+    # Not cached (docs/holes.md), so no cache miss to count: only the job's phase says so.
+    report(phase="building ring_tree")
     return build_ring_tree(geometry["vertices"], holes, hole)
 
 
@@ -43,7 +45,7 @@ def run_ring2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
     """Caging sets until the object can turn round (see :class:`schemas.ring2d.Ring2DJobRequest`)."""
     from solver.planar.ring import ring_cage
 
-    tree = _tree(ctx, geometry, request["hole"])
+    tree = _tree(geometry, request["hole"])
     grasp = request["grasp"]
     return ring_cage(tree, _spec(grasp), snap_tolerance=grasp.get("snap_tolerance")).to_dict()
 
@@ -51,7 +53,7 @@ def run_ring2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any
 def run_ringgrasps2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
     """Every immobilizing grasp with finger 1 in the hole, with its rotation opening."""
     t0 = time.perf_counter()
-    tree = _tree(ctx, geometry, request["hole"])
+    tree = _tree(geometry, request["hole"])
     grasps = tree.immobilizing_grasps()
     return {
         "grasps": grasps,
