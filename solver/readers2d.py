@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -234,7 +235,7 @@ def from_file(path: str | Path, part: int | None = None, tol: Tolerance = TOL) -
     return normalize_polygon(ring, holes=len(holes), tol=tol)
 
 
-def read_rings(source: str, part: int | None = None) -> tuple[Any, list[Any]]:
+def read_rings(source: str | os.PathLike[str], part: int | None = None) -> tuple[Any, list[Any]]:
     """The outer ring and the holes (as read, not normalised) of a path or of inline WKT, GeoJSON or JSON text.
 
     Returns
@@ -245,6 +246,8 @@ def read_rings(source: str, part: int | None = None) -> tuple[Any, list[Any]]:
     holes : list of (m, 2) array-like
         Interior rings (see `outline_rings` for their order).
     """
+    if isinstance(source, os.PathLike):
+        return _file_rings(os.fspath(source), part)
     text = source.strip()
     if text.upper().startswith("POLYGON"):
         return _wkt_outer(text)
@@ -258,13 +261,15 @@ def read_rings(source: str, part: int | None = None) -> tuple[Any, list[Any]]:
     return _file_rings(source, part)
 
 
-def read_ring(source: str, part: int | None = None) -> tuple[Any, int]:
+def read_ring(source: str | os.PathLike[str], part: int | None = None) -> tuple[Any, int]:
     """The outer ring and the number of holes (see `read_rings`)."""
     ring, holes = read_rings(source, part)
     return ring, len(holes)
 
 
-def read_polygon(source: str, part: int | None = None, tol: Tolerance = TOL) -> tuple[Polygon, NormalizationReport]:
+def read_polygon(
+    source: str | os.PathLike[str], part: int | None = None, tol: Tolerance = TOL
+) -> tuple[Polygon, NormalizationReport]:
     """Read a polygon from a path, or from WKT, GeoJSON or JSON vertex-list text given inline."""
     ring, holes = read_ring(source, part)
     return normalize_polygon(ring, holes=holes, tol=tol)
