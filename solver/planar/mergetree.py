@@ -17,7 +17,9 @@ edges between basins only.
 
 from __future__ import annotations
 
+import functools
 import math
+import sys
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -37,10 +39,15 @@ from .contact import ContactSpace, first_rectangle, node_geometry
 from .fields import field_rows
 from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
-from .minima import MinimaTable, build_minima_table
+from .minima import MinimaTable, build_minima_table, minima_table
 from .report import node_grasp, placement_grasp, polygon_report
 
 __all__ = ["MergeTree", "build_merge_tree"]
+
+COMPILED_BUILD_MIN = 1000
+"""Polygons of at least this many vertices build their tree compiled (``kernels.py``): loading the
+kernels from numba's disk cache (about a second) then costs no more than the Python build (0.9 s at
+n = 1000, growing with n^2); a process that has loaded them builds every tree with them."""
 
 COMPILED_WALK_MIN = 10_000
 """A listing of at least this many grasps walks the tree compiled: loading the kernel (about a
@@ -113,6 +120,11 @@ def _index_dtype(n: int) -> type:
     return np.int32 if n * n < 2**31 else np.int64
 
 
+def _compiled(n: int) -> bool:
+    """Whether a tree of an n-vertex polygon is built and derived by the compiled kernels."""
+    return jit_enabled() and (n >= COMPILED_BUILD_MIN or f"{__package__}.kernels" in sys.modules)
+
+
 def _cross_edges(space: ContactSpace, field, labels: np.ndarray, table: MinimaTable):
     """Edges between different basins, reduced to the lightest per basin pair.
 
@@ -171,6 +183,42 @@ def _spanning_edges(num_leaves: int, lo, hi, w, s):
     forest = minimum_spanning_tree(graph).tocoo()
     keep = np.sort(forest.data).astype(np.int64) - 1
     return lo[keep], hi[keep], w[keep], s[keep]
+
+
+def _tunnel_ends(space: ContactSpace, labels: np.ndarray, table: MinimaTable):
+    """Basins of every tunnel edge's two ends and its weight (the opening at its start)."""
+    if not table.tunnel_src.size:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
+    ls = labels[first_rectangle(space, table.tunnel_src)].astype(np.int64)
+    lt = labels[first_rectangle(space, table.tunnel_dst)].astype(np.int64)
+    _, _, _, p1, p2 = node_geometry(space, table.tunnel_src)
+    return ls, lt, np.linalg.norm(p1 - p2, axis=1)
+
+
+def _compiled_build(poly: Polygon, space: ContactSpace):
+    """Rectangle minima, minima table, basins and the spanning edges Kruskal takes, compiled.
+
+    Equal to ``field_rows``, ``build_minima_table``, ``_basins``, ``_cross_edges`` then
+    ``_spanning_edges``, without any n^2 array but the rectangle minima and the basins: the
+    distance field is evaluated row by row, twice. The forest is the unique minimum spanning
+    forest under the order (weight, basin pair, position) the reference uses, sorted by
+    (weight, basin pair) as its lightest-per-pair list is.
+    """
+    from . import kernels
+
+    v, t, length, eps = poly.vertices, poly.tangents, poly.edge_lengths, float(poly.eps)
+    rect, rect_arg, minima, nodes_total = kernels.field_minima(v, t, length, eps)
+    minima.sort()
+    table = minima_table(space, minima, nodes_total)
+    labels = kernels.basin_labels(rect_arg)
+    del rect_arg
+    num_leaves = int(labels.max()) + 1
+    ls, lt, tw = _tunnel_ends(space, labels, table)
+    lo, hi, w, ids, sad = kernels.cross_edges(v, t, length, eps, labels, ls, lt, tw, table.tunnel_src.astype(np.int64))
+    lo, hi, w, sad = kernels.spanning_forest(num_leaves, lo, hi, w, ids, sad)
+    del ids
+    order = np.lexsort((lo * num_leaves + hi, w))
+    return rect.ravel(), table, labels, num_leaves, lo[order], hi[order], w[order], sad[order]
 
 
 def _kruskal(num_leaves: int, leaf_min: np.ndarray, leaf_escape: np.ndarray, lo, hi, w, s):
@@ -238,26 +286,74 @@ class MergeTree:
         self.table = table
         self._t = tree
         self.elapsed_s = elapsed_s
-        self._sub_min: list[float] = []  # set by _derive, per tree node
-        self._escape: list[bool] = []
         self._derive()
 
     def _derive(self) -> None:
-        """Per tree node: minimum and escape of its subtree; Python lists for fast walks."""
+        """Per tree node: minimum and escape of its subtree."""
         t = self._t
-        k = t.leaf_min.size
-        self._parent = t.parent.tolist()
-        self._level = t.level.tolist()
-        self._left = t.left.tolist()
-        self._right = t.right.tolist()
-        self._saddle = t.saddle.tolist()
-        sub_min = t.leaf_min.tolist() + [0.0] * (t.parent.size - k)
-        escape = t.leaf_escape.tolist() + [False] * (t.parent.size - k)
-        for j in range(k, t.parent.size):
-            sub_min[j] = min(sub_min[self._left[j]], sub_min[self._right[j]])
-            escape[j] = escape[self._left[j]] or escape[self._right[j]]
-        self._sub_min, self._escape = sub_min, escape
+        if _compiled(self.space.n):
+            from .kernels import subtree_min_escape
+
+            self._sub_min_a, self._escape_a = subtree_min_escape(
+                np.asarray(t.leaf_min, dtype=float),
+                np.asarray(t.leaf_escape, dtype=bool),
+                np.asarray(t.left, dtype=np.int64),
+                np.asarray(t.right, dtype=np.int64),
+            )
+        else:
+            k = t.leaf_min.size
+            left, right = t.left.tolist(), t.right.tolist()
+            sub_min = t.leaf_min.tolist() + [0.0] * (t.parent.size - k)
+            escape = t.leaf_escape.tolist() + [False] * (t.parent.size - k)
+            for j in range(k, t.parent.size):
+                sub_min[j] = min(sub_min[left[j]], sub_min[right[j]])
+                escape[j] = escape[left[j]] or escape[right[j]]
+            self._sub_min_a, self._escape_a = np.array(sub_min, dtype=float), np.array(escape, dtype=bool)
         self._set_immobilizing(t.immobilizing)
+
+    # Python lists of the tree's arrays for the walks of the Python path, made on first use: a
+    # compiled tree walks the arrays and may never need them (tens of bytes per tree node).
+    @functools.cached_property
+    def _parent(self) -> list[int]:
+        return self._t.parent.tolist()
+
+    @functools.cached_property
+    def _level(self) -> list[float]:
+        return self._t.level.tolist()
+
+    @functools.cached_property
+    def _left(self) -> list[int]:
+        return self._t.left.tolist()
+
+    @functools.cached_property
+    def _right(self) -> list[int]:
+        return self._t.right.tolist()
+
+    @functools.cached_property
+    def _saddle(self) -> list[int]:
+        return self._t.saddle.tolist()
+
+    @functools.cached_property
+    def _sub_min(self) -> list[float]:
+        return self._sub_min_a.tolist()
+
+    @functools.cached_property
+    def _escape(self) -> list[bool]:
+        return self._escape_a.tolist()
+
+    @functools.cached_property
+    def _walk_arrays(self) -> tuple[np.ndarray, ...]:
+        """The arrays :func:`.kernels.walk_many` walks, after the escape opening's ``eps``."""
+        t = self._t
+        return (
+            np.asarray(t.parent, dtype=np.int64),
+            np.asarray(t.level, dtype=float),
+            np.asarray(t.left, dtype=np.int64),
+            np.asarray(t.right, dtype=np.int64),
+            self._sub_min_a,
+            self._escape_a,
+            np.asarray(t.saddle, dtype=np.int64),
+        )
 
     def _leaf_of(self, node: int) -> int:
         return int(self._t.labels[int(first_rectangle(self.space, np.array([node]))[0])])
@@ -277,6 +373,18 @@ class MergeTree:
         nodes = self._t.immobilizing
         leaves = self._t.labels[first_rectangle(self.space, nodes)].tolist()
         _, _, _, p1, p2 = node_geometry(self.space, nodes)
+        if _compiled(self.space.n):
+            from .kernels import strict_minima
+
+            mask = strict_minima(
+                np.asarray(leaves, dtype=np.int64),
+                np.linalg.norm(p1 - p2, axis=1),
+                float(eps),
+                *self._walk_arrays[:4],
+                self._sub_min_a,
+            )
+            self._set_immobilizing(nodes[mask])
+            return
         keep = []
         for v, leaf, d0 in zip(nodes.tolist(), leaves, np.linalg.norm(p1 - p2, axis=1).tolist()):
             if self._sub_min[leaf] < d0 - eps:
@@ -327,8 +435,25 @@ class MergeTree:
 
         ``leaf``: the node's leaf, when the caller has looked it up already.
         """
-        eps = self.space.eps
         cur = self._leaf_of(node) if leaf is None else leaf
+        if not _compiled(self.space.n):
+            return self._walk_python(node, cur)
+        from .kernels import walk_many
+
+        _, lv, sad, sub, esc = walk_many(
+            np.array([node], dtype=np.int64),
+            np.array([cur], dtype=np.int64),
+            np.array([self.space.value(node)], dtype=float),
+            float(self.space.eps),
+            *self._walk_arrays,
+        )
+        e = float(esc[0])
+        return list(zip(lv.tolist(), sad.tolist(), sub.tolist())), None if math.isnan(e) else e
+
+    def _walk_python(self, node: int, leaf: int) -> tuple[list[tuple[float, int, int]], float | None]:
+        """:meth:`_walk` in Python: the reference of the compiled walk."""
+        eps = self.space.eps
+        cur = leaf
         d0 = self.space.value(node)
         parent, level, left, right = self._parent, self._level, self._left, self._right
         sub_min, escape = self._sub_min, self._escape
@@ -355,24 +480,17 @@ class MergeTree:
         if len(heads) < COMPILED_WALK_MIN or not jit_enabled():
             out = []
             for h, leaf in zip(heads, leaves):
-                sets, esc = self._walk(h, leaf)
+                sets, esc = self._walk_python(h, leaf)
                 out.append(([s[0] for s in sets], esc))
             return out
         from .kernels import walk_many
 
-        t = self._t
         start, levels, _, _, esc = walk_many(
             np.asarray(heads, dtype=np.int64),
             np.asarray(leaves, dtype=np.int64),
             np.array([self.space.value(h) for h in heads], dtype=float),
             float(self.space.eps),
-            t.parent.astype(np.int64),
-            t.level.astype(float),
-            t.left.astype(np.int64),
-            t.right.astype(np.int64),
-            np.asarray(self._sub_min, dtype=float),
-            np.asarray(self._escape, dtype=bool),
-            t.saddle.astype(np.int64),
+            *self._walk_arrays,
         )
         bounds = start.tolist()
         return [
@@ -552,23 +670,34 @@ def build_merge_tree(poly: Polygon) -> MergeTree:
     t0 = time.perf_counter()
     n = poly.n
     space = ContactSpace(poly)
-    ext = field_rows(poly, 0, n)
-    table = build_minima_table(poly, space, field=ext)
-    field = ext.core()
-    # The node openings are no longer needed; free them before the graph work.
-    ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = np.empty(0)
-    del ext
-    labels = _basins(n, field.rect_arg)
-    lo, hi, w, s = _cross_edges(space, field, labels, table)
-    num_leaves = int(labels.max()) + 1
-    rect = field.rect.ravel()
-    leaf_min = np.full(num_leaves, np.inf)
-    np.minimum.at(leaf_min, labels, rect)
-    leaf_escape = np.zeros(num_leaves, dtype=bool)
-    leaf_escape[labels[rect <= poly.eps]] = True
-    lo, hi, w, s = _spanning_edges(num_leaves, lo, hi, w, s)
-    parent, level, saddle, left, right = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
-    leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
+    compiled = _compiled(n)
+    if compiled:
+        rect, table, labels, num_leaves, lo, hi, w, s = _compiled_build(poly, space)
+    else:
+        ext = field_rows(poly, 0, n)
+        table = build_minima_table(poly, space, field=ext)
+        field = ext.core()
+        # The node openings are no longer needed; free them before the graph work.
+        ext.vv = ext.ve = ext.ev = field.vv = field.ve = field.ev = np.empty(0)
+        del ext
+        labels = _basins(n, field.rect_arg)
+        lo, hi, w, s = _cross_edges(space, field, labels, table)
+        num_leaves = int(labels.max()) + 1
+        rect = field.rect.ravel()
+    if compiled:
+        from .kernels import join_tree, leaf_minima, leaf_order
+
+        leaf_min, leaf_escape = leaf_minima(labels, rect, num_leaves, float(poly.eps))
+        parent, level, saddle, left, right = join_tree(num_leaves, leaf_min, lo, hi, w, s)
+        leaf_lo, leaf_hi, leaf_pos = leaf_order(num_leaves, parent, left, right)
+    else:
+        leaf_min = np.full(num_leaves, np.inf)
+        np.minimum.at(leaf_min, labels, rect)
+        leaf_escape = np.zeros(num_leaves, dtype=bool)
+        leaf_escape[labels[rect <= poly.eps]] = True
+        lo, hi, w, s = _spanning_edges(num_leaves, lo, hi, w, s)
+        parent, level, saddle, left, right = _kruskal(num_leaves, leaf_min, leaf_escape, lo, hi, w, s)
+        leaf_lo, leaf_hi, leaf_pos = _leaf_order(num_leaves, parent, left, right)
     nodes_total = np.array(table.nodes_total)
     tree = _Tree(
         labels,

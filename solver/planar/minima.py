@@ -22,7 +22,7 @@ from .contact import EV, VE, VV, ContactSpace, finger_directions, node_geometry
 from .fields import DistanceField, field_rows, rect_min_nodes
 from .predicates import cast_rays, direction_free
 
-__all__ = ["MinimaTable", "block_minima", "build_minima_table", "table_for"]
+__all__ = ["MinimaTable", "block_minima", "build_minima_table", "minima_table", "table_for"]
 
 _BLOCK_CELLS = 4_000_000
 
@@ -198,6 +198,24 @@ def build_minima_table(
         nodes_total += block_nodes(f)
     minima = np.concatenate(found)
     minima.sort()
+    return minima_table(space, minima, nodes_total)
+
+
+def minima_table(space: ContactSpace, minima: np.ndarray, nodes_total: int) -> MinimaTable:
+    """The table of the given local minima: which are candidates, and the tunnel edges of the others.
+
+    Parameters
+    ----------
+    space : ContactSpace
+    minima : (m,) int64
+        Every local minimum off the diagonal, sorted.
+    nodes_total : int
+        Nodes of the whole caging graph.
+
+    Returns
+    -------
+    MinimaTable
+    """
     free1, free2 = free_fingers(space, minima)
     nonfeasible = minima[free1 | free2]
     src, dst = retraction_targets(space, nonfeasible)

@@ -26,7 +26,7 @@ def test_compiled_walks_are_the_python_walks(rough, monkeypatch: pytest.MonkeyPa
     poly, tree = rough
     heads = tree.immobilizing_nodes().tolist()
     leaves = [tree._leaf_of(h) for h in heads]
-    python = [tree._walk(h, leaf) for h, leaf in zip(heads, leaves)]
+    python = [tree._walk_python(h, leaf) for h, leaf in zip(heads, leaves)]
     assert any(len(sets) > 1 for sets, _ in python) and any(esc is not None for _, esc in python)
     t = tree._t
     start, levels, saddles, subtrees, esc = walk_many(
