@@ -92,7 +92,7 @@ function parsePasted(text) {
   if (Array.isArray(data)) return { type: 'polygon', vertices: data };
   if (['polygon', 'geojson', 'mesh'].includes(data.type)) return data;
   if (data.faces) return { type: 'mesh', vertices: data.vertices, faces: data.faces };
-  if (data.vertices) return { type: 'polygon', vertices: data.vertices };
+  if (data.vertices) return { type: 'polygon', vertices: data.vertices, ...(data.holes ? { holes: data.holes } : {}) };
   return { type: 'geojson', geojson: data };
 }
 
@@ -111,12 +111,14 @@ async function register() {
   state.object = obj;
   state.fingers = [];
   state.grasps = [];
-  $('object-status').textContent = `${obj.id}: ${obj.kind}, ${obj.n_vertices} vertices` + (obj.n_faces ? `, ${obj.n_faces} faces` : '');
+  const holes = (obj.geometry && obj.geometry.holes) ? obj.geometry.holes.length : 0;
+  $('object-status').textContent = `${obj.id}: ${obj.kind}, ${obj.n_vertices} vertices` + (obj.n_faces ? `, ${obj.n_faces} faces` : '')
+    + (holes ? `, ${holes} hole${holes > 1 ? 's' : ''}` : '');
   resetAnswer();
   if (obj.kind === 'polygon') {
     $('mesh-box').hidden = true;
     $('plane-box').hidden = false;
-    drawPlane(obj.geometry.vertices);
+    drawPlane(obj.geometry.vertices, obj.geometry.holes || []);
     await loadGrasps(obj.id);
   } else {
     $('plane-box').hidden = true;
@@ -160,7 +162,9 @@ function pickGrasp() {
 }
 
 // --- the plane ------------------------------------------------------------------------------
-function drawPlane(vertices) {
+// The outline and its holes, as rings: ring 0 is the outer one, ring k + 1 is geometry.holes[k].
+function drawPlane(vertices, holes) {
+  const rings = [vertices, ...holes];
   const svg = $('plane');
   const xs = vertices.map((v) => v[0]);
   const ys = vertices.map((v) => v[1]);
@@ -173,8 +177,10 @@ function drawPlane(vertices) {
   svg.innerHTML = '';
   const g = document.createElementNS(SVGNS, 'g');
   g.setAttribute('transform', 'scale(1,-1)');
-  const poly = document.createElementNS(SVGNS, 'polygon');
-  poly.setAttribute('points', vertices.map((v) => v.join(',')).join(' '));
+  const poly = document.createElementNS(SVGNS, 'path');
+  poly.id = 'plane-object';
+  poly.setAttribute('d', rings.map((r) => `M${r.map((v) => v.join(',')).join(' L')} Z`).join(' '));
+  poly.setAttribute('fill-rule', 'evenodd');
   poly.setAttribute('fill', '#d9d9d9');
   poly.setAttribute('stroke', '#333');
   poly.setAttribute('stroke-width', String(span / 400));
@@ -183,22 +189,25 @@ function drawPlane(vertices) {
   marks.id = 'plane-fingers';
   g.append(marks);
   svg.append(g);
-  state.plane = { vertices, span, group: g, marks };
+  state.plane = { rings, span, group: g, marks };
 }
 
-function closestOnBoundary(p, vertices) {
+// The nearest boundary point of any ring, and the ring it lies on.
+function closestOnBoundary(p, rings) {
   let best = null;
-  for (let i = 0; i < vertices.length; i++) {
-    const a = vertices[i];
-    const b = vertices[(i + 1) % vertices.length];
-    const d = [b[0] - a[0], b[1] - a[1]];
-    const len2 = d[0] * d[0] + d[1] * d[1] || 1;
-    const t = Math.min(1, Math.max(0, ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2));
-    const q = [a[0] + t * d[0], a[1] + t * d[1]];
-    const dist = Math.hypot(q[0] - p[0], q[1] - p[1]);
-    if (best === null || dist < best.dist) best = { q, dist };
-  }
-  return best.q;
+  rings.forEach((vertices, ring) => {
+    for (let i = 0; i < vertices.length; i++) {
+      const a = vertices[i];
+      const b = vertices[(i + 1) % vertices.length];
+      const d = [b[0] - a[0], b[1] - a[1]];
+      const len2 = d[0] * d[0] + d[1] * d[1] || 1;
+      const t = Math.min(1, Math.max(0, ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2));
+      const q = [a[0] + t * d[0], a[1] + t * d[1]];
+      const dist = Math.hypot(q[0] - p[0], q[1] - p[1]);
+      if (best === null || dist < best.dist) best = { q, dist, ring };
+    }
+  });
+  return best;
 }
 
 function planeClick(event) {
@@ -208,7 +217,8 @@ function planeClick(event) {
   pt.x = event.clientX;
   pt.y = event.clientY;
   const local = pt.matrixTransform(state.plane.group.getScreenCTM().inverse());
-  addFinger({ point: closestOnBoundary([local.x, local.y], state.plane.vertices) });
+  const near = closestOnBoundary([local.x, local.y], state.plane.rings);
+  addFinger({ point: near.q, ring: near.ring });
 }
 
 function addFinger(finger) {
@@ -221,7 +231,8 @@ function addFinger(finger) {
 function showFingers() {
   const f = state.fingers;
   $('fingers').textContent = f.length === 0 ? 'no fingers placed'
-    : f.map((x, i) => `finger ${i + 1} at (${x.point.map((c) => c.toPrecision(5)).join(', ')})`).join('; ');
+    : f.map((x, i) => `finger ${i + 1} at (${x.point.map((c) => c.toPrecision(5)).join(', ')})`
+      + (x.ring ? ` on hole ${x.ring - 1}` : '')).join('; ');
   $('solve').disabled = !(state.object && f.length === 2);
   if (state.plane && state.object && state.object.kind === 'polygon') {
     const marks = state.plane.marks;
@@ -336,8 +347,14 @@ async function solve() {
   const obj = state.object;
   resetAnswer();
   const grasp = { finger1: fingerSpec(state.fingers[0]), finger2: fingerSpec(state.fingers[1]) };
+  const [r1, r2] = state.fingers.map((f) => f.ring || 0);
+  if (obj.kind === 'polygon' && r1 !== r2) {
+    throw new Problem({ code: 'fingers_on_two_rings', detail: 'the viewer answers two fingers on one ring '
+      + '(both outside, or both in one hole); for one finger in a hole and one outside, POST a ring2d job' });
+  }
+  const hole = r1 > 0 ? { hole: r1 - 1 } : {};
   const body = obj.kind === 'polygon'
-    ? { kind: 'cage2d', object_id: obj.id, grasp, options: { method: 'search' } }
+    ? { kind: 'cage2d', object_id: obj.id, grasp, options: { method: 'search' }, ...hole }
     : { kind: 'cage3d', object_id: obj.id, grasp: { ...grasp, snap_tolerance: 0.01 * meshSize(obj.geometry) } };
   const r = await call('/v1/jobs', { method: 'POST', json: body });
   const job = await follow(await r.json());

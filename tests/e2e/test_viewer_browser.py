@@ -126,6 +126,51 @@ def test_wrench_grasp_escape_opening_matches_the_api(page: Any, server: Api, art
     page.screenshot(path=str(artefacts / "viewer-wrench.png"), full_page=True)
 
 
+FRAME = [[-1, -1], [7, -1], [7, 7], [-1, 7]]
+MUSHROOM = [[0, 0], [2.5, 0], [2.5, 2], [1.5, 2], [1.5, 3], [4.5, 3], [4.5, 2], [3.5, 2], [3.5, 0], [6, 0], [6, 6], [0, 6]]
+"""A frame whose hole holds a mushroom-shaped peninsula (tests/solver/planar/test_holes.py): both fingers in
+the hole, pinching the stem, escape over the cap at sqrt 5."""
+
+
+def _click_at(page: Any, x: float, y: float) -> None:
+    """Click the plane where object point (x, y) is drawn."""
+    cx, cy = page.evaluate(
+        """([x, y]) => { const g = document.querySelector('#plane g'); const svg = document.getElementById('plane');
+        const p = svg.createSVGPoint(); p.x = x; p.y = y; const q = p.matrixTransform(g.getScreenCTM());
+        return [q.x, q.y]; }""",
+        [x, y],
+    )
+    page.mouse.click(cx, cy)
+
+
+def test_holes_are_drawn_and_fingers_in_a_hole_ask_for_that_hole(page: Any, server: Api, artefacts: Path) -> None:
+    page.fill("#object-text", json.dumps({"vertices": FRAME, "holes": [MUSHROOM]}))
+    page.click("#register")
+    page.wait_for_selector("#grasp-list:not([disabled])")
+    assert page.get_attribute("#plane-object", "fill-rule") == "evenodd"
+    assert page.get_attribute("#plane-object", "d").count("M") == 2  # the outer ring and the hole
+    object_id = page.text_content("#object-status").split(":")[0]
+    _click_at(page, 2.4, 1.0)  # next to the stem's left side, inside the hole
+    _click_at(page, 3.6, 1.0)
+    assert page.text_content("#fingers").count("on hole 0") == 2
+    page.click("#solve")
+    page.wait_for_function("document.getElementById('escape-opening').dataset.value !== undefined")
+    shown = float(page.get_attribute("#escape-opening", "data-value"))
+    with httpx.Client(base_url=server.url, headers=H, timeout=60) as http:
+        body = {"kind": "cage2d", "object_id": object_id, "options": {"method": "search"}, "hole": 0,
+                "grasp": {"finger1": {"point": [2.5, 1.0]}, "finger2": {"point": [3.5, 1.0]}}}
+        r = http.post("/v1/jobs", json=body)
+        assert r.status_code in (200, 201, 202)
+        api = wait_job(http, r.headers["location"], H)["result"]
+    assert shown == pytest.approx(api["escape_opening"], rel=1e-9) and shown == pytest.approx(5**0.5, rel=1e-9)
+    page.screenshot(path=str(artefacts / "viewer-hole.png"), full_page=True)
+    # One finger in the hole and one outside is another question (ring2d): the page says so.
+    _click_at(page, 2.4, 1.0)
+    _click_at(page, 7.2, 3.0)
+    page.click("#solve")
+    page.wait_for_function("document.getElementById('problem').dataset.code === 'fingers_on_two_rings'")
+
+
 def test_mesh_is_drawn_in_webgl(page: Any, artefacts: Path) -> None:
     from PIL import Image
 
