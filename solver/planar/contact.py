@@ -110,6 +110,20 @@ class ContactSpace:
         t = self.foot(j, i)
         return self._vx[i] + t * self._tx[i], self._vy[i] + t * self._ty[i], self._vx[j], self._vy[j]
 
+    def describe(self, node: int) -> tuple[int, int, int, float, float, float, float, float, float]:
+        """``(kind, i, j, x1, y1, x2, y2, s1, s2)`` of a node in one decoding: what :meth:`decode`,
+        :meth:`points` and :meth:`params` give, with the same operations (for answers listing many grasps)."""
+        kind, rest = divmod(node, self.nn)
+        i, j = divmod(rest, self.n)
+        vx, vy, arc = self._vx, self._vy, self._arc
+        if kind == VV:
+            return kind, i, j, vx[i], vy[i], vx[j], vy[j], arc[i], arc[j]
+        if kind == VE:
+            t = self.foot(i, j)
+            return kind, i, j, vx[i], vy[i], vx[j] + t * self._tx[j], vy[j] + t * self._ty[j], arc[i], arc[j] + t
+        t = self.foot(j, i)
+        return kind, i, j, vx[i] + t * self._tx[i], vy[i] + t * self._ty[i], vx[j], vy[j], arc[i] + t, arc[j]
+
     def params(self, node: int) -> tuple[float, float]:
         """Contact-space coordinates ``(s1, s2)`` of a node."""
         kind, i, j = self.decode(node)

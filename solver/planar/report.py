@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..polygon import NormalizationReport, Polygon
-from .contact import KIND_NAMES, ContactSpace
+from .contact import EV, KIND_NAMES, VE, ContactSpace
 from .grasp import Placement
 
 __all__ = ["node_grasp", "placement_grasp", "polygon_report"]
@@ -24,15 +24,26 @@ def _contact(point: tuple[float, float], s: float, feature: tuple[str, int]) -> 
 
 
 def node_grasp(space: ContactSpace, node: int) -> dict[str, Any]:
-    """A graph node as a ``Grasp2D`` dict."""
-    x1, y1, x2, y2 = space.points(node)
-    s1, s2 = space.params(node)
-    f1, f2 = space.finger_features(node)
+    """A graph node as a ``Grasp2D`` dict.
+
+    Built from one :meth:`ContactSpace.describe` (answers list thousands of grasps: a caging set
+    names every grasp it holds), with the values ``points``, ``params`` and ``finger_features``
+    give.
+    """
+    kind, i, j, x1, y1, x2, y2, s1, s2 = space.describe(node)
     return {
-        "finger1": _contact((x1, y1), s1, f1),
-        "finger2": _contact((x2, y2), s2, f2),
+        "finger1": {
+            "point": (float(x1), float(y1)),
+            "s": float(s1),
+            "feature": {"kind": "edge" if kind == EV else "vertex", "index": i},
+        },
+        "finger2": {
+            "point": (float(x2), float(y2)),
+            "s": float(s2),
+            "feature": {"kind": "edge" if kind == VE else "vertex", "index": j},
+        },
         "opening": float(space.value(node)),
-        "node_type": KIND_NAMES[space.decode(node)[0]],
+        "node_type": KIND_NAMES[kind],
     }
 
 
