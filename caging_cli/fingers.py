@@ -81,6 +81,25 @@ def _print_discs(res: dict[str, Any]) -> None:
     print(f"{st['rounds']} refinement round(s), {st['vertices_outer']} outer vertices, {st['elapsed_s'] * 1e3:.1f} ms")
 
 
+def _placement_polygon(args: argparse.Namespace, hole: int | None, points: dict[str, Any]) -> tuple[Any, Any]:
+    """The polygon of ``--at``: the outer ring, or hole K's boundary with ``--hole K`` (both points in it)."""
+    from solver.planar.holes import boundary_polygon, hole_containing
+    from solver.readers2d import read_rings
+
+    outer, holes = read_rings(args.file, part=args.part)
+    poly, report, _ = boundary_polygon(outer, holes, hole)
+    for name, p in points.items():
+        inside = hole_containing(holes, p, poly.eps)
+        if hole is None and inside is not None:
+            raise GraspError(
+                "finger_in_hole",
+                f"{name} at {list(p)} is inside hole {inside}: add --hole {inside} when both fingers are in it",
+            )
+        if hole is not None and hole_containing([holes[hole]], p, poly.eps) is None:
+            raise GraspError("finger_outside_hole", f"{name} at {list(p)} is not inside hole {hole}")
+    return poly, report
+
+
 def run_fingers(args: argparse.Namespace) -> int:
     """Answer ``cage2d --at`` / ``--radius`` and print it."""
     from solver.planar.discs import cage_discs, centre_from_contact
@@ -89,18 +108,16 @@ def run_fingers(args: argparse.Namespace) -> int:
 
     if args.at is not None and (args.grasp is not None or args.s is not None or args.features is not None):
         raise GraspError("bad_grasp", "give either --at or one of --grasp, --s, --features")
-    if getattr(args, "hole", None) is not None:
-        raise GraspError(
-            "finger_in_hole",
-            "--hole takes point fingers on the hole's boundary (--grasp, --s, "
-            "--features); fingers anywhere and disc fingers inside a hole are not supported yet",
-        )
-    poly, report = read_polygon(args.file, part=args.part)
+    hole = getattr(args, "hole", None)
+    if hole is not None and args.radius is not None:
+        raise GraspError("finger_in_hole", "--hole with --radius: disc fingers inside a hole are not supported yet")
     if args.radius is None:
         x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")
+        poly, report = _placement_polygon(args, hole, {"finger1": (x1, y1), "finger2": (x2, y2)})
         res = cage_placement(poly, (x1, y1), (x2, y2), report=report).to_dict()
         printer = _print_placement
     else:
+        poly, report = read_polygon(args.file, part=args.part)
         if args.at is not None:
             x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")
             c1, c2 = (x1, y1), (x2, y2)

@@ -17,7 +17,7 @@ from typing import Literal
 from pydantic import ConfigDict, Field, model_validator
 
 from .base import Model
-from .cage2d import CagingSet, FeatureRef, Grasp2D, PolygonReport, SolveStats
+from .cage2d import MAX_INDEX, CagingSet, FeatureRef, Grasp2D, PolygonReport, SolveStats
 from .jobs import JobRequestBase, hole_field
 
 __all__ = [
@@ -86,7 +86,17 @@ class Placement2DJobRequest(JobRequestBase):
 
     kind: Literal["placement2d"] = "placement2d"
     fingers: FingerPoints
-    hole: int | None = hole_field(supported=False)
+    hole: int | None = Field(
+        default=None,
+        ge=0,
+        le=MAX_INDEX,
+        description="Both finger points inside hole K of the object (null, the default: both outside it). K numbers "
+        "the object's canonical holes (GET /v1/objects/{id}: geometry.holes). The segment between the fingers is cast "
+        "against the hole's boundary and the squeeze runs in the hole's contact space (its merge tree is cached per "
+        "(object, hole)); escape means the fingers meet inside the hole. A finger outside hole K: "
+        "finger_outside_hole; a hole the object does not have: bad_hole. Without hole, a finger inside a hole is "
+        "refused with finger_in_hole.",
+    )
     options: Placement2DOptions = Field(default_factory=Placement2DOptions)
 
     model_config = ConfigDict(

@@ -2,7 +2,8 @@
 
 ``placement2d`` looks the contact-space part up in the object's merge tree,
 the same cached tree as ``cage2d`` (so a planner's repeated queries rebuild
-nothing). ``discs2d`` runs the certified refinement of
+nothing); with ``hole: K`` both fingers are inside hole K and the tree is that
+hole's, as for ``cage2d``. ``discs2d`` runs the certified refinement of
 :mod:`solver.planar.discs` on each request (its approximations depend on the
 placement, so there is no per-object tree to reuse yet).
 """
@@ -15,7 +16,8 @@ import solver.planar  # noqa: F401  (loaded with the kind so that worker forks i
 from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
 
 from .kinds import JobKind, RunContext, register
-from .kinds_planar import check_fingers_outside_holes, refuse_hole, tree_for
+from .kinds_planar import check_fingers_outside_holes, hole_notes, planar_polygon, refuse_hole, tree_for
+from .numbering import check_hole
 from .objects import object_holes
 
 __all__ = ["run_placement2d", "run_discs2d"]
@@ -32,11 +34,14 @@ def run_placement2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str
     """Fingers anywhere (see :class:`schemas.fingers2d.Placement2DJobRequest`)."""
     from solver.planar.placement import cage_placement
 
-    poly = _polygon(geometry)
+    hole = request.get("hole")
+    poly = planar_polygon(geometry, hole)
     fingers = request["fingers"]
     method = (request.get("options") or {}).get("method", "auto")
-    tree = None if method == "search" else tree_for(ctx, poly)
-    return cage_placement(poly, fingers["finger1"], fingers["finger2"], tree=tree).to_dict()
+    tree = None if method == "search" else tree_for(ctx, poly, hole)
+    result = cage_placement(poly, fingers["finger1"], fingers["finger2"], tree=tree).to_dict()
+    result["notes"] = hole_notes(geometry, hole) + result["notes"]
+    return result
 
 
 def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
@@ -55,12 +60,31 @@ def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, An
 
 
 def check_placement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
-    """At submit: no hole asked for, and neither finger inside one of the object's holes."""
-    refuse_hole(request, "placement2d")
-    if object_holes(geometry):
-        poly = _polygon(geometry)
-        fingers = request["fingers"]
-        check_fingers_outside_holes(geometry, {f"fingers.{f}": fingers[f] for f in ("finger1", "finger2")}, poly.eps)
+    """At submit: the hole exists and holds both fingers; no finger in another hole."""
+    from solver.errors import GraspError
+    from solver.planar.holes import hole_containing
+
+    holes = object_holes(geometry)
+    hole = request.get("hole")
+    check_hole(hole, len(holes))
+    if not holes:
+        return
+    eps = _polygon(geometry).eps
+    fingers = {f"fingers.{f}": request["fingers"][f] for f in ("finger1", "finger2")}
+    if hole is not None:
+        for where, p in fingers.items():
+            if hole_containing([holes[hole]], p, eps) is None:
+                raise GraspError(
+                    "finger_outside_hole",
+                    f"{where}: {list(p)} is not inside hole {hole} (hole: K puts both fingers in hole K)",
+                    {"field": where, "hole": hole},
+                )
+    hint = (
+        "send hole: K when both fingers are in hole K; one finger in a hole and one outside is a ring2d question"
+        if hole is None
+        else f"both fingers must be in hole {hole}"
+    )
+    check_fingers_outside_holes(geometry, fingers, eps, skip=hole, hint=hint)
 
 
 def check_discs2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
@@ -77,7 +101,7 @@ def check_discs2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
 def _render_placement2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.fingers2d import render_placement2d
 
-    return render_placement2d(geometry["vertices"], result, holes=object_holes(geometry))
+    return render_placement2d(geometry["vertices"], result, holes=object_holes(geometry), hole=request.get("hole"))
 
 
 def _render_discs2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:

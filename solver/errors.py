@@ -100,8 +100,9 @@ CODES: dict[str, str] = {
     "bad_hole": "a hole index the outline does not have",
     "stretch_unsupported": "an option that stretching cages do not support (fingers anywhere, holes, drawings)",
     "invalid_hole": "holes that cross the outer ring or each other",
-    "finger_in_hole": "a finger inside a hole where the request's mode does not support it yet (fingers anywhere, "
-    "disc fingers, plans), or a disc in a cavity closed off by the grown object",
+    "finger_in_hole": "a finger inside a hole where the request does not put it there (fingers anywhere without "
+    "hole: K, disc fingers, plans), or a disc in a cavity closed off by the grown object",
+    "finger_outside_hole": "a finger point that is not inside the hole the request names (location: field, hole)",
     "no_escape": "an internal check: the search around the grown object found no escape (a bug if seen)",
     "interval_inverted": "an internal check: the outer disc bound fell below the inner one (a bug if seen)",
     # three fingers (library, CLI, API)

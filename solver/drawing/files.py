@@ -53,13 +53,23 @@ def write_planar(args: argparse.Namespace, poly: Any, result: dict[str, Any]) ->
 
 
 def write_fingers(args: argparse.Namespace, poly: Any, result: dict[str, Any]) -> None:
-    """Write ``--svg`` of a ``cage2d --at`` (fingers anywhere) or ``--radius`` (disc fingers) answer."""
+    """Write ``--svg`` of a ``cage2d --at`` (fingers anywhere) or ``--radius`` (disc fingers) answer.
+
+    As :func:`write_planar`: the whole outline with its holes, hole K outlined with ``--hole K``.
+    """
     if getattr(args, "svg", None) is None:
         return
+    from ..readers2d import read_rings
     from .fingers2d import render_discs2d, render_placement2d
 
-    render = render_discs2d if "finger_radius" in result else render_placement2d
-    Path(args.svg).write_text(render(poly.vertices, result))
+    hole = getattr(args, "hole", None)
+    ring, holes = read_rings(args.file, part=getattr(args, "part", None))
+    outline = poly.vertices if hole is None else ring
+    if "finger_radius" in result:
+        svg = render_discs2d(outline, result, holes)
+    else:
+        svg = render_placement2d(outline, result, holes, hole)
+    Path(args.svg).write_text(svg)
 
 
 def write_mesh(args: argparse.Namespace, mesh: Any, result: dict[str, Any]) -> None:

@@ -54,9 +54,15 @@ def _grown(p: _Panel, vertices: np.ndarray, r: float) -> None:
 
 
 def render_placement2d(
-    vertices: Sequence[Sequence[float]], result: dict[str, Any], holes: Sequence[Sequence[Sequence[float]]] = ()
+    vertices: Sequence[Sequence[float]],
+    result: dict[str, Any],
+    holes: Sequence[Sequence[Sequence[float]]] = (),
+    hole: int | None = None,
 ) -> str:
-    """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white)."""
+    """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white).
+
+    ``hole``: the hole holding both fingers, outlined (see :meth:`._Panel.polygon`).
+    """
     v = np.asarray(vertices, dtype=float)
     start = result["start"]
     contact, grasp, first = (result.get(k) for k in ("contact", "immobilizing_grasp", "first_contact"))
@@ -90,7 +96,7 @@ def render_placement2d(
                 f"finger {first['finger']} touches first",
             )
 
-    panels = _panels(v, marks, draw, holes)
+    panels = _panels(v, marks, draw, holes, hole)
     lines = [
         (
             (

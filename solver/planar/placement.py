@@ -20,6 +20,11 @@ B(G)) in the same way, so B(P) = max(|P|, sigma_esc(G)). The placement is
 caged at its own opening exactly when sigma_esc(G) > |P| (strictly: at
 equality the fingers slip out at opening |P|), and it closes onto G.
 
+Fingers in a hole. Run on a hole's boundary (:func:`.holes.hole_polygon`, clockwise) the same
+reduction answers for two fingers inside that hole: the object is then what lies outside the
+ring, so "entering the interior" means leaving the hole (:func:`object_inside_ring`), and the
+squeeze from Q is the hole's (its escape is the fingers meeting inside the hole).
+
 Examples
 --------
 >>> from solver.polygon import normalize_polygon
@@ -54,7 +59,7 @@ from .report import polygon_report
 if TYPE_CHECKING:
     from .mergetree import MergeTree
 
-__all__ = ["PlacementResult", "cage_placement", "segment_entry"]
+__all__ = ["PlacementResult", "cage_placement", "object_inside_ring", "segment_entry"]
 
 
 @dataclass
@@ -130,6 +135,22 @@ def _crossings(poly: Polygon, p: np.ndarray, r: np.ndarray) -> np.ndarray:
     return np.unique(np.clip(ts[np.isfinite(ts)], 0.0, 1.0))
 
 
+def object_inside_ring(poly: Polygon) -> bool:
+    """Whether the object lies inside the polygon's ring (counter-clockwise: an outer boundary).
+
+    A hole's boundary, clockwise (:func:`.holes.hole_polygon`), has the object outside it.
+    """
+    x, y = poly.vertices[:, 0], poly.vertices[:, 1]
+    return float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) > 0.0
+
+
+def _in_object(poly: Polygon, pts: np.ndarray) -> np.ndarray:
+    """(m,) bool: which of the (m, 2) points are in the object's interior, farther than eps from the ring."""
+    _, dist, _ = poly.project(pts)
+    inside = shapely.contains_xy(poly.shape, pts[:, 0], pts[:, 1])
+    return (inside if object_inside_ring(poly) else ~inside) & (dist > poly.eps)
+
+
 def segment_entry(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> tuple[float, float] | None:
     """First and last parameters at which the segment ``p1 -> p2`` is in the polygon's interior.
 
@@ -155,8 +176,7 @@ def segment_entry(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> tuple[float,
     if lo.size == 0:
         return None
     mid = p1[None, :] + 0.5 * (lo + hi)[:, None] * r[None, :]
-    _, dist, _ = poly.project(mid)
-    inside = shapely.contains_xy(poly.shape, mid[:, 0], mid[:, 1]) & (dist > poly.eps)
+    inside = _in_object(poly, mid)
     if not inside.any():
         return None
     k = np.flatnonzero(inside)
@@ -170,8 +190,8 @@ def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
         raise GraspError("bad_grasp", f"finger{k}: point must be [x, y]", {"finger": k}) from None
     if not np.isfinite(pt).all():
         raise GraspError("bad_grasp", f"finger{k}: point is not finite", {"finger": k})
-    _, dist, _ = poly.project(pt[None, :])
-    if dist[0] > poly.eps and bool(shapely.contains_xy(poly.shape, pt[0], pt[1])):
+    if bool(_in_object(poly, pt[None, :])[0]):
+        _, dist, _ = poly.project(pt[None, :])
         raise GraspError(
             "finger_inside_object",
             f"finger{k} at {pt.tolist()} is inside the object ({dist[0]:.6g} from its boundary)",

@@ -379,11 +379,36 @@ async def test_a_hole_the_object_lacks_is_bad_hole_everywhere(api: Api) -> None:
     assert _problem(r, 422, "bad_feature_index")["location"]["count"] == len(MUSHROOM)
 
 
+async def test_placements_in_a_hole_are_the_librarys_on_the_holes_boundary(api: Api) -> None:
+    """placement2d with hole: K casts and squeezes in hole K (the library's answer, checked against the
+    free-space grid in tests/solver/planar/test_placement_holes.py), draws the hole, and refuses a finger
+    elsewhere."""
+    from solver.planar.placement import cage_placement
+
+    oid = (await _register(api, _geojson(FRAME, [MUSHROOM])))["id"]
+    fingers = {"finger1": [2.2, 1.0], "finger2": [3.8, 1.0]}
+    job = await _job(api, {"kind": "placement2d", "object_id": oid, "hole": 0, "fingers": fingers})
+    got = job["result"]
+    poly = planar_polygon((await api.client.get(f"/v1/objects/{oid}", headers=A)).json()["geometry"], 0)
+    want = cage_placement(poly, fingers["finger1"], fingers["finger2"]).to_dict()
+    assert got["caged"] is want["caged"] is True
+    assert got["escape_opening"] == pytest.approx(want["escape_opening"], abs=1e-12)
+    assert got["escape_opening"] == pytest.approx(math.sqrt(5), abs=1e-12)
+    assert got["immobilizing_grasp"]["opening"] == pytest.approx(1.0)
+    assert any("hole 0" in note for note in got["notes"])
+    svg = await api.client.get(f"/v1/jobs/{job['id']}/render.svg", headers=A)
+    assert svg.status_code == 200 and "hole 0: the fingers are inside it" in svg.text
+    outside = {"kind": "placement2d", "object_id": oid, "hole": 0, "fingers": {"finger1": [2.2, 1.0], "finger2": [-2, 1]}}
+    loc = _problem(await api.client.post("/v1/jobs", json=outside, headers=A), 422, "finger_outside_hole")["location"]
+    assert loc == {"field": "fingers.finger2", "hole": 0}
+    missing = {"kind": "placement2d", "object_id": oid, "hole": 1, "fingers": fingers}
+    _problem(await api.client.post("/v1/jobs", json=missing, headers=A), 422, "bad_hole")
+
+
 async def test_kinds_without_holes_refuse_them_with_finger_in_hole(api: Api) -> None:
     obj = await _register(api, _geojson(FRAME, [MUSHROOM]))
     oid = obj["id"]
     asked = [
-        {"kind": "placement2d", "object_id": oid, "hole": 0, "fingers": {"finger1": [2, 1], "finger2": [4, 1]}},
         {"kind": "discs2d", "object_id": oid, "hole": 0, "finger_radius": 0.1, "centres": {"finger1": [2, 1], "finger2": [4, 1]}},
         {"kind": "plan2d", "object_id": oid, "hole": 0},
     ]

@@ -235,8 +235,13 @@ def _lowest_escaping(levels: np.ndarray, escapes: Callable[[Any], bool]) -> Any:
 class _FreeGrid:
     """The 4D occupancy grid of one polygon and its sub-level labelling."""
 
-    def __init__(self, vertices: Sequence[Sequence[float]], h: float, margin: int = 2,
-                 holes: Sequence[Sequence[Sequence[float]]] = ()):
+    def __init__(
+        self,
+        vertices: Sequence[Sequence[float]],
+        h: float,
+        margin: int = 2,
+        holes: Sequence[Sequence[Sequence[float]]] = (),
+    ):
         v = _ring(vertices)
         self.h = h
         self.lo = np.floor(v.min(axis=0) / h) * h - margin * h
@@ -594,11 +599,18 @@ class PlacementReference:
 _GRIDS: dict[tuple, _FreeGrid] = {}
 
 
-def _grid_for(vertices: Sequence[Sequence[float]], h: float, margin: int) -> _FreeGrid:
-    key = (np.asarray(vertices, float).tobytes(), float(h), int(margin))
+def _grid_for(
+    vertices: Sequence[Sequence[float]], h: float, margin: int, holes: Sequence[Sequence[Sequence[float]]] = ()
+) -> _FreeGrid:
+    key = (
+        np.asarray(vertices, float).tobytes(),
+        tuple(np.asarray(r, float).tobytes() for r in holes),
+        float(h),
+        int(margin),
+    )
     if key not in _GRIDS:
         _GRIDS.clear()
-        _GRIDS[key] = _FreeGrid(vertices, h, margin)
+        _GRIDS[key] = _FreeGrid(vertices, h, margin, holes=holes)
     return _GRIDS[key]
 
 
@@ -609,6 +621,7 @@ def free_space_placement(
     h: float,
     grasps: Sequence[tuple[Sequence[float], Sequence[float]]] = (),
     margin: int = 4,
+    holes: Sequence[Sequence[Sequence[float]]] = (),
 ) -> PlacementReference:
     """B(P) of two point fingers anywhere outside the polygon, by the 4D grid.
 
@@ -632,12 +645,14 @@ def free_space_placement(
         ``|P| + bound`` is reported in ``joins``.
     margin : int
         Grid steps of free space around the bounding box.
+    holes : sequence of (m, 2) float, optional
+        The object's holes, free space (fingers in one hole escape by meeting in it).
 
     Returns
     -------
     PlacementReference
     """
-    grid = _grid_for(vertices, h, margin)
+    grid = _grid_for(vertices, h, margin, holes)
     a, b = np.asarray(p1, float), np.asarray(p2, float)
     start = grid.config(a, b)
     g1 = grid.lo + h * np.array(start[:2], float)
