@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -246,7 +246,7 @@ class _BandGraph:
 
 
 @dataclass
-class _Side:
+class Side:
     """One approximation's answer for the placement."""
 
     bottleneck: float
@@ -258,33 +258,76 @@ class _Side:
     first: int | None = None
 
 
-def _answer(ring: np.ndarray, c1: np.ndarray, c2: np.ndarray, band: float) -> _Side:
-    """B(P) with band escape for point fingers outside one approximation's outer ring."""
-    poly, _ = normalize_polygon(ring)
+def reduce_to_grasp(
+    poly: Polygon, c1: np.ndarray, c2: np.ndarray, band: float, graph_of: Callable[[], CagingGraph2D]
+) -> tuple[Side, int | None, CagingGraph2D | None]:
+    """Cast and squeeze for point fingers outside one approximation (the fingers-anywhere reduction).
+
+    Parameters
+    ----------
+    poly : Polygon
+        The approximation (normalised).
+    c1, c2 : (2,) float
+        Disc centres, free for ``poly``.
+    band : float
+        2 r.
+    graph_of : callable
+        The approximation's caging graph (built by the search, read from a merge tree's table by
+        the cached path); called only when the fingers reach contact space apart.
+
+    Returns
+    -------
+    side : Side
+        Bottleneck the opening so far, with the contacts and the grasp reached.
+    node : int or None
+        The immobilizing grasp to find the escape from; None when the answer is the opening (the
+        fingers close to the band, or onto no immobilizing grasp).
+    graph : CagingGraph2D or None
+        The graph ``graph_of`` gave, if it was called.
+    """
     opening = float(np.hypot(*(c1 - c2)))
     entry = segment_entry(poly, c1, c2)
     if entry is None:
-        return _Side(opening)
+        return Side(opening), None, None
     t_in, t_out = entry
     q1, q2 = c1 + t_in * (c2 - c1), c1 + t_out * (c2 - c1)
     first = 1 if t_in <= 1.0 - t_out else 2
-    side = _Side(opening, poly, contact=(q1, q2), first=first)
+    side = Side(opening, poly, contact=(q1, q2), first=first)
     if float(np.hypot(*(q1 - q2))) <= band + poly.eps:
-        return side
-    space = ContactSpace(poly)
-    graph = CagingGraph2D(space, table_for(space))
+        return side, None, None
+    graph = graph_of()
+    space = graph.space
     placement = place_grasp(space, {"finger1": {"point": q1.tolist()}, "finger2": {"point": q2.tolist()}})
     node, _ = squeeze(graph, placement)
     side.space = space
     if space.value(node) <= band + poly.eps or space.is_escape(node) or not graph.is_immobilizing(node):
-        return side
+        return side, None, graph
     side.grasp = node
+    return side, node, graph
+
+
+def _answer(ring: np.ndarray, c1: np.ndarray, c2: np.ndarray, band: float) -> Side:
+    """B(P) with band escape for point fingers outside one approximation's outer ring (lazy search)."""
+    poly, _ = normalize_polygon(ring)
+    return search_side(poly, c1, c2, band)
+
+
+def search_side(poly: Polygon, c1: np.ndarray, c2: np.ndarray, band: float) -> Side:
+    """B(P) with band escape for point fingers outside a (normalised) approximation, by the lazy search."""
+
+    def graph_of() -> CagingGraph2D:
+        space = ContactSpace(poly)
+        return CagingGraph2D(space, table_for(space))
+
+    side, node, graph = reduce_to_grasp(poly, c1, c2, band, graph_of)
+    if node is None or graph is None:
+        return side
     band_graph = _BandGraph(graph, band + poly.eps)
     closed = best_first(band_graph, node)
-    interp: Interpretation = interpret(closed, band_graph, space.eps)
+    interp: Interpretation = interpret(closed, band_graph, graph.space.eps)
     if interp.escape_opening is None:
         raise GeometryError("no_escape", "the search found no escape around the grown object")
-    side.bottleneck = max(opening, float(interp.escape_opening))
+    side.bottleneck = max(side.bottleneck, float(interp.escape_opening))
     if interp.punctures:
         side.saddle = closed.nodes[interp.punctures[-1].saddle]
     return side
@@ -335,6 +378,150 @@ def _check_centre(poly: Polygon, c: np.ndarray, r: float, k: int) -> None:
         )
 
 
+def check_placement(
+    poly: Polygon, radius: float, c1: Sequence[float], c2: Sequence[float]
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """The radius and both centres of a disc placement, checked.
+
+    Returns
+    -------
+    r : float
+    a, b : (2,) float
+
+    Raises
+    ------
+    GraspError
+        ``bad_radius``, ``finger_inside_object``, ``discs_overlap``.
+    """
+    r = float(radius)
+    if not math.isfinite(r) or r <= 0.0:
+        raise GraspError(
+            "bad_radius", f"the finger radius must be a positive number, got {radius!r}", {"radius": radius}
+        )
+    a, b = np.asarray(c1, float).reshape(2), np.asarray(c2, float).reshape(2)
+    _check_centre(poly, a, r, 1)
+    _check_centre(poly, b, r, 2)
+    opening = float(np.hypot(*(a - b)))
+    if opening < 2.0 * r - poly.eps:
+        raise GraspError(
+            "discs_overlap",
+            f"the discs overlap: centre distance {opening:.6g} < 2 r = {2.0 * r:.6g}",
+            {"opening": opening, "radius": r},
+        )
+    return r, a, b
+
+
+def refuse_in_hole(outer: shapely.Polygon, centres: Iterable[np.ndarray]) -> None:
+    """``finger_in_hole`` for a centre in a hole of the outer approximation (a cavity the growing closed off)."""
+    filled = shapely.Polygon(outer.exterior)
+    for j, c in enumerate(centres, start=1):
+        if filled.contains(shapely.Point(c)) and not outer.contains(shapely.Point(c)):
+            raise GraspError(
+                "finger_in_hole",
+                f"disc {j} is inside a cavity closed off by the grown object "
+                "(a disc there cages the object by itself); fingers in holes are not supported yet",
+                {"finger": j},
+            )
+
+
+def hot_circles(poly: Polygon, r: float, sides: Iterable[Side], width: float, previous: float) -> set[int]:
+    """The circles to refine next: those carrying a finger of either side's escape saddle.
+
+    Refining the saddle's arcs normally halves the width or better; when it does not
+    (``width > previous / 2``), or when no saddle finger is on an arc, the limit sits elsewhere
+    (another arc, or an arc end) and every circle is refined.
+    """
+    hot: set[int] = set()
+    for side in sides:
+        if side.saddle is not None and side.space is not None:
+            x1, y1, x2, y2 = side.space.points(side.saddle)
+            hot |= _arc_vertices(poly, r, [np.array([x1, y1]), np.array([x2, y2])])
+    if not hot or width > 0.5 * previous:
+        hot = set(range(poly.n))
+    return hot
+
+
+def bracket(poly: Polygon, lo_side: Side, hi_side: Side) -> tuple[float, float]:
+    """The certified interval from the two sides' bottlenecks (``interval_inverted`` if they cross)."""
+    lo, hi = lo_side.bottleneck, hi_side.bottleneck
+    if hi < lo - poly.eps:
+        raise GeometryError("interval_inverted", f"the outer bound {hi!r} is below the inner bound {lo!r}")
+    return lo, max(hi, lo)
+
+
+def disc_result(
+    poly: Polygon,
+    r: float,
+    a: np.ndarray,
+    b: np.ndarray,
+    lo: float,
+    hi: float,
+    hi_side: Side,
+    tol: float,
+    notes: list[str],
+    stats: dict[str, Any],
+) -> DiscResult:
+    """The :class:`DiscResult` of a final interval ``[lo, hi]``; the grasp and first contact are the outer side's.
+
+    ``stats`` needs ``rounds`` (for the note on a width above the tolerance); ``notes`` are kept first.
+    """
+    opening = float(np.hypot(*(a - b)))
+    band = 2.0 * r
+    caged: bool | None
+    if lo > opening + poly.eps:
+        caged = True
+    elif hi <= opening + poly.eps:
+        caged = False
+    else:
+        caged = None
+        notes.append("the opening lies inside the certified interval: caged is undecided at this tolerance")
+    if hi - lo > tol:
+        notes.append(f"interval width {hi - lo:.3g} is above the tolerance {tol:.3g} after {stats['rounds']} rounds")
+    grasp = None
+    if hi_side.grasp is not None and hi_side.space is not None:
+        x1, y1, x2, y2 = hi_side.space.points(hi_side.grasp)
+        g1, g2 = np.array([x1, y1]), np.array([x2, y2])
+        d = float(np.hypot(*(g1 - g2)))
+        grasp = {
+            "finger1": {"centre": g1.tolist(), "contacts": _contacts_on_b(poly, g1, r)},
+            "finger2": {"centre": g2.tolist(), "contacts": _contacts_on_b(poly, g2, r)},
+            "opening": d,
+            "gap": d - band,
+        }
+    first = None
+    if hi_side.contact is not None and hi_side.first is not None:
+        j = hi_side.first
+        c = hi_side.contact[j - 1]
+        start_c = a if j == 1 else b
+        first = {
+            "finger": j,
+            "centre": c.tolist(),
+            "contacts": _contacts_on_b(poly, c, r),
+            "travel": float(np.hypot(*(c - start_c))),
+        }
+    if caged is False and hi_side.contact is None:
+        notes.append("the discs close along the line between them without touching the object")
+    return DiscResult(
+        caged=caged,
+        exact=bool(hi - lo <= poly.eps),
+        finger_radius=r,
+        opening=opening,
+        gap=opening - band,
+        escape_opening=float(lo),
+        escape_opening_upper=float(hi),
+        escape_gap=float(lo - band),
+        escape_gap_upper=float(hi - band),
+        interval_width=float(hi - lo),
+        tolerance=tol,
+        converged=bool(hi - lo <= tol),
+        start={"finger1": a.tolist(), "finger2": b.tolist()},
+        immobilizing_grasp=grasp,
+        first_contact=first,
+        stats=stats,
+        notes=notes,
+    )
+
+
 def cage_discs(
     poly: Polygon,
     radius: float,
@@ -346,6 +533,9 @@ def cage_discs(
     max_rounds: int = 12,
 ) -> DiscResult:
     """Is a placement of two disc fingers caged, and up to which opening?
+
+    Every call refines from scratch with the lazy search; :func:`solver.planar.disc_trees.cage_discs_cached`
+    answers from a cached per-(object, radius) state instead.
 
     Parameters
     ----------
@@ -372,22 +562,8 @@ def cage_discs(
         ``bad_radius``, ``finger_inside_object``, ``discs_overlap``, ``finger_in_hole``.
     """
     t0 = time.perf_counter()
-    r = float(radius)
-    if not math.isfinite(r) or r <= 0.0:
-        raise GraspError(
-            "bad_radius", f"the finger radius must be a positive number, got {radius!r}", {"radius": radius}
-        )
-    a, b = np.asarray(c1, float).reshape(2), np.asarray(c2, float).reshape(2)
-    _check_centre(poly, a, r, 1)
-    _check_centre(poly, b, r, 2)
-    opening = float(np.hypot(*(a - b)))
+    r, a, b = check_placement(poly, radius, c1, c2)
     band = 2.0 * r
-    if opening < band - poly.eps:
-        raise GraspError(
-            "discs_overlap",
-            f"the discs overlap: centre distance {opening:.6g} < 2 r = {band:.6g}",
-            {"opening": opening, "radius": r},
-        )
     tol = float(tolerance) if tolerance is not None else 1e-6 * poly.scale
     n = poly.n
     k = np.full(n, int(steps), dtype=np.int64)
@@ -403,72 +579,19 @@ def cage_discs(
     while True:
         rounds += 1
         inner, outer = grown_pair(poly, r, k, extra)
-        for c, j in ((a, 1), (b, 2)):
-            if shapely.Polygon(outer.exterior).contains(shapely.Point(c)) and not outer.contains(shapely.Point(c)):
-                raise GraspError(
-                    "finger_in_hole",
-                    f"disc {j} is inside a cavity closed off by the grown object "
-                    "(a disc there cages the object by itself); fingers in holes are not supported yet",
-                    {"finger": j},
-                )
+        refuse_in_hole(outer, (a, b))
         lo_side = _answer(np.asarray(inner.exterior.coords), a, b, band)
         hi_side = _answer(np.asarray(outer.exterior.coords), a, b, band)
-        lo, hi = lo_side.bottleneck, hi_side.bottleneck
-        if hi < lo - poly.eps:
-            raise GeometryError("interval_inverted", f"the outer bound {hi!r} is below the inner bound {lo!r}")
-        hi = max(hi, lo)
+        lo, hi = bracket(poly, lo_side, hi_side)
         if hi - lo <= tol or rounds >= max_rounds:
             break
-        hot: set[int] = set()
-        for side in (lo_side, hi_side):
-            if side.saddle is not None and side.space is not None:
-                x1, y1, x2, y2 = side.space.points(side.saddle)
-                hot |= _arc_vertices(poly, r, [np.array([x1, y1]), np.array([x2, y2])])
-        # Refining the saddle's arcs normally halves the width or better; when it
-        # does not, the limit sits elsewhere (another arc, or an arc end) and
-        # every circle is refined.
-        if not hot or (hi - lo) > 0.5 * previous:
-            hot = set(range(n))
+        hot = hot_circles(poly, r, (lo_side, hi_side), hi - lo, previous)
         previous = hi - lo
         grow = [i for i in hot if k[i] < MAX_STEPS]
         if not grow:
             notes.append("the finest angle step is reached on the limiting arcs")
             break
         k[grow] *= 2
-    caged: bool | None
-    if lo > opening + poly.eps:
-        caged = True
-    elif hi <= opening + poly.eps:
-        caged = False
-    else:
-        caged = None
-        notes.append("the opening lies inside the certified interval: caged is undecided at this tolerance")
-    if hi - lo > tol:
-        notes.append(f"interval width {hi - lo:.3g} is above the tolerance {tol:.3g} after {rounds} rounds")
-    grasp = None
-    if hi_side.grasp is not None and hi_side.space is not None:
-        x1, y1, x2, y2 = hi_side.space.points(hi_side.grasp)
-        g1, g2 = np.array([x1, y1]), np.array([x2, y2])
-        d = float(np.hypot(*(g1 - g2)))
-        grasp = {
-            "finger1": {"centre": g1.tolist(), "contacts": _contacts_on_b(poly, g1, r)},
-            "finger2": {"centre": g2.tolist(), "contacts": _contacts_on_b(poly, g2, r)},
-            "opening": d,
-            "gap": d - band,
-        }
-    first = None
-    if hi_side.contact is not None and hi_side.first is not None:
-        j = hi_side.first
-        c = hi_side.contact[j - 1]
-        start_c = a if j == 1 else b
-        first = {
-            "finger": j,
-            "centre": c.tolist(),
-            "contacts": _contacts_on_b(poly, c, r),
-            "travel": float(np.hypot(*(c - start_c))),
-        }
-    if caged is False and hi_side.contact is None:
-        notes.append("the discs close along the line between them without touching the object")
     stats = {
         "rounds": rounds,
         "vertices_inner": int(len(inner.exterior.coords) - 1),
@@ -476,23 +599,6 @@ def cage_discs(
         "max_steps_per_circle": int(k.max()),
         "elapsed_s": time.perf_counter() - t0,
         "method": "search",
+        "tree_build_s": 0.0,
     }
-    return DiscResult(
-        caged=caged,
-        exact=bool(hi - lo <= poly.eps),
-        finger_radius=r,
-        opening=opening,
-        gap=opening - band,
-        escape_opening=float(lo),
-        escape_opening_upper=float(hi),
-        escape_gap=float(lo - band),
-        escape_gap_upper=float(hi - band),
-        interval_width=float(hi - lo),
-        tolerance=tol,
-        converged=bool(hi - lo <= tol),
-        start={"finger1": a.tolist(), "finger2": b.tolist()},
-        immobilizing_grasp=grasp,
-        first_contact=first,
-        stats=stats,
-        notes=notes,
-    )
+    return disc_result(poly, r, a, b, lo, hi, hi_side, tol, notes, stats)

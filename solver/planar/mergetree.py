@@ -537,6 +537,43 @@ class MergeTree:
         out.sort(key=lambda g: (g["opening"], g["finger1"]["s"], g["finger2"]["s"]))
         return out
 
+    def band_escape(self, node: int, band: float) -> tuple[float | None, int | None]:
+        """Escape opening of a node when every node with ``d <= band`` escapes (disc fingers), and its saddle.
+
+        The tree's components are sublevel components, so this is :meth:`escape_opening` with
+        another escape set: walking up from the node's leaf, the first join with a subtree whose
+        minimum is at most ``band`` is where the fingers reach the band, as the search with the
+        band as escape set (``solver.planar.discs``) finds it. A node at or below the band, or in a
+        basin that reaches it, escapes at its own opening.
+
+        Parameters
+        ----------
+        node : int
+            A node of the caging graph (normally the immobilizing grasp a squeeze ends at).
+        band : float
+            Escape level (tolerance included by the caller).
+
+        Returns
+        -------
+        opening : float or None
+            The escape opening (at least the node's own), None if no node is at or below the band.
+        saddle : int or None
+            The node the escape passes at that opening (the join's saddle, or ``node`` itself).
+        """
+        cur = self._leaf_of(node)
+        d0 = self.space.value(node)
+        if d0 <= band or self._sub_min[cur] <= band:
+            return d0, node
+        parent, level, left, right, sub_min = self._parent, self._level, self._left, self._right, self._sub_min
+        while True:
+            j = parent[cur]
+            if j < 0:
+                return None, None
+            other = right[j] if left[j] == cur else left[j]
+            if sub_min[other] <= band:
+                return max(d0, level[j]), self._saddle[j]
+            cur = j
+
 
 def build_merge_tree(poly: Polygon) -> MergeTree:
     """Build the merge tree of a polygon's augmented caging graph.
