@@ -22,6 +22,9 @@ different states race harmlessly).
 A centre strictly inside P_out (a disc touching a vertex of B, its centre on an arc, inside a
 tangent corner) has no place in this state: :func:`cage_discs_cached` answers that placement by
 the search, which puts the centre's direction among the angles (``stats.method`` says which).
+Trees are built for approximations of at most :data:`MAX_TREE_VERTICES` vertices; a refinement
+beyond that finishes the query with the search on the finer approximations, and the state
+returned is the last one with trees.
 
 Examples
 --------
@@ -43,7 +46,7 @@ import itertools
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -63,18 +66,80 @@ from .discs import (
     hot_circles,
     reduce_to_grasp,
     refuse_in_hole,
+    search_side,
 )
 from .graph import CagingGraph2D
 from .mergetree import MergeTree, build_merge_tree
 
-__all__ = ["DiscTrees", "cage_discs_cached"]
+__all__ = ["MAX_TREE_VERTICES", "Approximations", "DiscTrees", "TreesTooLarge", "cage_discs_cached"]
+
+MAX_TREE_VERTICES = 4000
+"""Largest approximation (normalised vertices) given merge trees. A build peaks at about
+128 n^2 bytes (measured: 0.5 GB and 4 s at n = 2000, 1.2 GB and 11 s at 3000, so about 2 GB and
+20 s here); finer approximations are searched instead."""
 
 _SIDES = ("inner", "outer")
 
 
+class TreesTooLarge(ValueError):
+    """An approximation has more than :data:`MAX_TREE_VERTICES` vertices."""
+
+
+@dataclass
+class Approximations:
+    """P_in and P_out of B grown by r for placement-independent angle steps (no trees).
+
+    Attributes
+    ----------
+    steps : (n,) int
+        Uniform angles per full circle at each vertex (the edge normals are always added).
+    inner, outer : Polygon
+        P_in's and P_out's outer rings, normalised.
+    holes : list of (k, 2) float
+        P_out's holes (cavities the growing closed off; a centre there is refused).
+    ring_sizes : (2,) int
+        Vertices of both outer rings as the union gave them (what the search reports; the
+        normalised polygons drop the collinear ones).
+    """
+
+    steps: np.ndarray
+    inner: Polygon
+    outer: Polygon
+    holes: list[np.ndarray]
+    ring_sizes: np.ndarray
+
+    @classmethod
+    def build(cls, poly: Polygon, radius: float, steps: int | np.ndarray) -> Approximations:
+        """The approximations with ``steps`` uniform angles per circle (an int for all, or (n,) int)."""
+        k = np.broadcast_to(np.asarray(steps, dtype=np.int64), (poly.n,)).copy()
+        inner, outer = grown_pair(poly, float(radius), k, [[] for _ in range(poly.n)])
+        rings = [np.asarray(inner.exterior.coords), np.asarray(outer.exterior.coords)]
+        sizes = np.array([len(ring) - 1 for ring in rings], dtype=np.int64)
+        holes = [np.asarray(h.coords) for h in outer.interiors]
+        p_in, p_out = (normalize_polygon(ring)[0] for ring in rings)
+        return cls(k, p_in, p_out, holes, sizes)
+
+    def finer(self, poly: Polygon, radius: float, vertices: Iterable[int]) -> Approximations:
+        """The approximations with the angle step halved on the circles at ``vertices`` (down to 2 pi / MAX_STEPS)."""
+        k = self.steps.copy()
+        idx = np.fromiter(vertices, dtype=np.int64)
+        k[idx] = np.minimum(2 * k[idx], MAX_STEPS)
+        return Approximations.build(poly, radius, k)
+
+    def outer_shape(self) -> shapely.Polygon:
+        """P_out with its holes."""
+        return shapely.Polygon(self.outer.vertices, self.holes)
+
+    def is_free(self, centre: np.ndarray) -> bool:
+        """The centre is outside P_out's interior (on its boundary counts as outside)."""
+        p = self.outer
+        _, dist, _ = p.project(np.asarray(centre, float)[None, :])
+        return not (dist[0] > p.eps and bool(shapely.contains_xy(p.shape, centre[0], centre[1])))
+
+
 @dataclass
 class DiscTrees:
-    """The refinement state of one polygon and one radius: angle steps, approximations, merge trees.
+    """The refinement state of one polygon and one radius: its approximations and their merge trees.
 
     Build with :meth:`build`, refine with :meth:`refined`, store with :meth:`to_arrays` and
     :meth:`from_arrays` (plain arrays, for npz caches).
@@ -85,28 +150,19 @@ class DiscTrees:
         B.
     radius : float
         r.
-    steps : (n,) int
-        Uniform angles per full circle at each vertex (the edge normals are always added).
+    approx : Approximations
     inner, outer : MergeTree
-        The merge trees of P_in and P_out (their normalised outer rings; ``tree.poly``).
-    holes : list of (k, 2) float
-        P_out's holes (cavities the growing closed off; a centre there is refused).
-    ring_sizes : (2,) int
-        Vertices of P_in's and P_out's outer rings as the union gave them (what the search
-        reports; the trees' normalised polygons drop the collinear ones).
+        The merge trees of ``approx.inner`` and ``approx.outer``.
     build_s : float
         Seconds the approximations and trees took to build (0 for a state loaded from arrays).
     """
 
     poly: Polygon
     radius: float
-    steps: np.ndarray
+    approx: Approximations
     inner: MergeTree
     outer: MergeTree
-    holes: list[np.ndarray]
-    ring_sizes: np.ndarray
     build_s: float = 0.0
-    _outer_shape: shapely.Polygon | None = field(default=None, repr=False)
 
     @classmethod
     def build(cls, poly: Polygon, radius: float, steps: int | np.ndarray = DEFAULT_STEPS) -> DiscTrees:
@@ -123,45 +179,47 @@ class DiscTrees:
         Returns
         -------
         DiscTrees
+
+        Raises
+        ------
+        TreesTooLarge
+            An approximation has more than :data:`MAX_TREE_VERTICES` vertices.
         """
         t0 = time.perf_counter()
-        k = np.broadcast_to(np.asarray(steps, dtype=np.int64), (poly.n,)).copy()
-        inner, outer = grown_pair(poly, float(radius), k, [[] for _ in range(poly.n)])
-        rings = [np.asarray(inner.exterior.coords), np.asarray(outer.exterior.coords)]
-        sizes = np.array([len(ring) - 1 for ring in rings], dtype=np.int64)
-        holes = [np.asarray(h.coords) for h in outer.interiors]
-        trees = [build_merge_tree(normalize_polygon(ring)[0]) for ring in rings]
-        return cls(poly, float(radius), k, trees[0], trees[1], holes, sizes, time.perf_counter() - t0, outer)
+        return cls.with_trees(poly, radius, Approximations.build(poly, radius, steps), t0)
+
+    @classmethod
+    def with_trees(cls, poly: Polygon, radius: float, approx: Approximations, t0: float | None = None) -> DiscTrees:
+        """The state of given approximations: their merge trees built (``t0``: when the build began).
+
+        Raises
+        ------
+        TreesTooLarge
+            An approximation has more than :data:`MAX_TREE_VERTICES` vertices.
+        """
+        t0 = time.perf_counter() if t0 is None else t0
+        size = max(approx.inner.n, approx.outer.n)
+        if size > MAX_TREE_VERTICES:
+            raise TreesTooLarge(f"an approximation has {size} vertices, above {MAX_TREE_VERTICES}")
+        inner, outer = build_merge_tree(approx.inner), build_merge_tree(approx.outer)
+        return cls(poly, float(radius), approx, inner, outer, time.perf_counter() - t0)
 
     def refined(self, vertices: Iterable[int]) -> DiscTrees:
-        """A finer state: the angle step halved on the circles at ``vertices`` (up to 2 pi / MAX_STEPS)."""
-        k = self.steps.copy()
-        idx = np.fromiter(vertices, dtype=np.int64)
-        k[idx] = np.minimum(2 * k[idx], MAX_STEPS)
-        return DiscTrees.build(self.poly, self.radius, k)
-
-    def outer_shape(self) -> shapely.Polygon:
-        """P_out with its holes."""
-        if self._outer_shape is None:
-            self._outer_shape = shapely.Polygon(self.outer.poly.vertices, self.holes)
-        return self._outer_shape
-
-    def is_free(self, centre: np.ndarray) -> bool:
-        """The centre is outside P_out's interior (on its boundary counts as outside)."""
-        p = self.outer.poly
-        _, dist, _ = p.project(np.asarray(centre, float)[None, :])
-        return not (dist[0] > p.eps and bool(shapely.contains_xy(p.shape, centre[0], centre[1])))
+        """A finer state: the angle step halved on the circles at ``vertices`` (see :meth:`Approximations.finer`)."""
+        t0 = time.perf_counter()
+        return DiscTrees.with_trees(self.poly, self.radius, self.approx.finer(self.poly, self.radius, vertices), t0)
 
     # -- storage ---------------------------------------------------------
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Plain arrays for an npz cache entry (no pickle needed)."""
-        sizes = [len(h) for h in self.holes]
+        a = self.approx
+        sizes = [len(h) for h in a.holes]
         out = {
             "vertices": self.poly.vertices,
             "radius": np.array(self.radius),
-            "steps": self.steps,
-            "ring_sizes": self.ring_sizes,
-            "holes": np.concatenate(self.holes) if self.holes else np.zeros((0, 2)),
+            "steps": a.steps,
+            "ring_sizes": a.ring_sizes,
+            "holes": np.concatenate(a.holes) if a.holes else np.zeros((0, 2)),
             "hole_offsets": np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
         }
         for side in _SIDES:
@@ -195,7 +253,8 @@ class DiscTrees:
             # again would cost more than the rest of the load on large approximations).
             trees.append(MergeTree.from_arrays(Polygon(np.asarray(sub["vertices"])), sub))
         sizes = np.asarray(arrays["ring_sizes"], dtype=np.int64)
-        return cls(poly, float(radius), steps, trees[0], trees[1], holes, sizes)
+        approx = Approximations(steps, trees[0].poly, trees[1].poly, holes, sizes)
+        return cls(poly, float(radius), approx, trees[0], trees[1])
 
 
 def tree_side(tree: MergeTree, c1: np.ndarray, c2: np.ndarray, band: float) -> Side:
@@ -235,10 +294,12 @@ def cage_discs_cached(
     Returns
     -------
     result : DiscResult
-        ``stats.method`` is ``merge_tree``, or ``search`` when a centre is inside P_out (then
-        the state is returned as given).
+        ``stats.method`` is ``merge_tree``; ``search`` when a centre is inside P_out (the
+        whole query is then :func:`~solver.planar.discs.cage_discs`) or when the refinement
+        outgrew :data:`MAX_TREE_VERTICES` (the last rounds searched the finer approximations).
     trees : DiscTrees
-        The given state if it sufficed, else the refined one (to store in place of the given).
+        The given state if it sufficed, else the finest refined one with trees (to store in
+        place of the given).
 
     Raises
     ------
@@ -250,8 +311,9 @@ def cage_discs_cached(
     r, a, b = check_placement(poly, trees.radius, c1, c2)
     tol = float(tolerance) if tolerance is not None else 1e-6 * poly.scale
     band = 2.0 * r
-    refuse_in_hole(trees.outer_shape(), (a, b))
-    if not (trees.is_free(a) and trees.is_free(b)):
+    approx = trees.approx
+    refuse_in_hole(approx.outer_shape(), (a, b))
+    if not (approx.is_free(a) and approx.is_free(b)):
         res = cage_discs(poly, r, c1, c2, tolerance=tol, max_rounds=max_rounds)
         res.notes.insert(
             0,
@@ -262,29 +324,43 @@ def cage_discs_cached(
     notes: list[str] = []
     rounds, built_s = 0, 0.0
     previous = math.inf
+    latest = trees  # the finest state with trees, returned for the caller to store
+    current: DiscTrees | None = trees
     while True:
         rounds += 1
-        lo_side = tree_side(trees.inner, a, b, band)
-        hi_side = tree_side(trees.outer, a, b, band)
+        if current is not None:
+            lo_side, hi_side = (tree_side(t, a, b, band) for t in (current.inner, current.outer))
+        else:
+            lo_side, hi_side = (search_side(p, a, b, band) for p in (approx.inner, approx.outer))
         lo, hi = bracket(poly, lo_side, hi_side)
         if hi - lo <= tol or rounds >= max_rounds:
             break
         hot = hot_circles(poly, r, (lo_side, hi_side), hi - lo, previous)
         previous = hi - lo
-        grow = [i for i in hot if trees.steps[i] < MAX_STEPS]
+        grow = [i for i in hot if approx.steps[i] < MAX_STEPS]
         if not grow:
             notes.append("the finest angle step is reached on the limiting arcs")
             break
-        trees = trees.refined(grow)
-        built_s += trees.build_s
-        refuse_in_hole(trees.outer_shape(), (a, b))
+        t_build = time.perf_counter()
+        approx = approx.finer(poly, r, grow)
+        refuse_in_hole(approx.outer_shape(), (a, b))
+        if current is not None:
+            try:
+                current = latest = DiscTrees.with_trees(poly, r, approx, t_build)
+            except TreesTooLarge:
+                current = None
+                notes.append(
+                    f"the refined approximations have more than {MAX_TREE_VERTICES} vertices: "
+                    "the last rounds ran the search"
+                )
+        built_s += time.perf_counter() - t_build
     stats = {
         "rounds": rounds,
-        "vertices_inner": int(trees.ring_sizes[0]),
-        "vertices_outer": int(trees.ring_sizes[1]),
-        "max_steps_per_circle": int(trees.steps.max()),
+        "vertices_inner": int(approx.ring_sizes[0]),
+        "vertices_outer": int(approx.ring_sizes[1]),
+        "max_steps_per_circle": int(approx.steps.max()),
         "elapsed_s": time.perf_counter() - t0,
-        "method": "merge_tree",
+        "method": "merge_tree" if current is not None else "search",
         "tree_build_s": built_s,
     }
-    return disc_result(poly, r, a, b, lo, hi, hi_side, tol, notes, stats), trees
+    return disc_result(poly, r, a, b, lo, hi, hi_side, tol, notes, stats), latest
