@@ -134,12 +134,24 @@ class DiscFirstContact(Model):
 class DiscStats(Model):
     """Cost of the certified refinement."""
 
-    rounds: int = Field(ge=1, description="Refinement rounds run.")
+    rounds: int = Field(
+        ge=1, description="Refinement rounds run (merge_tree: 1 when the cached state was fine enough)."
+    )
     vertices_inner: int
     vertices_outer: int
     max_steps_per_circle: int
     elapsed_s: float
-    method: Literal["search"] = "search"
+    method: Literal["search", "merge_tree"] = Field(
+        default="search",
+        description=(
+            "merge_tree: read from the object's cached state for this radius (refined and rebuilt when too "
+            "coarse); search: the lazy search refined from scratch (a centre on an arc of the grown object, "
+            "or approximations too large for trees)."
+        ),
+    )
+    tree_build_s: float = Field(
+        default=0.0, ge=0, description="Seconds this query spent building refined approximations and their trees."
+    )
 
 
 class Discs2DResult(Model):

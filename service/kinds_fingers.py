@@ -2,9 +2,13 @@
 
 ``placement2d`` looks the contact-space part up in the object's merge tree,
 the same cached tree as ``cage2d`` (so a planner's repeated queries rebuild
-nothing). ``discs2d`` runs the certified refinement of
-:mod:`solver.planar.discs` on each request (its approximations depend on the
-placement, so there is no per-object tree to reuse yet).
+nothing). ``discs2d`` answers from the object's refinement state for the
+request's radius (:class:`solver.planar.disc_trees.DiscTrees`: the two
+approximations of the grown object and their merge trees), cached per
+(object, radius) as ``.npz`` arrays; a request that refines it stores the finer
+state in its place. A missing state is built first (phase ``building
+disc_trees``): see docs/fingers.md for why the first answer does not wait for
+the search instead.
 """
 
 from __future__ import annotations
@@ -13,12 +17,15 @@ from typing import Any
 
 import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
 from schemas.fingers2d import Discs2DJobRequest, Discs2DResult, Placement2DJobRequest, Placement2DResult
+from solver import SOLVER_VERSION
 
+from .cache import dumps_arrays, key, loads_arrays
+from .errors import ServiceUnavailable
 from .kinds import JobKind, RunContext, register
 from .kinds_planar import check_fingers_outside_holes, refuse_hole, tree_for
 from .objects import object_holes
 
-__all__ = ["run_placement2d", "run_discs2d"]
+__all__ = ["run_placement2d", "run_discs2d", "disc_trees_key", "disc_trees_for"]
 
 
 def _polygon(geometry: dict[str, Any]) -> Any:
@@ -39,9 +46,54 @@ def run_placement2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str
     return cage_placement(poly, fingers["finger1"], fingers["finger2"], tree=tree).to_dict()
 
 
+def disc_trees_key(object_id: str, radius: float) -> str:
+    """Cache key of an object's disc-finger refinement state for one radius (independent of tolerance and placement).
+
+    The radius is spelt exactly (``repr`` round-trips a float); the object id stays the last
+    segment so that deleting the object drops its states with it.
+    """
+    return key("disctrees", SOLVER_VERSION, "r" + repr(float(radius)).replace("+", ""), object_id)
+
+
+def _store_disc_trees(ctx: RunContext, trees: Any) -> None:
+    try:
+        ctx.cache.put(disc_trees_key(ctx.object_id, trees.radius), dumps_arrays(trees.to_arrays()))
+    except ServiceUnavailable:
+        ctx.events.setdefault("cache_error", []).append("disc_trees")
+
+
+def disc_trees_for(ctx: RunContext, poly: Any, radius: float) -> Any:
+    """The object's refinement state for ``radius`` (a ``DiscTrees``): from the cache, or built and cached.
+
+    Raises
+    ------
+    TreesTooLarge
+        The object's approximations are too large for merge trees (nothing is cached).
+    """
+    from solver.planar.disc_trees import DiscTrees
+
+    try:
+        data = ctx.cache.get(disc_trees_key(ctx.object_id, radius))
+    except ServiceUnavailable:
+        data = None  # a cache outage costs a rebuild, not the job
+    if data is not None:
+        try:
+            trees = DiscTrees.from_arrays(poly, radius, loads_arrays(data))
+        except (KeyError, ValueError, TypeError, OSError):
+            trees = None  # an entry of another solver build: a miss, rebuilt and overwritten
+        if trees is not None:
+            ctx.hit("disc_trees")
+            return trees
+    ctx.miss("disc_trees")
+    trees = DiscTrees.build(poly, radius)
+    _store_disc_trees(ctx, trees)
+    return trees
+
+
 def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
-    """Disc fingers (see :class:`schemas.fingers2d.Discs2DJobRequest`)."""
-    from solver.planar.discs import cage_discs, centre_from_contact
+    """Disc fingers (see :class:`schemas.fingers2d.Discs2DJobRequest`), from the cached state of the radius."""
+    from solver.planar.disc_trees import TreesTooLarge, cage_discs_cached
+    from solver.planar.discs import cage_discs, centre_from_contact, check_placement
 
     poly = _polygon(geometry)
     r = float(request["finger_radius"])
@@ -50,8 +102,20 @@ def run_discs2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, An
     else:
         c1 = centre_from_contact(poly, request["contacts"]["finger1"], r)
         c2 = centre_from_contact(poly, request["contacts"]["finger2"], r)
+    # Refuse a bad placement before building anything for it.
+    check_placement(poly, r, c1, c2)
     ctx.progress(0.1)
-    return cage_discs(poly, r, c1, c2, tolerance=request.get("tolerance")).to_dict()
+    try:
+        trees = disc_trees_for(ctx, poly, r)
+    except TreesTooLarge:
+        res = cage_discs(poly, r, c1, c2, tolerance=request.get("tolerance"))
+        res.notes.insert(0, "the object's approximations at this radius are too large for cached merge trees")
+        return res.to_dict()
+    ctx.progress(0.5)
+    result, refined = cage_discs_cached(trees, c1, c2, tolerance=request.get("tolerance"))
+    if refined is not trees:
+        _store_disc_trees(ctx, refined)
+    return result.to_dict()
 
 
 def check_placement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:

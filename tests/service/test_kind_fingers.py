@@ -82,6 +82,42 @@ def test_disc_runner_by_contacts_and_by_centres(tmp_path: Path) -> None:
     assert err.value.code == "finger_inside_object"
 
 
+def test_disc_runner_caches_the_refinement_state_per_radius(tmp_path: Path) -> None:
+    """The second request on the same object and radius reads the stored (refined) state; another radius misses."""
+    from service.cache import loads_arrays
+    from service.kinds_fingers import disc_trees_key
+
+    ctx, geometry = _ctx(tmp_path)
+    kind = get_kind("discs2d")
+
+    def ask(r: float, c1: tuple, c2: tuple) -> dict:
+        req = Discs2DJobRequest(object_id=ctx.object_id, finger_radius=r, centres={"finger1": c1, "finger2": c2})
+        res = kind.run(ctx, geometry, req.model_dump(mode="json"))
+        Discs2DResult.model_validate(res)
+        return res
+
+    first = ask(0.1, (1.5, 1.15), (1.5, -0.1))
+    assert ctx.events == {"cache_miss": ["disc_trees"]}
+    stored = loads_arrays(ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)))
+    assert int(stored["steps"].max()) > 32  # the refined state replaced the one built first
+    second = ask(0.1, (1.5, 1.15), (1.5, -0.1))
+    assert ctx.events == {"cache_miss": ["disc_trees"], "cache_hit": ["disc_trees"]}
+    assert first["stats"]["method"] == second["stats"]["method"] == "merge_tree"
+    assert second["stats"]["rounds"] == 1
+    for field in ("caged", "escape_opening", "escape_opening_upper", "immobilizing_grasp", "first_contact"):
+        assert second[field] == first[field], field
+    exact = math.sqrt(2) * 1.1 + 0.1
+    assert second["escape_opening"] - 1e-9 <= exact <= second["escape_opening_upper"] + 1e-9
+    ask(0.2, (1.5, 1.25), (1.5, -0.2))
+    assert ctx.events["cache_miss"] == ["disc_trees", "disc_trees"]
+    assert disc_trees_key(ctx.object_id, 0.1) != disc_trees_key(ctx.object_id, 0.2)
+    # An entry that does not load (another solver build's arrays) is a miss, rebuilt and overwritten.
+    ctx.cache.put(disc_trees_key(ctx.object_id, 0.1), b"not an npz")
+    assert ask(0.1, (1.5, 1.15), (1.5, -0.1))["escape_opening"] == first["escape_opening"]
+    assert ctx.events["cache_miss"] == ["disc_trees"] * 3
+    assert "steps" in loads_arrays(ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)))
+
+
 @pytest.mark.anyio
 async def test_placement_and_disc_jobs_over_the_api(api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": U_SLOT}, headers=A)
