@@ -5,8 +5,14 @@ tree's build time; a fingers-anywhere query answered by the lazy search and
 by a merge-tree lookup (median over placements made by pulling the most caged
 immobilizing grasps' fingers apart); and disc fingers of two radii (0.5 % and
 2 % of the diameter) from the same grasps: time, refinement rounds, polygon
-sizes and the certified interval's width, against the point query. Then the
-interval width against the number of refinement rounds for one placement.
+sizes and the certified interval's width, against the point query. Next to
+each search row the same query from cached trees (``disc_trees``): the first
+query including the state's build (the first placement of a radius builds it,
+later ones refine the state the previous left), then the median of repeated
+lookups on the state returned; per radius the state's npz size and the time to
+load it (decode and ``from_arrays``, what a cache hit costs before the lookup).
+Then the interval width against the number of refinement rounds for one
+placement.
 
 Run::
 
@@ -17,6 +23,7 @@ Run::
 from __future__ import annotations
 
 import argparse
+import io
 import math
 import platform
 import statistics
@@ -27,6 +34,7 @@ import shapely
 
 from bench.shapes import star_polygon
 from solver.planar import build_merge_tree
+from solver.planar.disc_trees import DiscTrees, cage_discs_cached
 from solver.planar.discs import cage_discs
 from solver.planar.placement import cage_placement
 from solver.polygon import normalize_polygon
@@ -79,9 +87,13 @@ def bench_polygon(name: str, poly, count: int) -> None:
     print(f"  points anywhere: search median {statistics.median(search) * 1e3:8.1f} ms, "
           f"merge-tree lookup median {statistics.median(lookup) * 1e3:8.2f} ms")
     print(f"  {'r / diameter':>12} {'time s':>8} {'rounds':>6} {'n_in':>6} {'n_out':>6} {'width':>9} {'caged':>6} "
-          f"{'point sigma':>11} {'disc lo':>9}")
+          f"{'point sigma':>11} {'disc lo':>9} | {'cached 1st s':>12} {'rounds':>6} {'lookup ms':>9} {'cached lo':>9}")
     for rel in (0.005, 0.02):
         r = rel * poly.scale
+        state, t_state = _timed(lambda: DiscTrees.build(poly, r))
+        print(f"  disc trees at r = {rel:.3f} of the diameter: built in {t_state:.2f} s "
+              f"({state.approx.inner.n} / {state.approx.outer.n} vertices)")
+        first_build = t_state
         for p1, p2 in placements[:2]:
             u = (p1 - p2) / np.hypot(*(p1 - p2))
             c1, c2 = _disc_centres(poly, p1, u, r), _disc_centres(poly, p2, -u, r)
@@ -90,9 +102,25 @@ def bench_polygon(name: str, poly, count: int) -> None:
             res, t = _timed(lambda: cage_discs(poly, r, c1, c2, max_rounds=8))
             point = cage_placement(poly, p1, p2, tree=tree).grasp_escape_opening
             st = res.stats
+            (cached, state), t_first = _timed(lambda: cage_discs_cached(state, c1, c2, max_rounds=8))
+            t_first += first_build
+            first_build = 0.0
+            again = [_timed(lambda: cage_discs_cached(state, c1, c2, max_rounds=8))[1] for _ in range(5)]
             print(f"  {rel:12.3f} {t:8.2f} {st['rounds']:6d} {st['vertices_inner']:6d} {st['vertices_outer']:6d} "
                   f"{res.interval_width:9.1e} {res.caged!s:>6} {point if point is not None else float('nan'):11.5g} "
-                  f"{res.escape_opening:9.5g}")
+                  f"{res.escape_opening:9.5g} | {t_first:12.2f} {cached.stats['rounds']:6d} "
+                  f"{statistics.median(again) * 1e3:9.2f} {cached.escape_opening:9.5g}")
+        buf = io.BytesIO()
+        np.savez(buf, **state.to_arrays())
+        data = buf.getvalue()
+
+        def load(data=data, r=r):
+            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+                return DiscTrees.from_arrays(poly, r, {k: npz[k] for k in npz.files})
+
+        _, t_load = _timed(load)
+        print(f"  disc trees stored: {len(data) / 1e6:.1f} MB npz, load {t_load * 1e3:.0f} ms "
+              f"({state.approx.inner.n} / {state.approx.outer.n} vertices)")
 
 
 def width_against_rounds(name: str, poly, tree) -> None:

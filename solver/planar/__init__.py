@@ -8,6 +8,8 @@ graph       the lazy augmented caging graph
 grasp       target grasps: placement and squeeze
 cage        caging sets around one grasp (lazy search)
 placement   fingers anywhere in free space: one cast, then contact space
+discs       disc fingers: a certified interval from two polygonal approximations
+disc_trees  disc fingers from a cached per-(object, radius) state and its merge trees
 extent      caging sets as intervals of s
 fields      d on the whole contact space, vectorised
 minima      local minima and immobilizing grasps
