@@ -53,6 +53,7 @@ import shapely
 
 from ..errors import GeometryError
 from ..polygon import Polygon, normalize_polygon
+from ..progress import report
 from .discs import (
     DEFAULT_STEPS,
     MAX_STEPS,
@@ -342,6 +343,7 @@ def cage_discs_cached(
             notes.append("the finest angle step is reached on the limiting arcs")
             break
         t_build = time.perf_counter()
+        report(phase="refining disc_trees")
         approx = approx.finer(poly, r, grow)
         refuse_in_hole(approx.outer_shape(), (a, b))
         if current is not None:
