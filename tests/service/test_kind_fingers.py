@@ -139,3 +139,31 @@ async def test_placement_and_disc_jobs_over_the_api(api) -> None:
     r = await api.client.get(f"{r.headers['location']}?wait=60", headers=A)
     job = r.json()
     assert job["status"] == "failed" and job["problem"]["code"] == "finger_inside_object", job
+
+
+@pytest.mark.anyio
+async def test_second_disc_job_on_the_same_radius_is_a_cache_hit(api) -> None:
+    """Two discs2d jobs on one object and radius (different requests, the same placement): one build, one hit."""
+    r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": U_SLOT}, headers=A)
+    oid = r.json()["id"]
+    radius = 0.1234
+    misses = api.metric("caging_cache_requests_total", what="disc_trees", result="miss", where="worker")
+    hits = api.metric("caging_cache_requests_total", what="disc_trees", result="hit", where="worker")
+    results = []
+    for placement in ({"contacts": {"finger1": [1.5, 1.0], "finger2": [1.5, 0.0]}},
+                      {"centres": {"finger1": [1.5, 1 + radius], "finger2": [1.5, -radius]}}):
+        body = {"kind": "discs2d", "object_id": oid, "finger_radius": radius, **placement}
+        r = await api.client.post("/v1/jobs", json=body, headers=A)
+        assert r.status_code == 202, r.text
+        job = (await api.client.get(f"{r.headers['location']}?wait=60", headers=A)).json()
+        assert job["status"] == "succeeded", job
+        results.append(job["result"])
+    assert api.metric("caging_cache_requests_total", what="disc_trees", result="miss", where="worker") - misses == 1
+    assert api.metric("caging_cache_requests_total", what="disc_trees", result="hit", where="worker") - hits == 1
+    first, second = results
+    assert first["stats"]["method"] == second["stats"]["method"] == "merge_tree"
+    assert second["stats"]["rounds"] == 1
+    assert second["escape_opening"] == pytest.approx(first["escape_opening"], abs=1e-12)
+    assert second["escape_opening_upper"] == pytest.approx(first["escape_opening_upper"], abs=1e-12)
+    exact = math.sqrt(2) * (1 + radius) + radius
+    assert second["escape_opening"] - 1e-9 <= exact <= second["escape_opening_upper"] + 1e-9

@@ -15,6 +15,8 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from solver.errors import GraspError
 from solver.planar import build_merge_tree
@@ -26,6 +28,7 @@ from tests.datafiles import WRENCH
 
 from .reference import disc_free_space
 from .shapes import by_name
+from .strategies import orthogonal_polygons, star_polygons
 from .test_discs import C_MOUTH, U_SLOT, _candidates
 
 SLACK = 1e-9
@@ -97,6 +100,22 @@ def test_tree_walk_equals_the_search_on_the_same_approximations(name, make, radi
             walked += got.grasp is not None
     assert checked >= 16, name
     assert walked >= 4, name  # the band walk itself ran, not only the cast
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(star_polygons(), orthogonal_polygons()), st.floats(0.01, 0.2), st.integers(0, 2**16))
+def test_tree_walk_equals_the_search_on_random_polygons(vertices, rel_radius, seed):
+    """Random polygons, radii and centres: the same bottleneck from the tree as from the search, side by side."""
+    poly = _poly(vertices)
+    r = rel_radius * poly.scale
+    trees = DiscTrees.build(poly, r, steps=16)
+    for c1, c2 in _placements(poly, r, seed=seed, count=4):
+        if not (trees.approx.is_free(c1) and trees.approx.is_free(c2)):
+            continue
+        for tree in (trees.inner, trees.outer):
+            got = tree_side(tree, c1, c2, 2 * r).bottleneck
+            want = search_side(tree.poly, c1, c2, 2 * r).bottleneck
+            assert got == pytest.approx(want, abs=tree.poly.eps), (c1.tolist(), c2.tolist())
 
 
 def test_band_walk_at_zero_band_is_the_diagonal_escape():
