@@ -116,6 +116,9 @@ def test_disc_runner_caches_the_refinement_state_per_radius(tmp_path: Path) -> N
     assert ask(0.1, (1.5, 1.15), (1.5, -0.1))["escape_opening"] == first["escape_opening"]
     assert ctx.events["cache_miss"] == ["disc_trees"] * 3
     assert "steps" in loads_arrays(ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)))
+    # The states are derived from the object alone: dropping it drops them.
+    ctx.cache.drop_object(ctx.object_id)
+    assert ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)) is None
 
 
 @pytest.mark.anyio
