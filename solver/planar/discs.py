@@ -33,6 +33,11 @@ use the diagonal ``c1 = c2``; the two differ when the centres cannot close
 monotonically from the band, for instance around a spike of B narrower than
 the discs.)
 
+Every call refines from scratch; :mod:`solver.planar.disc_trees` keeps a placement-independent
+refinement state per (polygon, radius) with the merge trees of both approximations, so that a
+repeated query is two casts and two tree walks (it shares :func:`reduce_to_grasp`,
+:func:`hot_circles` and :func:`disc_result` with this module).
+
 Only the outer boundary of CB is used: a centre in a hole of CB (inside a
 closed-off cavity, for instance a C whose mouth is narrower than 2 r) is
 refused with ``finger_in_hole`` (holes are not supported yet).

@@ -121,6 +121,20 @@ def test_disc_runner_caches_the_refinement_state_per_radius(tmp_path: Path) -> N
     assert ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)) is None
 
 
+def test_disc_runner_searches_when_the_approximations_are_too_large(tmp_path: Path, monkeypatch) -> None:
+    import solver.planar.disc_trees as disc_trees
+    from service.kinds_fingers import disc_trees_key
+
+    monkeypatch.setattr(disc_trees, "MAX_TREE_VERTICES", 10)
+    ctx, geometry = _ctx(tmp_path)
+    req = Discs2DJobRequest(object_id=ctx.object_id, finger_radius=0.1, centres={"finger1": (1.5, 1.1), "finger2": (1.5, -0.1)})
+    res = get_kind("discs2d").run(ctx, geometry, req.model_dump(mode="json"))
+    Discs2DResult.model_validate(res)
+    assert res["stats"]["method"] == "search" and "too large" in res["notes"][0]
+    assert res["caged"] is True
+    assert ctx.cache.get(disc_trees_key(ctx.object_id, 0.1)) is None
+
+
 @pytest.mark.anyio
 async def test_placement_and_disc_jobs_over_the_api(api) -> None:
     r = await api.client.post("/v1/objects", json={"type": "polygon", "vertices": U_SLOT}, headers=A)

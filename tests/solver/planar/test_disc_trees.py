@@ -266,3 +266,21 @@ def test_closed_cavity_and_bad_input_are_refused():
     with pytest.raises(GraspError) as exc:
         cage_discs_cached(trees, (4.0, 7.2), (1.0, 6.5))
     assert exc.value.code == "finger_inside_object"
+
+
+def test_refinement_past_the_tree_limit_finishes_with_the_search(monkeypatch):
+    """With the limit at the coarse state's size, the refinement cannot build trees: the last rounds search
+    the finer approximations, the answer is still certified, and the state returned is the one given."""
+    import solver.planar.disc_trees as disc_trees
+
+    poly = _poly(U_SLOT)
+    r = 0.1
+    coarse = DiscTrees.build(poly, r)
+    monkeypatch.setattr(disc_trees, "MAX_TREE_VERTICES", max(coarse.approx.inner.n, coarse.approx.outer.n))
+    res, same = cage_discs_cached(coarse, (1.5, 1.15), (1.5, -0.1))
+    assert same is coarse and res.stats["method"] == "search" and res.stats["rounds"] > 1
+    assert res.converged and any("more than" in note for note in res.notes)
+    exact = math.sqrt(2) * (1 + r) + r
+    assert res.escape_opening - SLACK <= exact <= res.escape_opening_upper + SLACK
+    with pytest.raises(disc_trees.TreesTooLarge):
+        coarse.refined(range(poly.n))
