@@ -75,9 +75,10 @@ from .mergetree import MergeTree, build_merge_tree
 __all__ = ["MAX_TREE_VERTICES", "Approximations", "DiscTrees", "TreesTooLarge", "cage_discs_cached"]
 
 MAX_TREE_VERTICES = 4000
-"""Largest approximation (normalised vertices) given merge trees. A build peaks at about
-128 n^2 bytes (measured: 0.5 GB and 4 s at n = 2000, 1.2 GB and 11 s at 3000, so about 2 GB and
-20 s here); finer approximations are searched instead."""
+"""Largest approximation (normalised vertices) given merge trees: a tree stores 12 n^2 bytes
+(rectangle labels and minima), so two trees at this size make a cache entry of about 380 MB, and
+a compiled build there peaks at about 0.6 GB (measured 0.56 GB, 3.7 s); finer approximations are
+searched instead."""
 
 _SIDES = ("inner", "outer")
 
