@@ -261,7 +261,8 @@ def _common(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="K",
         help="finger 1 inside hole K, finger 2 outside the object: caging sets until the object can turn "
-        "round and round (--grasp x1,y1,x2,y2 with the first point on the hole)",
+        "round and round (--grasp x1,y1,x2,y2 with the first point on the hole; --at x1,y1,x2,y2 anywhere, "
+        "the first point in the hole)",
     )
 
 

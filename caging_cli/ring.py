@@ -21,9 +21,8 @@ def _tree(args: argparse.Namespace) -> Any:
 
     if getattr(args, "hole", None) is not None:
         raise GraspError("bad_grasp", "give --hole K (both fingers in hole K) or --ring K (one in, one out), not both")
-    for option in ("at", "radius"):
-        if getattr(args, option, None) is not None:
-            raise GraspError("bad_grasp", f"--{option} is not supported with --ring yet")
+    if getattr(args, "radius", None) is not None:
+        raise GraspError("bad_grasp", "--radius is not supported with --ring yet")
     if getattr(args, "svg", None) is not None and not hasattr(args, "grasp"):
         raise GraspError("bad_grasp", "--svg with --ring draws a cage2d answer; grasps2d --ring has no drawing yet")
     outer, holes = read_rings(args.file, part=args.part)
@@ -41,6 +40,8 @@ def run_cage(args: argparse.Namespace) -> int:
     if getattr(args, "features", None) is not None:
         raise GraspError("bad_grasp", "--features is not supported with --ring yet: give --grasp or --s")
     tree = _tree(args)
+    if getattr(args, "at", None) is not None:
+        return _run_placement(args, tree)
     if (args.grasp is None) == (args.s is None):
         raise GraspError("bad_grasp", "give exactly one of --grasp x1,y1,x2,y2 (finger 1 in the hole) or --s s1,s2")
     if args.grasp is not None:
@@ -63,6 +64,36 @@ def run_cage(args: argparse.Namespace) -> int:
         print_caging_set(c, f"< {c['max_opening']:.6g}", None)
     print(f"rotation opening: {res['rotation_opening']:.6g} (the object can turn round and round from there)")
     print(f"start: {'caged' if res['caged'] else 'not caged'} at its own opening")
+    return 0
+
+
+def _run_placement(args: argparse.Namespace, tree: Any) -> int:
+    """``--ring K --at x1,y1,x2,y2``: finger 1 anywhere in the hole, finger 2 anywhere outside."""
+    from solver.planar.ring_placement import cage_ring_placement
+
+    if args.grasp is not None or args.s is not None:
+        raise GraspError("bad_grasp", "give either --at or one of --grasp, --s")
+    if args.svg is not None:
+        raise GraspError("bad_grasp", "--svg with --ring --at: no drawing of a ring placement yet")
+    x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")
+    res = cage_ring_placement(tree, (x1, y1), (x2, y2))
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    for note in res["notes"]:
+        print(f"note: {note}")
+    print(f"opening {res['opening']:.6g}: {'caged' if res['caged'] else 'not caged'} (the object cannot turn round)")
+    fc = res["first_contact"]
+    print(
+        f"first contact: finger {fc['finger']} at {_fmt(fc['point'])} on the {fc['ring']} ring after {fc['travel']:.6g}"
+    )
+    g = res["immobilizing_grasp"]
+    if g is not None:
+        print(f"closes onto: {_fmt(g['finger1']['point'])} / {_fmt(g['finger2']['point'])}, opening {g['opening']:.6g}")
+    rot = res["rotation_opening"]
+    print(
+        "rotation opening: none" if rot is None else f"rotation opening: {rot:.6g} (the object turns round from there)"
+    )
     return 0
 
 

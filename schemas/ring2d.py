@@ -16,6 +16,7 @@ from pydantic_core import PydanticCustomError
 
 from .base import FiniteModel
 from .cage2d import MAX_COORD, MAX_INDEX, Coord, FeatureRef, NodeType
+from .fingers2d import FingerPoints
 from .jobs import JobRequestBase
 
 __all__ = [
@@ -29,6 +30,9 @@ __all__ = [
     "RingGrasps2DResult",
     "Ring2DJobRequest",
     "RingGrasps2DJobRequest",
+    "RingFirstContact",
+    "RingPlacement2DResult",
+    "RingPlacement2DJobRequest",
 ]
 
 RING_HOLE_DESCRIPTION = (
@@ -156,6 +160,39 @@ class Ring2DResult(FiniteModel):
         return self
 
 
+class RingFirstContact(FiniteModel):
+    """The first finger to touch the object when both close along the line between them."""
+
+    finger: Literal[1, 2]
+    point: tuple[float, float]
+    s: float = Field(description="Arc length along the ring it touches (as in RingContact).")
+    ring: Literal["hole", "outer"]
+    travel: float = Field(ge=0, description="Distance the finger moved before touching.")
+
+
+class RingPlacement2DResult(FiniteModel):
+    """Whether finger 1 anywhere in a hole and finger 2 anywhere outside keep the object from turning round."""
+
+    caged: bool = Field(description="The object cannot turn round between the fingers: rotation_opening > opening.")
+    opening: float = Field(ge=0, description="|p1 - p2|.")
+    rotation_opening: float | None = Field(
+        description="R(P) = max(opening, the rotation opening of the grasp the fingers close onto): the object cannot "
+        "turn round below it. None when that grasp never lets it (or the fingers close onto no grasp)."
+    )
+    start: FingerPoints
+    contact: RingGrasp = Field(
+        description="Where closing along the line between the fingers first touches: finger 1 leaving the hole, "
+        "finger 2 reaching the outer ring."
+    )
+    first_contact: RingFirstContact
+    immobilizing_grasp: RingGrasp | None = Field(description="The grasp closing from the contacts ends at.")
+    grasp_rotation_opening: float | None = Field(description="That grasp's rotation opening.")
+    rotation_grasp: RingGrasp | None = Field(description="Where the full turn first becomes possible.")
+    caging_sets: list[RingCagingSet] = Field(description="The grasp's caging sets that contain the placement.")
+    stats: RingStats
+    notes: list[str] = Field(default_factory=list)
+
+
 class RingGrasps2DResult(FiniteModel):
     """Every immobilizing grasp with finger 1 in the hole, by opening."""
 
@@ -215,4 +252,28 @@ class RingGrasps2DJobRequest(_RingRequest):
 
     model_config = ConfigDict(
         extra="forbid", json_schema_extra={"examples": [{"kind": "ringgrasps2d", "object": _RING_EXAMPLE, "hole": 0}]}
+    )
+
+
+class RingPlacement2DJobRequest(_RingRequest):
+    """Finger 1 anywhere inside a hole, finger 2 anywhere outside the object: can the object turn round?"""
+
+    kind: Literal["ringplacement2d"] = "ringplacement2d"
+    fingers: FingerPoints = Field(
+        description="finger1 inside hole K (on its boundary is allowed), finger2 outside the outer ring (or on it). "
+        "A finger on the wrong side: finger_outside_hole, finger_inside_object."
+    )
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "ringplacement2d",
+                    "object": _RING_EXAMPLE,
+                    "hole": 0,
+                    "fingers": {"finger1": [3, 3.8], "finger2": [3, 6.3]},
+                }
+            ]
+        },
     )

@@ -144,7 +144,7 @@ def check_placement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None
                     {"field": where, "hole": hole},
                 )
     hint = (
-        "send hole: K when both fingers are in hole K; one finger in a hole and one outside is a ring2d question"
+        "send hole: K when both fingers are in hole K; one finger in a hole and one outside is a ringplacement2d question"
         if hole is None
         else f"both fingers must be in hole {hole}"
     )

@@ -1,4 +1,5 @@
-"""Job kinds of one finger in a hole and the other outside (thesis Fig. 2.19b): ``ring2d``, ``ringgrasps2d``.
+"""Job kinds of one finger in a hole and the other outside (thesis Fig. 2.19b): ``ring2d``, ``ringgrasps2d``,
+``ringplacement2d`` (the fingers anywhere, finger 1 in the hole).
 
 Separate kinds, as for stretching: the answer has a rotation opening where ``cage2d`` has an
 escape opening (the fingers can never meet), so it has its own result models and a client
@@ -12,14 +13,21 @@ import time
 from typing import Any
 
 import solver.planar  # noqa: F401  (loaded with the kind so that worker forks inherit it)
-from schemas.ring2d import Ring2DJobRequest, Ring2DResult, RingGrasps2DJobRequest, RingGrasps2DResult
+from schemas.ring2d import (
+    Ring2DJobRequest,
+    Ring2DResult,
+    RingGrasps2DJobRequest,
+    RingGrasps2DResult,
+    RingPlacement2DJobRequest,
+    RingPlacement2DResult,
+)
 from solver.progress import report
 
 from .kinds import JobKind, RunContext, register
 from .numbering import check_hole
 from .objects import object_holes
 
-__all__ = ["run_ring2d", "run_ringgrasps2d", "check_ring"]
+__all__ = ["run_ring2d", "run_ringgrasps2d", "run_ringplacement2d", "check_ring", "check_ringplacement2d"]
 
 
 def _tree(geometry: dict[str, Any], hole: int) -> Any:
@@ -35,6 +43,29 @@ def _tree(geometry: dict[str, Any], hole: int) -> Any:
 def check_ring(geometry: dict[str, Any], request: dict[str, Any]) -> None:
     """At submit: the hole exists (``bad_hole``, located at the field)."""
     check_hole(request["hole"], len(object_holes(geometry)))
+
+
+def check_ringplacement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: the hole exists, finger 1 is inside it and finger 2 outside the object."""
+    from solver.planar.holes import boundary_polygon
+    from solver.planar.ring_placement import check_ring_fingers
+
+    holes = object_holes(geometry)
+    k = request["hole"]
+    check_hole(k, len(holes))
+    outer = boundary_polygon(geometry["vertices"], holes)[0]
+    hole = boundary_polygon(geometry["vertices"], holes, k)[0]
+    fingers = request["fingers"]
+    check_ring_fingers(outer, hole, k, fingers["finger1"], fingers["finger2"])
+
+
+def run_ringplacement2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Fingers anywhere, finger 1 in the hole (see :class:`schemas.ring2d.RingPlacement2DJobRequest`)."""
+    from solver.planar.ring_placement import cage_ring_placement
+
+    tree = _tree(geometry, request["hole"])
+    fingers = request["fingers"]
+    return cage_ring_placement(tree, fingers["finger1"], fingers["finger2"])
 
 
 def _spec(grasp: dict[str, Any]) -> dict[str, Any]:
@@ -95,5 +126,16 @@ register(
         run=run_ringgrasps2d,
         summary="Every immobilizing grasp with finger 1 inside a hole and finger 2 outside, with its rotation opening.",
         check=check_ring,
+    )
+)
+register(
+    JobKind(
+        name="ringplacement2d",
+        request_model=RingPlacement2DJobRequest,
+        result_model=RingPlacement2DResult,
+        object_kind="polygon",
+        run=run_ringplacement2d,
+        summary="Finger 1 anywhere inside a hole, finger 2 anywhere outside: whether the object can turn round.",
+        check=check_ringplacement2d,
     )
 )

@@ -77,3 +77,29 @@ async def test_ring_refusals_are_problems(api) -> None:
     assert off.status_code == 202, off.text
     failed = (await api.client.get(f"{off.headers['location']}?wait=30", headers=A)).json()
     assert failed["status"] == "failed" and failed["problem"]["code"] == "grasp_off_boundary", failed
+
+
+async def test_ring_placement_job_over_the_api(api) -> None:
+    """Fingers anywhere, finger 1 in the hole: the library's answer (checked against the grid in
+    tests/solver/planar/test_ring_placement.py), and the wrong sides refused at submit."""
+    from schemas.ring2d import RingPlacement2DResult
+    from solver.planar.ring_placement import cage_ring_placement
+
+    fingers = {"finger1": [3.0, 3.8], "finger2": [3.0, 6.3]}
+    r = await api.client.post("/v1/jobs", json={"kind": "ringplacement2d", "fingers": fingers} | BODY, headers=A)
+    assert r.status_code == 202, r.text
+    job = (await api.client.get(f"{r.headers['location']}?wait=30", headers=A)).json()
+    assert job["status"] == "succeeded", job
+    got = RingPlacement2DResult.model_validate(job["result"])
+    direct = cage_ring_placement(build_ring_tree(*SQUARE_RING, 0), fingers["finger1"], fingers["finger2"])
+    assert got.caged is direct["caged"] is True and got.opening == pytest.approx(2.5)
+    assert got.rotation_opening == pytest.approx(direct["rotation_opening"], abs=1e-12)
+    assert got.rotation_opening == pytest.approx(2.0 * math.sqrt(2.0))
+    assert got.first_contact.ring == "hole" and got.immobilizing_grasp is not None
+    wrong = [
+        ({"finger1": [1.0, 1.0], "finger2": [3.0, 6.3]}, "finger_outside_hole"),
+        ({"finger1": [3.0, 3.8], "finger2": [3.0, 5.0]}, "finger_inside_object"),
+    ]
+    for bad, code in wrong:
+        refused = await api.client.post("/v1/jobs", json={"kind": "ringplacement2d", "fingers": bad} | BODY, headers=A)
+        assert refused.status_code == 422 and refused.json()["code"] == code, refused.text

@@ -54,6 +54,7 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "stretchgrasps2d": ("waist", {}),
     "ring2d": ("ring", {"hole": 0, "grasp": {"finger1": {"point": [2, 4]}, "finger2": {"point": [2, 6]}}}),
     "ringgrasps2d": ("ring", {"hole": 0}),
+    "ringplacement2d": ("ring", {"hole": 0, "fingers": {"finger1": [3, 3.8], "finger2": [3, 6.3]}}),
 }
 
 # Routes with a JSON body that names an object, and the body B sends (object_id filled in).
