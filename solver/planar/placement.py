@@ -59,7 +59,7 @@ from .report import polygon_report
 if TYPE_CHECKING:
     from .mergetree import MergeTree
 
-__all__ = ["PlacementResult", "cage_placement", "object_inside_ring", "segment_entry"]
+__all__ = ["PlacementResult", "cage_placement", "finger_point", "object_inside_ring", "segment_entry"]
 
 
 @dataclass
@@ -183,13 +183,19 @@ def segment_entry(poly: Polygon, p1: np.ndarray, p2: np.ndarray) -> tuple[float,
     return float(lo[k[0]]), float(hi[k[-1]])
 
 
-def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
+def finger_point(value: ArrayLike, k: int) -> np.ndarray:
+    """(2,) float: finger ``k``'s point, or ``bad_grasp`` when it is not two finite numbers."""
     try:
         pt = np.asarray(value, dtype=np.float64).reshape(2)
     except (TypeError, ValueError):
         raise GraspError("bad_grasp", f"finger{k}: point must be [x, y]", {"finger": k}) from None
     if not np.isfinite(pt).all():
         raise GraspError("bad_grasp", f"finger{k}: point is not finite", {"finger": k})
+    return pt
+
+
+def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
+    pt = finger_point(value, k)
     if bool(_in_object(poly, pt[None, :])[0]):
         _, dist, _ = poly.project(pt[None, :])
         raise GraspError(

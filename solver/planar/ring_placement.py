@@ -40,22 +40,12 @@ from numpy.typing import ArrayLike
 
 from ..errors import GraspError
 from ..polygon import Polygon
-from .placement import segment_entry
+from .placement import finger_point, segment_entry
 
 if TYPE_CHECKING:
     from .ring import RingTree
 
 __all__ = ["cage_ring_placement", "check_ring_fingers"]
-
-
-def _point(value: ArrayLike, name: str) -> np.ndarray:
-    try:
-        pt = np.asarray(value, dtype=np.float64).reshape(2)
-    except (TypeError, ValueError):
-        raise GraspError("bad_grasp", f"{name}: point must be [x, y]", {"finger": name}) from None
-    if not np.isfinite(pt).all():
-        raise GraspError("bad_grasp", f"{name}: point is not finite", {"finger": name})
-    return pt
 
 
 def check_ring_fingers(outer: Polygon, hole: Polygon, hole_index: int, p1: ArrayLike, p2: ArrayLike) -> None:
@@ -74,7 +64,7 @@ def check_ring_fingers(outer: Polygon, hole: Polygon, hole_index: int, p1: Array
     GraspError
         ``bad_grasp`` (not finite points), ``finger_outside_hole``, ``finger_inside_object``.
     """
-    a, b = _point(p1, "finger1"), _point(p2, "finger2")
+    a, b = finger_point(p1, 1), finger_point(p2, 2)
     eps = max(outer.eps, hole.eps)
     if not shapely.Polygon(hole.vertices).dwithin(shapely.Point(a), eps):
         raise GraspError(
@@ -122,7 +112,7 @@ def cage_ring_placement(tree: RingTree, p1: ArrayLike, p2: ArrayLike) -> dict[st
 
     t0 = time.perf_counter()
     check_ring_fingers(tree.outer, tree.hole, tree.hole_index, p1, p2)
-    a, b = _point(p1, "finger1"), _point(p2, "finger2")
+    a, b = finger_point(p1, 1), finger_point(p2, 2)
     opening = float(np.hypot(*(a - b)))
     leave = segment_entry(tree.hole, a, b)
     reach = segment_entry(tree.outer, a, b)
