@@ -4,13 +4,16 @@ Each kernel makes the same comparisons on the same doubles as the NumPy/Python r
 replaces in :mod:`.mergetree`, so the arrays it returns are equal to the reference's (the
 tests compare them with ``==``):
 
+* :func:`field_minima`: ``fields.field_rows`` then ``minima.block_minima``, row by row (two
+  rows of nodes held, only the rectangle minima kept);
 * :func:`basin_labels`: ``_basins`` (the rectangles' pointer forest, labelled in the order
   of each basin's first rectangle, as SciPy's ``connected_components`` numbers them);
-* :func:`cross_edge_ids` and :func:`spanning_forest`: ``_cross_edges`` then
+* :func:`cross_edges` and :func:`spanning_forest`: ``_cross_edges`` then
   ``_spanning_edges``: Boruvka's algorithm under the reference's total order
   (weight, basin pair, position), whose minimum spanning forest is unique, so it is the one
   the reference finds; no edge list of the n^2 sides is sorted;
-* :func:`join_tree`: ``_kruskal``; :func:`leaf_order`: ``_leaf_order``;
+* :func:`leaf_minima`: the basins' minima and escape flags; :func:`join_tree`: ``_kruskal``;
+  :func:`leaf_order`: ``_leaf_order``;
   :func:`subtree_min_escape`: the loop of ``MergeTree._derive``; :func:`strict_minima`:
   ``MergeTree._keep_strict``;
 * :func:`walk_many`: :meth:`.mergetree.MergeTree._walk` for many grasps at once.
