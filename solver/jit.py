@@ -19,7 +19,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["jit_enabled", "njit"]
+__all__ = ["JIT_HEADROOM_MB", "jit_enabled", "njit"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -27,13 +27,38 @@ def _numba_installed() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
+JIT_HEADROOM_MB = 768
+"""Address space a process must have left under its ``RLIMIT_AS`` for the compiled kernels.
+Loading numba and LLVM maps a few hundred MiB; below that they fail in ways that are not a
+``MemoryError`` (measured in a job sandbox: at 96 MiB the process exits in OpenBLAS's set-up, at
+200 MiB ``libllvmlite.so`` fails to load, at 400 MiB the load did not finish in a minute; from
+600 MiB it loads in under a second), so a tightly limited job runs the NumPy references, whose
+large allocations fail with a ``MemoryError`` the service reports as ``memory_limit``."""
+
+
+def _room_for_jit() -> bool:
+    """Whether the address-space limit, if any, leaves :data:`JIT_HEADROOM_MB` above what the process maps."""
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft == resource.RLIM_INFINITY:
+            return True
+        with open("/proc/self/statm") as f:
+            mapped = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (ImportError, OSError, ValueError):
+        return True  # no such limit on this platform, or no way to read the mapped size
+    return soft - mapped >= JIT_HEADROOM_MB * 2**20
+
+
 def jit_enabled() -> bool:
-    """True when compiled kernels run: numba is installed and ``CAGING_JIT`` is not ``0``.
+    """True when compiled kernels run: numba is installed, ``CAGING_JIT`` is not ``0``, and the
+    process's address-space limit leaves room to load them (:data:`JIT_HEADROOM_MB`).
 
     ``CAGING_JIT=0`` selects the references, to rule the compiler out when hunting a
     discrepancy (and for side-by-side benchmarks).
     """
-    return os.environ.get("CAGING_JIT", "1") != "0" and _numba_installed()
+    return os.environ.get("CAGING_JIT", "1") != "0" and _numba_installed() and _room_for_jit()
 
 
 def njit(fn: Callable[..., Any]) -> Callable[..., Any]:

@@ -283,7 +283,14 @@ def test_cli_hole_option(capsys, tmp_path) -> None:
     assert json.loads(capsys.readouterr().out)["escape_opening"] == pytest.approx(5**0.5)
     assert main(["cage2d", str(path), "--hole", "3", "--grasp", "2.5,1,3.5,1"]) != 0
     assert "bad_hole" in capsys.readouterr().err
-    assert main(["cage2d", str(path), "--hole", "0", "--at", "2,1,4,1"]) != 0
+    # Fingers anywhere in the hole: pulled 0.5 apart from the stem pinch, caged below sqrt 5.
+    assert main(["cage2d", str(path), "--hole", "0", "--at", "2,1,4,1", "--json"]) == 0
+    placed = json.loads(capsys.readouterr().out)
+    assert placed["caged"] and placed["escape_opening"] == pytest.approx(5**0.5)
+    assert main(["cage2d", str(path), "--at", "2,1,4,1"]) != 0
+    err = capsys.readouterr().err
+    assert "finger_in_hole" in err and "--hole 0" in err
+    assert main(["cage2d", str(path), "--hole", "0", "--radius", "0.1", "--at", "2,1,4,1"]) != 0
     assert "finger_in_hole" in capsys.readouterr().err
 
 
