@@ -46,7 +46,7 @@ def _fmt(p: Any) -> str:
     return f"({p[0]:.6g}, {p[1]:.6g})"
 
 
-def _print_placement(res: dict[str, Any]) -> None:
+def _print_placement(res: dict[str, Any], ends: str = "closes onto") -> None:
     for note in res["notes"]:
         print(f"note: {note}")
     print(f"opening {res['opening']:.6g}: {'caged' if res['caged'] else 'not caged'}")
@@ -55,8 +55,13 @@ def _print_placement(res: dict[str, Any]) -> None:
         print(f"first contact: finger {fc['finger']} at {_fmt(fc['point'])} after {fc['travel']:.6g}")
     g = res["immobilizing_grasp"]
     if g is not None:
-        print(f"closes onto: {_fmt(g['finger1']['point'])} / {_fmt(g['finger2']['point'])}, opening {g['opening']:.6g}")
+        print(f"{ends}: {_fmt(g['finger1']['point'])} / {_fmt(g['finger2']['point'])}, opening {g['opening']:.6g}")
     print(f"escape opening: {res['escape_opening']:.6g}")
+
+
+def _print_stretch_placement(res: dict[str, Any]) -> None:
+    _print_placement(res, "opens onto")
+    print(f"(stretching: caged while the opening stays above {res['escape_opening']:.6g})")
 
 
 def _print_discs(res: dict[str, Any]) -> None:
@@ -111,7 +116,14 @@ def run_fingers(args: argparse.Namespace) -> int:
     hole = getattr(args, "hole", None)
     if hole is not None and args.radius is not None:
         raise GraspError("finger_in_hole", "--hole with --radius: disc fingers inside a hole are not supported yet")
-    if args.radius is None:
+    if args.radius is None and getattr(args, "stretch", False):
+        from solver.planar.stretch_placement import cage_stretch_placement
+
+        x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")
+        poly, report = _placement_polygon(args, None, {"finger1": (x1, y1), "finger2": (x2, y2)})
+        res = cage_stretch_placement(poly, (x1, y1), (x2, y2), report=report)
+        printer = _print_stretch_placement
+    elif args.radius is None:
         x1, y1, x2, y2 = parse_floats(args.at, 4, "--at")
         poly, report = _placement_polygon(args, hole, {"finger1": (x1, y1), "finger2": (x2, y2)})
         res = cage_placement(poly, (x1, y1), (x2, y2), report=report).to_dict()

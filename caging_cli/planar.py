@@ -100,9 +100,9 @@ def _print_stretch(res: dict[str, Any]) -> None:
 
 
 def _refuse_stretch(args: argparse.Namespace) -> None:
-    if any(getattr(args, k, None) is not None for k in ("hole", "ring")) or cli_fingers.wants_fingers(args):
+    if any(getattr(args, k, None) is not None for k in ("hole", "ring", "radius")):
         raise GraspError(
-            "stretch_unsupported", "--stretch takes a boundary grasp only (no --hole, --ring, --at, --radius)"
+            "stretch_unsupported", "--stretch takes a boundary grasp or --at points only (no --hole, --ring, --radius)"
         )
 
 

@@ -15,6 +15,7 @@ from pydantic import ConfigDict, Field, model_validator
 
 from .base import FiniteModel
 from .cage2d import CriticalGrasp2D, Extent, Grasp2D, GraspSpec2D, PolygonReport, SolveStats, TraceEntry
+from .fingers2d import FingerPoints, FirstContact
 from .jobs import JobRequestBase
 
 __all__ = [
@@ -24,6 +25,8 @@ __all__ = [
     "Stretch2DOptions",
     "Stretch2DJobRequest",
     "StretchGrasps2DJobRequest",
+    "StretchPlacement2DResult",
+    "StretchPlacement2DJobRequest",
 ]
 
 
@@ -67,6 +70,29 @@ class Stretch2DResult(FiniteModel):
         if any(b > a for a, b in pairwise(openings)):
             raise ValueError("stretching caging sets must be ordered by decreasing min_opening")
         return self
+
+
+class StretchPlacement2DResult(FiniteModel):
+    """Whether two point fingers pushing apart anywhere outside the polygon cage it."""
+
+    caged: bool = Field(description="Caged at its own opening: the grasp it opens onto escapes below that opening.")
+    opening: float = Field(ge=0, description="|p1 - p2|.")
+    escape_opening: float = Field(
+        description="S(P) = min(opening, grasp_escape_opening): the fingers cannot close to carry the object off "
+        "while the opening stays above it (equals opening when not caged)."
+    )
+    start: FingerPoints
+    first_contact: FirstContact | None = Field(
+        description="The first finger to touch the object when both move apart along their line; null when one "
+        "never touches (it is carried off: not caged)."
+    )
+    contact: Grasp2D | None = Field(description="Both fingers' first contacts (a contact-space placement).")
+    immobilizing_grasp: Grasp2D | None = Field(description="The stretching grasp opening from the contacts ends at.")
+    grasp_escape_opening: float | None = Field(description="That grasp's escape opening.")
+    caging_sets: list[StretchCagingSet] = Field(description="The grasp's caging sets that contain the placement.")
+    stats: SolveStats
+    polygon: PolygonReport | None = None
+    notes: list[str] = Field(default_factory=list)
 
 
 class StretchGrasps2DResult(FiniteModel):
@@ -119,5 +145,28 @@ class StretchGrasps2DJobRequest(JobRequestBase):
         extra="forbid",
         json_schema_extra={
             "examples": [{"kind": "stretchgrasps2d", "object_id": "ob_c5066b760e9b66eb181516ae483357e33b6c8055"}]
+        },
+    )
+
+
+class StretchPlacement2DJobRequest(JobRequestBase):
+    """Two point fingers anywhere outside a polygon pushing apart: caged, above which opening, onto which grasp."""
+
+    kind: Literal["stretchplacement2d"] = "stretchplacement2d"
+    fingers: FingerPoints
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "stretchplacement2d",
+                    "object": {
+                        "type": "polygon",
+                        "vertices": [[0, 0], [5, 0], [5, 3], [3, 3], [4, 1], [1, 1], [2, 3], [0, 3]],
+                    },
+                    "fingers": {"finger1": [1.05, 1.05], "finger2": [3.95, 1.05]},
+                }
+            ]
         },
     )

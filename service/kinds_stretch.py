@@ -1,4 +1,5 @@
-"""Job kinds of stretching cages (thesis Section 2.11): ``stretch2d`` and ``stretchgrasps2d``.
+"""Job kinds of stretching cages (thesis Section 2.11): ``stretch2d``, ``stretchgrasps2d`` and
+``stretchplacement2d`` (two fingers anywhere, pushing apart).
 
 Separate kinds rather than a flag on ``cage2d``: the answer reads the other way round (a set
 holds for openings *above* its limit, the escape happens when the fingers close), so it has its
@@ -19,15 +20,18 @@ from schemas.stretch2d import (
     Stretch2DResult,
     StretchGrasps2DJobRequest,
     StretchGrasps2DResult,
+    StretchPlacement2DJobRequest,
+    StretchPlacement2DResult,
 )
 from solver import SOLVER_VERSION
 
 from .cache import dumps_arrays, key, loads_arrays
 from .errors import ServiceUnavailable
 from .kinds import JobKind, RunContext, grasp_spec, register
-from .kinds_planar import check_cage2d
+from .kinds_planar import check_cage2d, check_fingers_outside_holes
+from .objects import object_holes
 
-__all__ = ["stretch_table_key", "stretch_table", "run_stretch2d", "run_stretchgrasps2d"]
+__all__ = ["stretch_table_key", "stretch_table", "run_stretch2d", "run_stretchgrasps2d", "run_stretchplacement2d"]
 
 
 def stretch_table_key(object_id: str) -> str:
@@ -103,10 +107,37 @@ def run_stretchgrasps2d(ctx: RunContext, geometry: dict[str, Any], request: dict
     }
 
 
+def run_stretchplacement2d(ctx: RunContext, geometry: dict[str, Any], request: dict[str, Any]) -> dict[str, Any]:
+    """Fingers anywhere pushing apart (see :class:`schemas.stretch2d.StretchPlacement2DJobRequest`)."""
+    from solver.planar.stretch_placement import cage_stretch_placement
+
+    poly = _polygon(geometry)
+    fingers = request["fingers"]
+    return cage_stretch_placement(poly, fingers["finger1"], fingers["finger2"], table=stretch_table(ctx, poly))
+
+
+def check_stretchplacement2d(geometry: dict[str, Any], request: dict[str, Any]) -> None:
+    """At submit: neither finger inside the object or one of its holes (stretching in a hole is not supported)."""
+    from solver.planar.placement import free_point
+
+    poly = _polygon(geometry)
+    fingers = {f"fingers.{f}": request["fingers"][f] for f in ("finger1", "finger2")}
+    if object_holes(geometry):
+        check_fingers_outside_holes(geometry, fingers, poly.eps, hint="stretching inside a hole is not supported yet")
+    for k, p in enumerate(fingers.values(), start=1):
+        free_point(poly, p, k)
+
+
 def _render_stretch2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
     from solver.drawing.stretch2d import render_stretch2d
 
     return render_stretch2d(_polygon(geometry).vertices, result)
+
+
+def _render_stretchplacement2d(geometry: dict[str, Any], request: dict[str, Any], result: dict[str, Any]) -> str:
+    from solver.drawing.fingers2d import render_placement2d
+
+    return render_placement2d(geometry["vertices"], result, holes=object_holes(geometry), stretch=True)
 
 
 register(
@@ -129,5 +160,17 @@ register(
         object_kind="polygon",
         run=run_stretchgrasps2d,
         summary="All stretching immobilizing grasps of a polygon with their escape openings.",
+    )
+)
+register(
+    JobKind(
+        name="stretchplacement2d",
+        request_model=StretchPlacement2DJobRequest,
+        result_model=StretchPlacement2DResult,
+        object_kind="polygon",
+        run=run_stretchplacement2d,
+        summary="Two point fingers anywhere outside a polygon pushing apart: caged, above which opening, onto which grasp.",
+        check=check_stretchplacement2d,
+        render=_render_stretchplacement2d,
     )
 )

@@ -68,7 +68,7 @@ def write_fingers(args: argparse.Namespace, poly: Any, result: dict[str, Any]) -
     if "finger_radius" in result:
         svg = render_discs2d(outline, result, holes)
     else:
-        svg = render_placement2d(outline, result, holes, hole)
+        svg = render_placement2d(outline, result, holes, hole, stretch=bool(getattr(args, "stretch", False)))
     Path(args.svg).write_text(svg)
 
 

@@ -58,10 +58,12 @@ def render_placement2d(
     result: dict[str, Any],
     holes: Sequence[Sequence[Sequence[float]]] = (),
     hole: int | None = None,
+    stretch: bool = False,
 ) -> str:
     """SVG of a ``Placement2DResult`` dict over its polygon ``vertices`` ``(n, 2)`` with its ``holes`` (drawn white).
 
-    ``hole``: the hole holding both fingers, outlined (see :meth:`._Panel.polygon`).
+    ``hole``: the hole holding both fingers, outlined (see :meth:`._Panel.polygon`). ``stretch``: the
+    answer of :func:`solver.planar.stretch_placement.cage_stretch_placement` (the fingers push apart).
     """
     v = np.asarray(vertices, dtype=float)
     start = result["start"]
@@ -109,7 +111,7 @@ def render_placement2d(
             "blue: start (filled dot = finger 1)    orange dashed: first contacts    orange x: first touch",
             "#333",
         ),
-        ("green: the immobilizing grasp the squeeze ends at", "#333"),
+        (f"green: the immobilizing grasp the {'stretch' if stretch else 'squeeze'} ends at", "#333"),
     ]
     return _document(panels, lines)
 

@@ -59,7 +59,15 @@ from .report import polygon_report
 if TYPE_CHECKING:
     from .mergetree import MergeTree
 
-__all__ = ["PlacementResult", "cage_placement", "finger_point", "object_inside_ring", "segment_entry"]
+__all__ = [
+    "PlacementResult",
+    "cage_placement",
+    "finger_point",
+    "first_touch",
+    "free_point",
+    "object_inside_ring",
+    "segment_entry",
+]
 
 
 @dataclass
@@ -194,7 +202,8 @@ def finger_point(value: ArrayLike, k: int) -> np.ndarray:
     return pt
 
 
-def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
+def free_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
+    """(2,) float: finger ``k``'s point, refused with ``finger_inside_object`` in the object's interior."""
     pt = finger_point(value, k)
     if bool(_in_object(poly, pt[None, :])[0]):
         _, dist, _ = poly.project(pt[None, :])
@@ -204,6 +213,23 @@ def _finger_point(poly: Polygon, value: ArrayLike, k: int) -> np.ndarray:
             {"finger": k, "point": pt.tolist(), "distance": float(dist[0])},
         )
     return pt
+
+
+def first_touch(contact: dict[str, Any], travel1: float, travel2: float) -> dict[str, Any]:
+    """The ``FirstContact`` dict of the finger that moved less to reach its contact (finger 1 on a tie).
+
+    ``contact`` is the contact placement's ``Grasp2D`` dict; ``travel1``, ``travel2`` how far each
+    finger moved to it.
+    """
+    first = 1 if travel1 <= travel2 else 2
+    touched = contact[f"finger{first}"]
+    return {
+        "finger": first,
+        "point": list(touched["point"]),
+        "s": touched["s"],
+        "feature": touched["feature"],
+        "travel": float(min(travel1, travel2)),
+    }
 
 
 def cage_placement(
@@ -248,8 +274,8 @@ def cage_placement(
         ``bad_grasp`` (not two finite points), ``finger_inside_object``.
     """
     t0 = time.perf_counter()
-    a = _finger_point(poly, p1, 1)
-    b = _finger_point(poly, p2, 2)
+    a = free_point(poly, p1, 1)
+    b = free_point(poly, p2, 2)
     opening = float(np.hypot(*(a - b)))
     start = {"finger1": a.tolist(), "finger2": b.tolist()}
     stats: dict[str, Any] = {"nodes_explored": 0, "method": "merge_tree" if tree is not None else "search"}
@@ -269,16 +295,7 @@ def cage_placement(
     else:
         res = cage2d(poly, spec, trace=False, space=space, table=table)
     contact = res.start
-    travel1, travel2 = t_in * opening, (1.0 - t_out) * opening
-    first = 1 if travel1 <= travel2 else 2
-    touched = contact[f"finger{first}"]
-    first_contact = {
-        "finger": first,
-        "point": list(touched["point"]),
-        "s": touched["s"],
-        "feature": touched["feature"],
-        "travel": float(min(travel1, travel2)),
-    }
+    first_contact = first_touch(contact, t_in * opening, (1.0 - t_out) * opening)
     grasp_esc = res.escape_opening if res.immobilizing_grasp is not None else None
     caged = grasp_esc is not None and grasp_esc > opening + poly.eps
     sets = [c for c in res.caging_sets if c["max_opening"] > opening + poly.eps] if caged else []

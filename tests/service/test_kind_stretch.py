@@ -63,3 +63,28 @@ async def test_stretch_job_over_the_api_differs_from_squeezing(api) -> None:
     drawing = await api.client.get(f"/v1/jobs/{job['id']}/render.svg", headers=A)
     assert drawing.status_code == 200 and drawing.headers["content-type"].startswith("image/svg+xml")
     assert "stretching grasp, opening 4" in drawing.text and "polyline" in drawing.text
+
+
+async def test_stretch_placement_job_over_the_api(api) -> None:
+    """Fingers anywhere pushing apart inside cup45 (bottom corners 4 apart, escape sqrt 10): the library's
+    answer (checked against the superlevel grid in tests/solver/planar/test_stretch_placement.py)."""
+    from schemas.stretch2d import StretchPlacement2DResult
+    from solver.planar.stretch_placement import cage_stretch_placement
+
+    fingers = {"finger1": [1.1, 1.05], "finger2": [4.9, 1.05]}
+    body = {"kind": "stretchplacement2d", "object": {"type": "polygon", "vertices": CUP}, "fingers": fingers}
+    r = await api.client.post("/v1/jobs", json=body, headers=A)
+    assert r.status_code == 202, r.text
+    job = (await api.client.get(f"{r.headers['location']}?wait=30", headers=A)).json()
+    assert job["status"] == "succeeded", job
+    got = StretchPlacement2DResult.model_validate(job["result"])
+    direct = cage_stretch_placement(normalize_polygon(CUP)[0], fingers["finger1"], fingers["finger2"])
+    assert got.caged is direct["caged"] is True
+    assert got.escape_opening == pytest.approx(direct["escape_opening"], abs=1e-12)
+    assert got.escape_opening == pytest.approx(math.sqrt(10.0))
+    assert got.immobilizing_grasp is not None and got.immobilizing_grasp.opening == pytest.approx(4.0)
+    drawing = await api.client.get(f"/v1/jobs/{job['id']}/render.svg", headers=A)
+    assert drawing.status_code == 200 and "the stretch ends at" in drawing.text
+    inside = body | {"fingers": {"finger1": [3.0, 0.5], "finger2": [4.9, 1.05]}}
+    refused = await api.client.post("/v1/jobs", json=inside, headers=A)
+    assert refused.status_code == 422 and refused.json()["code"] == "finger_inside_object", refused.text

@@ -52,6 +52,7 @@ JOB_BODIES: dict[str, tuple[str, dict[str, Any]]] = {
     "plan2d": ("waist", {"eps": 0.01, "top": 1}),
     "stretch2d": ("waist", {"grasp": WAIST_GRASP}),
     "stretchgrasps2d": ("waist", {}),
+    "stretchplacement2d": ("waist", {"fingers": {"finger1": [0.5, 1.5], "finger2": [3.5, 1.5]}}),
     "ring2d": ("ring", {"hole": 0, "grasp": {"finger1": {"point": [2, 4]}, "finger2": {"point": [2, 6]}}}),
     "ringgrasps2d": ("ring", {"hole": 0}),
     "ringplacement2d": ("ring", {"hole": 0, "fingers": {"finger1": [3, 3.8], "finger2": [3, 6.3]}}),

@@ -52,6 +52,19 @@ def test_stretch_writes_its_drawing(capsys, tmp_path):
     assert code == 0 and "stretching grasp, opening 4" in svg.read_text()
 
 
-def test_stretch_refuses_fingers_anywhere(capsys):
-    code, _, err = run(capsys, "cage2d", CUP, "--at", "1,1.5,5,1.5", "--stretch")
-    assert code == 2 and "stretch_unsupported" in err
+def test_stretch_from_fingers_anywhere(capsys, tmp_path):
+    """Pushed apart from inside the cup the fingers open onto its bottom corners (escape sqrt 10)."""
+    code, out, _ = run(capsys, "cage2d", CUP, "--at", "1.1,1.05,4.9,1.05", "--stretch", "--json")
+    assert code == 0
+    res = json.loads(out)
+    assert res["caged"] and math.isclose(res["escape_opening"], math.sqrt(10.0))
+    assert math.isclose(res["immobilizing_grasp"]["opening"], 4.0)
+    svg = tmp_path / "at.svg"
+    code, out, _ = run(capsys, "cage2d", CUP, "--at", "1.1,1.05,4.9,1.05", "--stretch", "--svg", str(svg))
+    assert code == 0 and "opens onto" in out and "the stretch ends at" in svg.read_text()
+
+
+def test_stretch_refuses_holes_rings_and_discs(capsys):
+    for extra in (["--radius", "0.1"], ["--hole", "0"], ["--ring", "0"]):
+        code, _, err = run(capsys, "cage2d", CUP, "--at", "1,1.5,5,1.5", "--stretch", *extra)
+        assert code == 2 and "stretch_unsupported" in err, extra
