@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .plane2d import _COLORS, _document, _Panel, _panels
+from .plane2d import _COLORS, _document, _grasp_marks, _Panel, _panels
 
 __all__ = ["render_discs2d", "render_placement2d"]
 
@@ -68,10 +68,7 @@ def render_placement2d(
     v = np.asarray(vertices, dtype=float)
     start = result["start"]
     contact, grasp, first = (result.get(k) for k in ("contact", "immobilizing_grasp", "first_contact"))
-    marks: list[Sequence[float]] = [start["finger1"], start["finger2"]]
-    for g in (contact, grasp):
-        if g:
-            marks += [g["finger1"]["point"], g["finger2"]["point"]]
+    marks: list[Sequence[float]] = [start["finger1"], start["finger2"], *_grasp_marks(contact, grasp)]
 
     def draw(p: _Panel) -> None:
         if contact:

@@ -68,6 +68,14 @@ class _Panel:
             f'<circle cx="{x2:.2f}" cy="{y2:.2f}" r="{r:.2f}" fill="none" stroke="{color}" stroke-width="1.5"/></g>'
         )
 
+    def puncture(self, g: dict[str, Any], label: str) -> None:
+        """A caging set's puncture (a ``Grasp2D`` dict), orange, dashed."""
+        self.fingers(g["finger1"]["point"], g["finger2"]["point"], _COLORS["puncture"], label, dash=True)
+
+    def start(self, g: dict[str, Any]) -> None:
+        """The start placement (a ``Grasp2D`` dict), blue, larger dots."""
+        self.fingers(g["finger1"]["point"], g["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4)
+
     def grasp(self, g: dict[str, Any]) -> None:
         """The immobilizing grasp a squeeze ends at (a ``Grasp2D`` dict), green."""
         self.fingers(
@@ -92,6 +100,11 @@ class _Panel:
             f'<g clip-path="url(#{self.clip_id})">' + "".join(self.parts) + "</g>"
             f'<rect x="0.5" y="{self.top + 0.5:.2f}" width="{_WIDTH - 1:.2f}" height="{self.h - 1:.2f}" fill="none" stroke="#bbb"/>'
         )
+
+
+def _grasp_marks(*grasps: dict[str, Any] | None) -> list[Sequence[float]]:
+    """Both finger points of every given ``Grasp2D`` dict (None skipped): what the zoom panel must show."""
+    return [g[f]["point"] for g in grasps if g for f in ("finger1", "finger2")]
 
 
 def _window(points: np.ndarray, pad: float, min_span: float) -> tuple[np.ndarray, np.ndarray]:
@@ -170,25 +183,13 @@ def render_cage2d(
     v = np.asarray(vertices, dtype=float)
     sets = result.get("caging_sets", [])
     grasp, start, esc = result.get("immobilizing_grasp"), result.get("start"), result.get("escape_point")
-    marks: list[Sequence[float]] = []
-    for g in [start, grasp] + [cs["puncture"] for cs in sets]:
-        if g:
-            marks += [g["finger1"]["point"], g["finger2"]["point"]]
+    marks = _grasp_marks(start, grasp, *(cs["puncture"] for cs in sets))
 
     def draw(p: _Panel) -> None:
         for cs in sets:
-            pu = cs["puncture"]
-            p.fingers(
-                pu["finger1"]["point"],
-                pu["finger2"]["point"],
-                _COLORS["puncture"],
-                f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}",
-                dash=True,
-            )
+            p.puncture(cs["puncture"], f"{cs['kind']} puncture, opening {cs['max_opening']:.6g}")
         if start:
-            p.fingers(
-                start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4
-            )
+            p.start(start)
         if grasp:
             p.grasp(grasp)
         if esc:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .plane2d import _COLORS, _document, _Panel, _panels
+from .plane2d import _COLORS, _document, _grasp_marks, _Panel, _panels
 
 __all__ = ["render_ring"]
 
@@ -24,23 +24,13 @@ def render_ring(outer: Sequence[Sequence[float]], hole: Sequence[Sequence[float]
     hv = np.asarray(hole, dtype=float)
     sets = result.get("caging_sets", [])
     grasp, start, rot = result.get("immobilizing_grasp"), result.get("start"), result.get("rotation_grasp")
-    marks: list[Sequence[float]] = []
-    for g in [start, grasp, rot] + [cs["puncture"] for cs in sets]:
-        if g:
-            marks += [g["finger1"]["point"], g["finger2"]["point"]]
+    marks = _grasp_marks(start, grasp, rot, *(cs["puncture"] for cs in sets))
 
     def draw(p: _Panel) -> None:
         pts = " ".join(f"{x:.2f},{y:.2f}" for x, y in (p.xy(q) for q in hv))
         p.parts.append(f'<polygon points="{pts}" fill="white" stroke="#333" stroke-width="1.2"/>')
         for cs in sets[:-1] if rot else sets:
-            pu = cs["puncture"]
-            p.fingers(
-                pu["finger1"]["point"],
-                pu["finger2"]["point"],
-                _COLORS["puncture"],
-                f"{cs['kind']} caging set: opening below {cs['max_opening']:.6g}",
-                dash=True,
-            )
+            p.puncture(cs["puncture"], f"{cs['kind']} caging set: opening below {cs['max_opening']:.6g}")
         if rot:
             p.fingers(
                 rot["finger1"]["point"],
@@ -50,9 +40,7 @@ def render_ring(outer: Sequence[Sequence[float]], hole: Sequence[Sequence[float]
                 dash=True,
             )
         if start:
-            p.fingers(
-                start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4
-            )
+            p.start(start)
         if grasp:
             p.grasp(grasp)
 

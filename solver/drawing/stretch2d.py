@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .plane2d import _COLORS, _document, _Panel, _panels
+from .plane2d import _COLORS, _document, _grasp_marks, _Panel, _panels
 
 __all__ = ["render_stretch2d", "boundary_polyline"]
 
@@ -58,28 +58,16 @@ def render_stretch2d(vertices: Sequence[Sequence[float]], result: dict[str, Any]
     v = np.asarray(vertices, dtype=float)
     sets = result.get("caging_sets") or []
     grasp, start = result.get("immobilizing_grasp"), result.get("start")
-    marks: list[Sequence[float]] = []
-    for g in [start, grasp] + [cs["puncture"] for cs in sets]:
-        if g:
-            marks += [g["finger1"]["point"], g["finger2"]["point"]]
+    marks = _grasp_marks(start, grasp, *(cs["puncture"] for cs in sets))
 
     def draw(p: _Panel) -> None:
         if sets:
             _stretches(p, v, sets[-1].get("extent"), 2.5)
             _stretches(p, v, sets[0].get("extent"), 6.0)
         for cs in sets:
-            pu = cs["puncture"]
-            p.fingers(
-                pu["finger1"]["point"],
-                pu["finger2"]["point"],
-                _COLORS["puncture"],
-                f"{cs['kind']} puncture, opening {cs['min_opening']:.6g}",
-                dash=True,
-            )
+            p.puncture(cs["puncture"], f"{cs['kind']} puncture, opening {cs['min_opening']:.6g}")
         if start:
-            p.fingers(
-                start["finger1"]["point"], start["finger2"]["point"], _COLORS["start"], "start placement", scale=1.4
-            )
+            p.start(start)
         if grasp:
             p.fingers(
                 grasp["finger1"]["point"],
