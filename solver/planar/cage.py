@@ -27,7 +27,7 @@ from .extent import caging_extent
 from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
 from .minima import MinimaTable, table_for
-from .report import node_grasp, placement_grasp, polygon_report
+from .report import holes_ignored_notes, node_grasp, placement_grasp, polygon_report
 
 __all__ = ["CageResult", "cage2d", "caging_sets_from"]
 
@@ -166,9 +166,7 @@ def cage2d(
     start = placement_grasp(space, placement)
     node, path = squeeze(graph, placement)
     squeezed = placement.node != node
-    notes = []
-    if report is not None and report.holes_ignored:
-        notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
+    notes = holes_ignored_notes(report)
     poly_out = polygon_report(poly, report)
     if space.is_escape(node) or not graph.is_immobilizing(node):
         notes.append("squeezing from this placement lets the fingers meet: the object is not caged there")

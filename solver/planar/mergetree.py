@@ -40,7 +40,7 @@ from .fields import field_rows
 from .graph import CagingGraph2D
 from .grasp import place_grasp, squeeze
 from .minima import MinimaTable, build_minima_table, minima_table
-from .report import node_grasp, placement_grasp, polygon_report
+from .report import holes_ignored_notes, node_grasp, placement_grasp, polygon_report
 
 __all__ = ["MergeTree", "build_merge_tree"]
 
@@ -532,9 +532,7 @@ class MergeTree:
             "elapsed_s": 0.0,
             "method": "merge_tree",
         }
-        notes = []
-        if report is not None and report.holes_ignored:
-            notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
+        notes = holes_ignored_notes(report)
         if space.is_escape(node) or not graph.is_immobilizing(node):
             notes.append("squeezing from this placement lets the fingers meet: the object is not caged there")
             stats["elapsed_s"] = time.perf_counter() - t0

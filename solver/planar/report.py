@@ -12,7 +12,7 @@ from ..polygon import NormalizationReport, Polygon
 from .contact import EV, KIND_NAMES, VE, ContactSpace
 from .grasp import Placement
 
-__all__ = ["node_grasp", "placement_grasp", "polygon_report"]
+__all__ = ["holes_ignored_notes", "node_grasp", "placement_grasp", "polygon_report"]
 
 
 def _contact(point: tuple[float, float], s: float, feature: tuple[str, int]) -> dict[str, Any]:
@@ -70,3 +70,10 @@ def polygon_report(poly: Polygon, report: NormalizationReport | None) -> dict[st
     if report is not None:
         out.update(report.to_dict())
     return out
+
+
+def holes_ignored_notes(report: NormalizationReport | None) -> list[str]:
+    """The note an answer for fingers outside the object starts with when its outline has holes."""
+    if report is None or not report.holes_ignored:
+        return []
+    return [f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object"]

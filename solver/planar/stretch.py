@@ -56,7 +56,7 @@ from .contact import EV, VE, VV, ContactSpace
 from .extent import _union
 from .grasp import Placement, place_grasp
 from .predicates import cast_rays, direction_free
-from .report import node_grasp, placement_grasp, polygon_report
+from .report import holes_ignored_notes, node_grasp, placement_grasp, polygon_report
 
 __all__ = [
     "ESCAPE",
@@ -665,9 +665,7 @@ def cage2d_stretch(
     start = placement_grasp(space, placement)
     node, path = stretch_open(graph, placement)
     moved = placement.node != node
-    notes: list[str] = []
-    if report is not None and report.holes_ignored:
-        notes.append(f"{report.holes_ignored} hole(s) ignored: the fingers are outside the object")
+    notes = holes_ignored_notes(report)
     stats = {
         "nodes_explored": len(path),
         "nodes_total": table.nodes_total,
