@@ -402,6 +402,24 @@ def _arc(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return starts, lengths, float(lengths.sum())
 
 
+class _CcwRing:
+    """A polygon's ring counter-clockwise, with arc lengths and the point at arc length ``s``."""
+
+    def __init__(self, vertices: Sequence[Sequence[float]]):
+        v = _ring(vertices)
+        if shapely.Polygon(v).exterior.is_ccw is False:
+            v = v[::-1]
+        self.v, self.n = v, len(v)
+        self.shape = shapely.Polygon(v)
+        self.scale = float(np.ptp(v, axis=0).max())
+        self.starts, self.lengths, self.perimeter = _arc(v)
+
+    def at(self, s: float) -> np.ndarray:
+        s = float(np.mod(s, self.perimeter))
+        i = min(int(np.searchsorted(self.starts, s, side="right")) - 1, self.n - 1)
+        return self.v[i] + (s - self.starts[i]) / self.lengths[i] * (self.v[(i + 1) % self.n] - self.v[i])
+
+
 def _boundary_samples(v: np.ndarray, ds: float, extra: Sequence[np.ndarray] = ()) -> tuple[np.ndarray, np.ndarray]:
     """Arc-length samples containing every vertex and the ``extra`` boundary
     points, spacing at most ds."""
@@ -515,19 +533,10 @@ def immobilizing_by_definition(
     list of ((2,) float, (2,) float)
         Each grasp once, as an unordered pair of finger points.
     """
-    v = _ring(vertices)
-    if shapely.Polygon(v).exterior.is_ccw is False:
-        v = v[::-1]
-    n = len(v)
-    shape = shapely.Polygon(v)
-    scale = float(np.ptp(v, axis=0).max())
+    ring = _CcwRing(vertices)
+    v, n, shape, at, scale = ring.v, ring.n, ring.shape, ring.at, ring.scale
+    starts, lengths = ring.starts, ring.lengths
     tol = rel * scale
-    starts, lengths, perimeter = _arc(v)
-
-    def at(s: float) -> np.ndarray:
-        s = float(np.mod(s, perimeter))
-        i = min(int(np.searchsorted(starts, s, side="right")) - 1, n - 1)
-        return v[i] + (s - starts[i]) / lengths[i] * (v[(i + 1) % n] - v[i])
 
     def room(s: float, vertex: int | None) -> float:
         if vertex is not None:

@@ -59,7 +59,7 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .reference import _ONE_FINGER, _arc, _boundary_samples, _FreeGrid, _ring
+from .reference import _ONE_FINGER, _boundary_samples, _CcwRing, _FreeGrid, _ring
 
 __all__ = [
     "StretchReference",
@@ -250,19 +250,10 @@ def stretching_by_definition(
     list of ((2,) float, (2,) float)
         Each grasp once, as an unordered pair of finger points.
     """
-    v = _ring(vertices)
-    if shapely.Polygon(v).exterior.is_ccw is False:
-        v = v[::-1]
-    n = len(v)
-    shape = shapely.Polygon(v)
-    scale = float(np.ptp(v, axis=0).max())
+    ring = _CcwRing(vertices)
+    v, n, shape, at, scale = ring.v, ring.n, ring.shape, ring.at, ring.scale
+    starts, lengths = ring.starts, ring.lengths
     tol = rel * scale
-    starts, lengths, perimeter = _arc(v)
-
-    def at(s: float) -> np.ndarray:
-        s = float(np.mod(s, perimeter))
-        i = min(int(np.searchsorted(starts, s, side="right")) - 1, n - 1)
-        return v[i] + (s - starts[i]) / lengths[i] * (v[(i + 1) % n] - v[i])
 
     fan = [(math.cos(a), math.sin(a)) for a in np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)]
     found = []
