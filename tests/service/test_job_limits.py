@@ -16,10 +16,14 @@ from .shapes import unique_waist, wavy
 
 pytestmark = pytest.mark.anyio
 
+SLOW_N = 6000
+"""Vertices of a grasps2d job that outlasts the tight fixture's 1.5 s: the compiled merge-tree build
+alone takes 3.3 s at 6000 here (2200, the size these tests used before it, now takes about 0.5 s)."""
+
 
 @pytest.fixture(scope="module")
 async def tight(tmp_path_factory: pytest.TempPathFactory, anyio_backend: str) -> AsyncIterator[Api]:
-    s = settings_for(tmp_path_factory.mktemp("tight"), job_timeout_s=1.5, job_overdue_grace_s=1.0)
+    s = settings_for(tmp_path_factory.mktemp("tight"), job_timeout_s=1.5, job_overdue_grace_s=1.0, max_vertices=SLOW_N)
     async for a in open_api(s):
         yield a
 
@@ -40,7 +44,7 @@ async def _run(api: Api, verts: list, wait: float = 30) -> dict:
 
 
 async def test_wall_clock_limit(tight: Api) -> None:
-    job = await _run(tight, wavy(2200, seed=3.0))
+    job = await _run(tight, wavy(SLOW_N, seed=3.0))
     assert job["status"] == "failed" and job["problem"]["code"] == "time_limit", job
     assert "1.5 s" in job["problem"]["detail"]
 
@@ -65,7 +69,7 @@ def _workers() -> list[psutil.Process]:
 
 
 async def test_hung_worker_fails_the_job_instead_of_leaving_it_running(tight: Api) -> None:
-    r = await tight.client.post("/v1/objects", json={"type": "polygon", "vertices": wavy(2000, seed=5.0)}, headers=A)
+    r = await tight.client.post("/v1/objects", json={"type": "polygon", "vertices": wavy(SLOW_N, seed=5.0)}, headers=A)
     r = await tight.client.post("/v1/jobs", json={"kind": "grasps2d", "object_id": r.json()["id"]}, headers=A)
     loc = r.headers["location"]
     for _ in range(200):
